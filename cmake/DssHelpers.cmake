@@ -1,0 +1,64 @@
+# Helpers shared by every module: one way to declare a library, a test binary and a sample.
+include(GNUInstallDirs)
+
+if(DSS_SANITIZE)
+  set(_dss_san -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_compile_options($<$<COMPILE_LANGUAGE:CXX>:${_dss_san}>)
+  add_link_options(${_dss_san})
+endif()
+
+if(DSS_BUILD_FUZZERS)
+  # coverage instrumentation for every library the fuzz targets link
+  add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-fsanitize=fuzzer-no-link,address,undefined>)
+endif()
+
+# Warnings on for our own code (third-party headers come in as SYSTEM).
+function(dss_target_warnings tgt)
+  target_compile_options(${tgt} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wno-unknown-pragmas>)
+  if(DSS_WARNINGS_AS_ERRORS)
+    target_compile_options(${tgt} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Werror>)
+  endif()
+endfunction()
+
+# dss_add_library(<name> SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
+# makes target pcl_dss_<name> (alias pcl_dss::<name>), public include dir ./include, installed and exported.
+function(dss_add_library name)
+  cmake_parse_arguments(A "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  set(tgt pcl_dss_${name})
+  add_library(${tgt} ${A_SOURCES})
+  add_library(pcl_dss::${name} ALIAS ${tgt})
+  set_target_properties(${tgt} PROPERTIES EXPORT_NAME ${name} CUDA_SEPARABLE_COMPILATION OFF)
+  target_include_directories(${tgt} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(${tgt} PUBLIC ${A_PUBLIC_DEPS} PRIVATE ${A_PRIVATE_DEPS})
+  target_compile_features(${tgt} PUBLIC cxx_std_17)
+  dss_target_warnings(${tgt})
+  install(TARGETS ${tgt} EXPORT pcl_dssTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  endif()
+endfunction()
+
+# dss_add_gtest(<binary> SOURCES ... DEPS ...): one gtest binary, tests discovered at test time.
+# Tests find ../shared/data through the DSS_TEST_DATA_DIR environment variable (default: <source>/../shared/data).
+function(dss_add_gtest name)
+  cmake_parse_arguments(A "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${A_SOURCES})
+  target_link_libraries(${name} PRIVATE ${A_DEPS} GTest::gtest GTest::gtest_main Threads::Threads)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/test)
+  target_compile_definitions(${name} PRIVATE DSS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  dss_target_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "DSS_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endfunction()
+
+# dss_add_sample(<name> SOURCES ... DEPS ...): an executable in samples/, installed.
+function(dss_add_sample name)
+  cmake_parse_arguments(A "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${A_SOURCES})
+  target_link_libraries(${name} PRIVATE ${A_DEPS} CLI11::CLI11)
+  dss_target_warnings(${name})
+  install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endfunction()

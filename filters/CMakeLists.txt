@@ -1,0 +1,4 @@
+# pcl_dss_filters
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/CMakeLists.txt)
+  add_subdirectory(src)
+endif()
