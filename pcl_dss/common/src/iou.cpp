@@ -1,0 +1,2 @@
+// Implementation in progress (engineer "common").
+#include <pcl/dss/common/iou.h>
