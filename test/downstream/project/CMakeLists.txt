@@ -1,0 +1,10 @@
+# A user's project: consumes an installed pcl_dss through its CMake package.
+cmake_minimum_required(VERSION 3.22)
+project(downstream_app LANGUAGES C CXX)
+find_package(pcl_dss REQUIRED)
+add_executable(downstream_app main.cpp)
+target_link_libraries(downstream_app PRIVATE pcl_dss::common)
+if(WITH_PCL AND TARGET pcl_dss::io)
+  target_link_libraries(downstream_app PRIVATE pcl_dss::io)
+  target_compile_definitions(downstream_app PRIVATE WITH_IO)
+endif()
