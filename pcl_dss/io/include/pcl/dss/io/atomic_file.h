@@ -1,0 +1,41 @@
+/*
+ * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#pragma once
+
+#include <functional>
+#include <string>
+
+namespace pcl {
+namespace dss {
+
+/** \brief A temporary name next to \a path (same folder, so a rename is atomic): "<path>.tmp-<pid>-<n>". */
+std::string
+temporaryPathFor (const std::string& path);
+
+/** \brief Write \a path atomically: \a writer is called with a temporary name in the same folder and must create
+ * that file; on success the temporary file is renamed over \a path, on any exception it is removed and the
+ * exception is passed on (then \a path is left as it was). Throws IOError if the writer made no file or the rename
+ * fails. The parent folder must exist.
+ */
+void
+atomicWrite (const std::string& path, const std::function<void (const std::string& tmp_path)>& writer);
+
+/** \brief Write \a data to \a path atomically (temporary file + rename). Throws IOError on failure. */
+void
+atomicWriteString (const std::string& path, const std::string& data);
+
+/** \brief Create the folder \a folder atomically: \a writer fills a temporary sibling folder, which is then renamed
+ * to \a folder. An existing \a folder is replaced (moved aside first, removed after the rename). On an exception
+ * the temporary folder is removed and \a folder is left as it was.
+ */
+void
+atomicWriteFolder (const std::string& folder, const std::function<void (const std::string& tmp_folder)>& writer);
+
+/** \brief The whole content of a file. Throws IOError if it is missing, not a regular file or unreadable. */
+std::string
+readFileToString (const std::string& path);
+
+} // namespace dss
+} // namespace pcl

@@ -1,0 +1,87 @@
+/*
+ * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#pragma once
+
+#include <pcl/dss/common/box.h>
+#include <pcl/dss/common/frame.h>
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+namespace pcl {
+namespace dss {
+
+/** \brief What \ref loadSUNRGBDFrame reads. */
+struct SUNRGBDReadOptions
+{
+  float max_depth = 8.f;       ///< depths beyond this (m) become missing (the toolbox ignores > 8 m)
+  bool load_color = true;      ///< read image/*.jpg|png (a frame without image/ is accepted; rgb stays empty)
+  bool load_boxes = true;      ///< read annotation3Dfinal/index.json when present
+  bool require_boxes = false;  ///< throw IOError if annotation3Dfinal/index.json is absent
+};
+
+/** \brief Load one SUN RGB-D frame folder (depth/, image/, intrinsics.txt, extrinsics/, scene.txt,
+ * annotation3Dfinal/index.json); see docs/io.md.
+ *
+ * camera: K from intrinsics.txt, width/height of the depth image, Rtilt from the newest extrinsics file
+ * (identity if extrinsics/ is absent), pixel_offset = 1 (toolbox convention). Colour of another size than the depth
+ * is kept as it is (DepthImageToPointCloud registers it by scaling pixel coordinates). Boxes are amodal, in the
+ * upright frame, computed as the SUN RGB-D toolbox does; names map to labels with classLabel() (other objects keep
+ * label 0 and their name). \a frame.name is the folder's last component.
+ * \throws IOError naming the file and the problem (missing, unreadable, malformed).
+ */
+RGBDFrame
+loadSUNRGBDFrame (const std::string& folder, const SUNRGBDReadOptions& options = {});
+
+/** \brief Write \a frame in the SUN RGB-D layout, atomically (a temporary sibling folder, then rename; an existing
+ * \a folder is replaced). Files: depth/<name>.png, image/<name>.png (when rgb is present; lossless), intrinsics.txt,
+ * extrinsics/00000000000000.txt, scene.txt, annotation3Dfinal/index.json (the boxes as toolbox polygons).
+ * \throws InvalidInput for an inconsistent frame, IOError if writing fails.
+ */
+void
+saveSUNRGBDFrame (const RGBDFrame& frame, const std::string& folder);
+
+/** \brief Frame folders below \a dataset_root (recursively: every folder holding intrinsics.txt and depth/), sorted.
+ * \throws IOError if \a dataset_root is not a folder. */
+std::vector<std::string>
+listSUNRGBDFrames (const std::string& dataset_root);
+
+// ----------------------------------------------------------------------------------------------------------------
+// Buffer-level parsers (used by the loader; fuzzed). \a source names the file in error messages.
+
+/** \brief Parse intrinsics.txt: 9 numbers, K row-major as written. \throws IOError (non-numeric, count != 9,
+ * non-finite, fx/fy <= 0). */
+Eigen::Matrix3f
+parseSUNRGBDIntrinsics (const std::string& text, const std::string& source = "intrinsics.txt");
+
+/** \brief Parse an extrinsics file: 12 numbers, a 3x4 matrix [E | t] row-major; returns the 3x3 block E.
+ * \throws IOError (non-numeric, count != 12, non-finite, E not a rotation within 1e-3). */
+Eigen::Matrix3f
+parseSUNRGBDExtrinsics (const std::string& text, const std::string& source = "extrinsics.txt");
+
+/** \brief Parse annotation3Dfinal/index.json into upright-frame boxes (null objects and objects without a polygon
+ * skipped). \throws IOError (empty file, malformed JSON, polygon without 4 X/Z or Ymin/Ymax, degenerate box). */
+OrientedBox3DVector
+parseSUNRGBDAnnotation (const std::string& json_text, const std::string& source = "index.json");
+
+/** \brief The toolbox's box from one polygon: floor corners (X[i], Z[i]) and height range [Ymin, Ymax] in the
+ * tilt-corrected camera-like frame (y down) -> upright box: basis rows from edges 1-2 and 2-3, centre from the
+ * diagonal 1-3, z in [-Ymax, -Ymin]. \throws InvalidInput for a degenerate polygon. */
+OrientedBox3D
+boxFromSUNRGBDPolygon (const float X[4], const float Z[4], float ymin, float ymax);
+
+/** \brief The inverse of \ref boxFromSUNRGBDPolygon (what the writer stores): \a X, \a Z get 4 floor corners,
+ * ordered so that reading them back gives the same basis. */
+void
+sunrgbdPolygonFromBox (const OrientedBox3D& box, double X[4], double Z[4], double& ymin, double& ymax);
+
+/** \brief Serialise boxes as an annotation3Dfinal/index.json document (what saveSUNRGBDFrame writes). */
+std::string
+formatSUNRGBDAnnotation (const OrientedBox3DVector& boxes, const std::string& frame_name);
+
+} // namespace dss
+} // namespace pcl
