@@ -1,0 +1,17 @@
+# pcl_dss_nets: tensors, layers, the CPU backend (oneDNN or plain loops), net specs; weights I/O and solver
+# (nets-io) are further .cpp files here; the CUDA backend (nets-gpu) comes in through cuda/cuda.cmake.
+file(GLOB _dss_nets_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cpu/*.cpp)
+dss_add_library(nets
+  SOURCES ${_dss_nets_srcs}
+  PUBLIC_DEPS pcl_dss_common Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_include_directories(pcl_dss_nets PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(pcl_dss_nets PRIVATE OpenMP::OpenMP_CXX)
+endif()
+if(DSS_WITH_ONEDNN)
+  target_link_libraries(pcl_dss_nets PRIVATE DNNL::dnnl)
+  target_compile_definitions(pcl_dss_nets PRIVATE DSS_NETS_WITH_ONEDNN)
+endif()
+if(DSS_WITH_CUDA)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/cuda/cuda.cmake OPTIONAL)
+endif()
