@@ -1,0 +1,125 @@
+/*
+ * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#pragma once
+
+#include <pcl/dss/common/error.h>
+#include <pcl/dss/filters/gravity_alignment.h>
+
+#include <pcl/common/transforms.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace pcl {
+namespace dss {
+
+template <typename PointT>
+void
+GravityAlignment<PointT>::setRtilt (const Eigen::Matrix3f& Rtilt)
+{
+  if (!Rtilt.allFinite () ||
+      !(Rtilt * Rtilt.transpose ()).isApprox (Eigen::Matrix3f::Identity (), 1e-3f) || Rtilt.determinant () < 0.f)
+    DSS_THROW (InvalidInput, "pcl::dss::GravityAlignment::setRtilt", "Rtilt is not a rotation matrix");
+  fixed_rtilt_ = true;
+  estimate_ = GravityEstimate ();
+  estimate_.status = GravityStatus::OK;
+  estimate_.Rtilt = Rtilt;
+  estimate_.up = upFromRtilt (Rtilt);
+  estimate_.confidence = 1.f;
+  estimate_.message = "Rtilt given";
+}
+
+template <typename PointT>
+pcl::PointCloud<pcl::PointXYZ>::Ptr
+GravityAlignment<PointT>::makeSample () const
+{
+  auto sample = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
+  const PointCloud& in = *input_;
+  const float r2 = params_.max_range * params_.max_range;
+  const float nan = std::numeric_limits<float>::quiet_NaN ();
+  // Points stay in the camera frame here: the organised normal estimation wants z = depth. estimateGravity gets
+  // (x, z, -y) through the rotation it applies to its sampled points and normals.
+  auto keep = [&] (const PointT& p) {
+    return std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z) &&
+           p.x * p.x + p.y * p.y + p.z * p.z <= r2;
+  };
+  const bool organised = fake_indices_ && in.height > 1 &&
+                         static_cast<std::size_t> (in.width) * in.height == in.size ();
+  if (organised) {
+    const int stride = std::max (1, static_cast<int> (std::lround (static_cast<double> (in.width) /
+                                                                   std::max (1, params_.target_width))));
+    const std::uint32_t sw = (in.width + stride - 1) / stride, sh = (in.height + stride - 1) / stride;
+    sample->resize (static_cast<std::size_t> (sw) * sh);
+    sample->width = sw;
+    sample->height = sh;
+    sample->is_dense = false;
+    for (std::uint32_t v = 0; v < sh; ++v)
+      for (std::uint32_t u = 0; u < sw; ++u) {
+        const PointT& p = in.at (u * stride, v * stride);
+        auto& q = (*sample)[static_cast<std::size_t> (v) * sw + u];
+        if (keep (p)) {
+          q.x = p.x;
+          q.y = p.y;
+          q.z = p.z;
+        }
+        else
+          q.x = q.y = q.z = nan;
+      }
+  }
+  else {
+    sample->reserve (indices_->size ());
+    for (const auto i : *indices_) {
+      const PointT& p = in[static_cast<std::size_t> (i)];
+      if (keep (p))
+        sample->push_back (pcl::PointXYZ (p.x, p.y, p.z));
+    }
+    sample->width = static_cast<std::uint32_t> (sample->size ());
+    sample->height = 1;
+    sample->is_dense = true;
+  }
+  return sample;
+}
+
+template <typename PointT>
+GravityStatus
+GravityAlignment<PointT>::estimate ()
+{
+  if (fixed_rtilt_)
+    return GravityStatus::OK;
+  if (!this->initCompute ()) {
+    estimate_ = GravityEstimate ();
+    estimate_.message = "no input cloud";
+    return estimate_.status;
+  }
+  estimate_ = estimateGravity (makeSample (), params_);
+  this->deinitCompute ();
+  return estimate_.status;
+}
+
+template <typename PointT>
+void
+GravityAlignment<PointT>::applyFilter (PointCloud& output)
+{
+  if (!fixed_rtilt_) {
+    estimate_ = estimateGravity (makeSample (), params_);
+    if (estimate_.status == GravityStatus::FAILED)
+      DSS_THROW (InvalidInput, "pcl::dss::GravityAlignment::applyFilter", estimate_.message);
+    if (estimate_.status == GravityStatus::FALLBACK && !allow_fallback_)
+      DSS_THROW (InvalidInput, "pcl::dss::GravityAlignment::applyFilter",
+                 "no gravity estimate (" + estimate_.message + ") and fallback disabled");
+  }
+  Eigen::Affine3f T = Eigen::Affine3f::Identity ();
+  T.linear () = getCameraToUpright ();
+  if (fake_indices_)
+    pcl::transformPointCloud (*input_, output, T, true);
+  else
+    pcl::transformPointCloud (*input_, *indices_, output, T, true);
+}
+
+} // namespace dss
+} // namespace pcl
+
+#define PCL_INSTANTIATE_GravityAlignment(T) template class PCL_EXPORTS pcl::dss::GravityAlignment<T>;

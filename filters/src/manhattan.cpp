@@ -1,0 +1,363 @@
+/*
+ * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#include <pcl/dss/filters/manhattan.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+
+namespace pcl {
+namespace dss {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr float kDeg = static_cast<float> (kPi / 180.0);
+
+struct Support
+{
+  int h = 0, v = 0;
+};
+
+Support
+countSupport (const std::vector<Eigen::Vector3f>& n, const Eigen::Vector3f& u, float inlier_deg)
+{
+  const float cos_h = std::cos (inlier_deg * kDeg), sin_v = std::sin (inlier_deg * kDeg);
+  Support s;
+  for (const auto& m : n) {
+    const float c = std::abs (m.dot (u));
+    s.h += c > cos_h;
+    s.v += c < sin_v;
+  }
+  return s;
+}
+
+float
+score (const std::vector<Eigen::Vector3f>& n, const Eigen::Vector3f& u, float inlier_deg, float wall_weight)
+{
+  const Support s = countSupport (n, u, inlier_deg);
+  return static_cast<float> (s.h) + wall_weight * static_cast<float> (s.v);
+}
+
+} // namespace
+
+UpEstimate
+estimateUpDirection (const std::vector<Eigen::Vector3f>& normals, const Eigen::Vector3f& prior_in,
+                     const UpEstimationParams& params)
+{
+  UpEstimate out;
+  Eigen::Vector3f prior = prior_in;
+  if (!prior.allFinite () || prior.norm () < 1e-12f)
+    prior = Eigen::Vector3f::UnitZ ();
+  prior.normalize ();
+  out.up = prior;
+
+  std::vector<Eigen::Vector3f> all;
+  all.reserve (normals.size ());
+  for (const auto& n : normals) {
+    if (!n.allFinite ())
+      continue;
+    const float len = n.norm ();
+    if (!(len > 1e-6f))
+      continue;
+    all.push_back (n / len);
+  }
+  out.num_normals = static_cast<int> (all.size ());
+  if (all.empty ())
+    return out;
+
+  // Evenly strided subset for the grid searches.
+  std::vector<Eigen::Vector3f> sub;
+  const std::size_t cap = static_cast<std::size_t> (std::max (1, params.max_normals));
+  if (all.size () > cap) {
+    sub.reserve (cap);
+    const double step = static_cast<double> (all.size ()) / static_cast<double> (cap);
+    for (std::size_t i = 0; i < cap; ++i)
+      sub.push_back (all[static_cast<std::size_t> (i * step)]);
+  }
+  else
+    sub = all;
+
+  const float max_tilt = std::clamp (params.max_tilt_deg, 0.f, 90.f) * kDeg;
+  const float cstep = std::max (0.1f, params.coarse_step_deg) * kDeg;
+  const float w = params.wall_weight;
+
+  // Coarse grid over the cap around the prior (the prior itself first, so that ties keep it).
+  const Eigen::Vector3f a = prior.unitOrthogonal ();
+  const Eigen::Vector3f b = prior.cross (a);
+  Eigen::Vector3f best = prior;
+  float best_score = score (sub, prior, params.coarse_inlier_deg, w);
+  for (float theta = cstep; theta <= max_tilt + 1e-6f; theta += cstep) {
+    const int nphi = std::max (6, static_cast<int> (std::ceil (2.0 * kPi * std::sin (theta) / cstep)));
+    for (int k = 0; k < nphi; ++k) {
+      const float phi = static_cast<float> (2.0 * kPi * k / nphi);
+      const Eigen::Vector3f u =
+          std::cos (theta) * prior + std::sin (theta) * (std::cos (phi) * a + std::sin (phi) * b);
+      const float s = score (sub, u, params.coarse_inlier_deg, w);
+      if (s > best_score) {
+        best_score = s;
+        best = u;
+      }
+    }
+  }
+
+  // Fine grid around the coarse optimum.
+  {
+    const float fstep = std::max (0.05f, params.fine_step_deg) * kDeg;
+    const int K = static_cast<int> (std::ceil (cstep / fstep));
+    const Eigen::Vector3f c = best;
+    const Eigen::Vector3f ca = c.unitOrthogonal ();
+    const Eigen::Vector3f cb = c.cross (ca);
+    float fbest = -1.f;
+    for (int i = -K; i <= K; ++i)
+      for (int j = -K; j <= K; ++j) {
+        const Eigen::Vector3f u = (c + std::tan (i * fstep) * ca + std::tan (j * fstep) * cb).normalized ();
+        const float s = score (sub, u, params.fine_inlier_deg, w);
+        if (s > fbest) {
+          fbest = s;
+          best = u;
+        }
+      }
+  }
+
+  // Weighted least-squares refinement on all normals.
+  Eigen::Vector3f u = best;
+  bool constrained = true;
+  const float cos_h = std::cos (params.fine_inlier_deg * kDeg), sin_v = std::sin (params.fine_inlier_deg * kDeg);
+  for (int it = 0; it < std::max (1, params.refine_iterations); ++it) {
+    Eigen::Matrix3d M = Eigen::Matrix3d::Zero ();
+    int nh = 0, nv = 0;
+    for (const auto& n : all) {
+      const float c = std::abs (n.dot (u));
+      const Eigen::Vector3d nd = n.cast<double> ();
+      if (c > cos_h) {
+        M += Eigen::Matrix3d::Identity () - nd * nd.transpose ();
+        ++nh;
+      }
+      else if (c < sin_v) {
+        M += static_cast<double> (w) * nd * nd.transpose ();
+        ++nv;
+      }
+    }
+    if (nh + nv == 0) {
+      constrained = false;
+      break;
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es (M);
+    const Eigen::Vector3d ev = es.eigenvalues ();
+    const Eigen::Matrix3d V = es.eigenvectors ();
+    if (!(ev (1) > 0.0) || ev (0) / ev (1) > params.degenerate_ratio) {
+      // Only one direction is pinned (the eigenvector of the largest eigenvalue, e.g. one wall's normal): take the
+      // vector of the free plane closest to the prior.
+      const Eigen::Vector3f e2 = V.col (2).cast<float> ();
+      Eigen::Vector3f p = prior - prior.dot (e2) * e2;
+      if (p.norm () < 1e-6f)
+        p = u - u.dot (e2) * e2;
+      if (p.norm () < 1e-6f)
+        break;
+      u = p.normalized ();
+      constrained = false;
+    }
+    else {
+      u = V.col (0).cast<float> ().normalized ();
+      constrained = true;
+    }
+    if (u.dot (prior) < 0.f)
+      u = -u;
+  }
+  if (u.dot (prior) < 0.f)
+    u = -u;
+  out.up = u;
+  out.constrained = constrained;
+  const Support s = countSupport (all, u, params.fine_inlier_deg);
+  out.horizontal_support = s.h;
+  out.vertical_support = s.v;
+  return out;
+}
+
+Eigen::Matrix3f
+tiltRotationFromUp (const Eigen::Vector3f& up)
+{
+  if (!up.allFinite () || up.norm () < 1e-12f)
+    return Eigen::Matrix3f::Identity ();
+  const Eigen::Vector3d u = up.cast<double> ().normalized ();
+  return Eigen::Quaterniond::FromTwoVectors (u, Eigen::Vector3d::UnitZ ()).toRotationMatrix ().cast<float> ();
+}
+
+Eigen::Vector3f
+upFromRtilt (const Eigen::Matrix3f& Rtilt)
+{
+  return Rtilt.transpose () * Eigen::Vector3f::UnitZ ();
+}
+
+float
+tiltAngleBetween (const Eigen::Matrix3f& Ra, const Eigen::Matrix3f& Rb)
+{
+  const Eigen::Vector3d ua = upFromRtilt (Ra).cast<double> ();
+  const Eigen::Vector3d ub = upFromRtilt (Rb).cast<double> ();
+  return static_cast<float> (std::atan2 (ua.cross (ub).norm (), ua.dot (ub)));
+}
+
+float
+rotationAngleBetween (const Eigen::Matrix3f& Ra, const Eigen::Matrix3f& Rb)
+{
+  const Eigen::Matrix3d R = Ra.cast<double> () * Rb.cast<double> ().transpose ();
+  // angle from the quaternion of the (nearly orthonormal) relative rotation: accurate for small angles
+  const Eigen::Quaterniond q (R);
+  const double s = q.vec ().norm ();
+  return static_cast<float> (2.0 * std::atan2 (s, std::abs (q.w ())));
+}
+
+float
+wrapYawQuarter (float yaw)
+{
+  if (!std::isfinite (yaw))
+    return yaw;
+  const double q = kPi / 2.0;
+  double r = std::fmod (static_cast<double> (yaw) + q / 2.0, q);
+  if (r < 0.0)
+    r += q;
+  r -= q / 2.0;
+  float f = static_cast<float> (r);
+  if (f >= static_cast<float> (q / 2.0))
+    f -= static_cast<float> (q);
+  if (f < static_cast<float> (-q / 2.0))
+    f = static_cast<float> (-q / 2.0);
+  return f;
+}
+
+float
+yawDifferenceMod90 (float a, float b)
+{
+  return std::abs (wrapYawQuarter (a - b));
+}
+
+YawEstimate
+estimateRoomYaw (const std::vector<Eigen::Vector3f>& normals, const YawEstimationParams& params)
+{
+  YawEstimate out;
+  const double q = kPi / 2.0;
+  const double bin = std::clamp (static_cast<double> (params.bin_deg), 0.05, 45.0) * kPi / 180.0;
+  const int nb = std::max (1, static_cast<int> (std::lround (q / bin)));
+  const double binw = q / nb;
+  std::vector<double> angles;
+  angles.reserve (normals.size ());
+  std::vector<double> hist (static_cast<std::size_t> (nb), 0.0);
+  for (const auto& n : normals) {
+    if (!n.allFinite ())
+      continue;
+    const float len = n.norm ();
+    if (!(len > 1e-6f))
+      continue;
+    const Eigen::Vector3f m = n / len;
+    if (!(std::abs (m.z ()) < params.max_normal_z))
+      continue;
+    double psi = std::fmod (std::atan2 (static_cast<double> (m.y ()), static_cast<double> (m.x ())), q);
+    if (psi < 0.0)
+      psi += q;
+    int bi = static_cast<int> (psi / binw);
+    bi = std::clamp (bi, 0, nb - 1);
+    hist[static_cast<std::size_t> (bi)] += 1.0;
+    angles.push_back (psi);
+  }
+  out.num_wall_normals = static_cast<int> (angles.size ());
+  if (angles.empty ())
+    return out;
+
+  // circular triangular smoothing
+  const int sw = std::max (0, params.smooth_bins);
+  int peak = 0;
+  double peak_val = -1.0;
+  for (int i = 0; i < nb; ++i) {
+    double s = 0.0;
+    for (int k = -sw; k <= sw; ++k)
+      s += (sw + 1 - std::abs (k)) * hist[static_cast<std::size_t> (((i + k) % nb + nb) % nb)];
+    if (s > peak_val) {
+      peak_val = s;
+      peak = i;
+    }
+  }
+  double psi0 = (peak + 0.5) * binw;
+  const double win = std::max (0.1, static_cast<double> (params.refine_window_deg)) * kPi / 180.0;
+  int support = 0;
+  for (int it = 0; it < 3; ++it) {
+    double C = 0.0, S = 0.0;
+    support = 0;
+    for (const double psi : angles) {
+      double d = std::fmod (psi - psi0 + q / 2.0, q);
+      if (d < 0.0)
+        d += q;
+      d -= q / 2.0;
+      if (std::abs (d) > win)
+        continue;
+      C += std::cos (4.0 * d);
+      S += std::sin (4.0 * d);
+      ++support;
+    }
+    if (support == 0)
+      break;
+    psi0 += std::atan2 (S, C) / 4.0;
+  }
+  out.yaw = wrapYawQuarter (static_cast<float> (psi0));
+  out.support = support;
+  out.confidence = static_cast<float> (support) / static_cast<float> (angles.size ());
+  out.valid = support >= params.min_support;
+  return out;
+}
+
+bool
+findLowestLevel (const std::vector<float>& heights_in, float& level, const LevelParams& params)
+{
+  std::vector<float> h;
+  h.reserve (heights_in.size ());
+  for (const float x : heights_in)
+    if (std::isfinite (x))
+      h.push_back (x);
+  if (h.empty ())
+    return false;
+  const auto mm = std::minmax_element (h.begin (), h.end ());
+  const double lo = *mm.first, hi = *mm.second;
+  double bin = std::max (1e-4, static_cast<double> (params.bin));
+  const double max_bins = 200000.0;
+  if ((hi - lo) / bin > max_bins)
+    bin = (hi - lo) / max_bins;
+  const int nb = static_cast<int> ((hi - lo) / bin) + 1;
+  std::vector<int> hist (static_cast<std::size_t> (nb), 0);
+  for (const float x : h)
+    ++hist[static_cast<std::size_t> (std::clamp (static_cast<int> ((x - lo) / bin), 0, nb - 1))];
+  const double thr = std::max (static_cast<double> (std::max (1, params.min_count)),
+                               static_cast<double> (params.min_fraction) * static_cast<double> (h.size ()));
+  auto at = [&] (int i) { return (i < 0 || i >= nb) ? 0 : hist[static_cast<std::size_t> (i)]; };
+  int found = -1;
+  for (int i = 0; i < nb; ++i) {
+    if (at (i - 1) + at (i) + at (i + 1) >= thr) {
+      found = i;
+      break;
+    }
+  }
+  if (found < 0)
+    return false;
+  // climb to the local peak of the level
+  while (found + 1 < nb && at (found + 1) > at (found))
+    ++found;
+  const double centre = lo + (found + 0.5) * bin;
+  std::vector<float> near;
+  for (const float x : h)
+    if (std::abs (x - centre) <= 1.5 * bin)
+      near.push_back (x);
+  if (near.empty ()) {
+    level = static_cast<float> (centre);
+    return true;
+  }
+  auto mid = near.begin () + static_cast<std::ptrdiff_t> (near.size () / 2);
+  std::nth_element (near.begin (), mid, near.end ());
+  level = *mid;
+  return true;
+}
+
+} // namespace dss
+} // namespace pcl

@@ -1,0 +1,140 @@
+/*
+ * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#include "surface_normals.h"
+
+#include <pcl/features/integral_image_normal.h>
+#include <pcl/features/normal_3d_omp.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
+#include <cmath>
+
+namespace pcl {
+namespace dss {
+namespace detail {
+
+void
+computeSampleNormals (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, const NormalSampleParams& params,
+                      const Eigen::Matrix3f& R, pcl::PointCloud<pcl::PointXYZ>& points,
+                      pcl::PointCloud<pcl::Normal>& normals)
+{
+  points.clear ();
+  normals.clear ();
+  if (!cloud || cloud->empty ())
+    return;
+  pcl::PointCloud<pcl::Normal> n;
+  pcl::PointCloud<pcl::PointXYZ>::ConstPtr src = cloud;
+  const bool organised = cloud->height >= 8 && cloud->width >= 8 &&
+                         static_cast<std::size_t> (cloud->width) * cloud->height == cloud->size ();
+  if (organised) {
+    pcl::IntegralImageNormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+    ne.setNormalEstimationMethod (ne.COVARIANCE_MATRIX);
+    ne.setMaxDepthChangeFactor (params.max_depth_change);
+    ne.setNormalSmoothingSize (params.smoothing);
+    ne.setDepthDependentSmoothing (false);
+    ne.setBorderPolicy (ne.BORDER_POLICY_IGNORE);
+    ne.setInputCloud (cloud);
+    ne.compute (n);
+  }
+  else {
+    auto down = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
+    pcl::VoxelGrid<pcl::PointXYZ> vg;
+    vg.setLeafSize (params.voxel_leaf, params.voxel_leaf, params.voxel_leaf);
+    vg.setInputCloud (cloud);
+    vg.filter (*down);
+    src = down;
+    if (down->size () < 3)
+      return;
+    pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> ne (static_cast<unsigned> (std::max (1, params.threads)));
+    ne.setRadiusSearch (params.normal_radius);
+    ne.setViewPoint (0.f, 0.f, 0.f);
+    ne.setInputCloud (down);
+    ne.compute (n);
+  }
+  points.reserve (src->size ());
+  normals.reserve (src->size ());
+  for (std::size_t i = 0; i < src->size () && i < n.size (); ++i) {
+    const auto& p = (*src)[i];
+    const auto& m = n[i];
+    if (!std::isfinite (p.x) || !std::isfinite (p.y) || !std::isfinite (p.z) || !std::isfinite (m.normal_x) ||
+        !std::isfinite (m.normal_y) || !std::isfinite (m.normal_z))
+      continue;
+    Eigen::Vector3f nv (m.normal_x, m.normal_y, m.normal_z);
+    const float len = nv.norm ();
+    if (!(len > 0.5f))
+      continue;
+    // face the viewpoint at the origin
+    const Eigen::Vector3f pv = p.getVector3fMap ();
+    if (nv.dot (pv) > 0.f)
+      nv = -nv;
+    const Eigen::Vector3f pr = R * pv;
+    const Eigen::Vector3f nr = R * (nv / len);
+    points.push_back (pcl::PointXYZ (pr.x (), pr.y (), pr.z ()));
+    pcl::Normal out;
+    out.normal_x = nr.x ();
+    out.normal_y = nr.y ();
+    out.normal_z = nr.z ();
+    out.curvature = m.curvature;
+    normals.push_back (out);
+  }
+}
+
+int
+fitPlaneAlongAxis (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& points,
+                   const pcl::PointCloud<pcl::Normal>::ConstPtr& normals, const std::vector<int>& candidates,
+                   const Eigen::Vector3f& axis, float eps_angle, float distance, Eigen::Vector4f& plane,
+                   std::vector<int>* inliers_out)
+{
+  if (!points || !normals || candidates.size () < 3)
+    return 0;
+  pcl::SACSegmentationFromNormals<pcl::PointXYZ, pcl::Normal> seg;
+  seg.setOptimizeCoefficients (true);
+  seg.setModelType (pcl::SACMODEL_NORMAL_PARALLEL_PLANE);
+  seg.setMethodType (pcl::SAC_RANSAC);
+  seg.setAxis (axis.normalized ());
+  seg.setEpsAngle (eps_angle);
+  seg.setDistanceThreshold (distance);
+  seg.setNormalDistanceWeight (0.05);
+  seg.setMaxIterations (200);
+  seg.setInputCloud (points);
+  seg.setInputNormals (normals);
+  auto idx = pcl::make_shared<pcl::Indices> (candidates.begin (), candidates.end ());
+  seg.setIndices (idx);
+  pcl::PointIndices inl;
+  pcl::ModelCoefficients coeffs;
+  seg.segment (inl, coeffs);
+  if (inl.indices.empty () || coeffs.values.size () != 4)
+    return 0;
+  Eigen::Vector4f c (coeffs.values[0], coeffs.values[1], coeffs.values[2], coeffs.values[3]);
+  const float len = c.head<3> ().norm ();
+  if (!c.allFinite () || !(len > 1e-6f))
+    return 0;
+  c /= len;
+  if (c.head<3> ().dot (axis) < 0.f)
+    c = -c;
+  plane = c;
+  if (inliers_out)
+    inliers_out->assign (inl.indices.begin (), inl.indices.end ());
+  return static_cast<int> (inl.indices.size ());
+}
+
+std::vector<Eigen::Vector3f>
+toEigen (const pcl::PointCloud<pcl::Normal>& normals)
+{
+  std::vector<Eigen::Vector3f> out;
+  out.reserve (normals.size ());
+  for (const auto& n : normals) {
+    const Eigen::Vector3f v (n.normal_x, n.normal_y, n.normal_z);
+    if (v.allFinite ())
+      out.push_back (v);
+  }
+  return out;
+}
+
+} // namespace detail
+} // namespace dss
+} // namespace pcl

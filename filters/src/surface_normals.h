@@ -1,0 +1,56 @@
+/*
+ * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
+ * SPDX-License-Identifier: BSD-3-Clause
+ *
+ * Internal helpers of pcl_dss_filters (not installed): sampled surface normals and axis-constrained plane fits.
+ */
+#pragma once
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace pcl {
+namespace dss {
+namespace detail {
+
+/** \brief How normals are computed on a (sampled) cloud. */
+struct NormalSampleParams
+{
+  float voxel_leaf = 0.05f;       ///< unorganised clouds: pcl::VoxelGrid leaf (m) before normal estimation
+  float normal_radius = 0.12f;    ///< unorganised clouds: pcl::NormalEstimationOMP radius (m)
+  float smoothing = 4.f;          ///< organised clouds: integral-image smoothing size (pixels of the sample)
+  float max_depth_change = 0.05f; ///< organised clouds: depth-change factor (border detection)
+  int threads = 1;
+};
+
+/** \brief Points with finite normals.
+ *
+ * \a cloud is organised (height > 1) with z = depth along the viewing ray (camera-like frame): normals from
+ * pcl::IntegralImageNormalEstimation; or unorganised: pcl::VoxelGrid then pcl::NormalEstimationOMP. Normals face
+ * the origin (the viewpoint). Output points and normals are rotated by \a R (e.g. into the (x, z, -y) frame).
+ */
+void
+computeSampleNormals (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, const NormalSampleParams& params,
+                      const Eigen::Matrix3f& R, pcl::PointCloud<pcl::PointXYZ>& points,
+                      pcl::PointCloud<pcl::Normal>& normals);
+
+/** \brief RANSAC plane (pcl::SACSegmentationFromNormals, SACMODEL_NORMAL_PARALLEL_PLANE) among \a candidates
+ * whose normal lies within \a eps_angle (radians) of \a axis, least-squares refined. The plane normal is returned
+ * oriented along \a axis. \return the number of inliers (0 if none found). */
+int
+fitPlaneAlongAxis (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& points,
+                   const pcl::PointCloud<pcl::Normal>::ConstPtr& normals, const std::vector<int>& candidates,
+                   const Eigen::Vector3f& axis, float eps_angle, float distance, Eigen::Vector4f& plane,
+                   std::vector<int>* inliers = nullptr);
+
+/** \brief The normals of \a normals as Eigen vectors (finite ones, in order). */
+std::vector<Eigen::Vector3f>
+toEigen (const pcl::PointCloud<pcl::Normal>& normals);
+
+} // namespace detail
+} // namespace dss
+} // namespace pcl
