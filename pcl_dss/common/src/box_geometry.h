@@ -21,6 +21,8 @@ struct BoxGeometry
   double xmin, xmax, ymin, ymax; ///< footprint bounds
   double zmin, zmax;            ///< vertical extent
   double cx, cy, radius;        ///< bounding circle of the footprint
+  double ux, uy, vx, vy;        ///< the two horizontal unit axes (exactly x and y when axis_aligned)
+  double hx, hy;                ///< half extents along them
   double area;                  ///< footprint area (shoelace of fp)
   double volume;                ///< area * (zmax - zmin)
   bool axis_aligned;            ///< footprint == its bounds (yaw a multiple of 90 degrees)

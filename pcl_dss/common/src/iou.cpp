@@ -122,20 +122,48 @@ footprintLess (const detail::BoxGeometry& a, const detail::BoxGeometry& b)
   return std::lexicographical_compare (a.fp, a.fp + 8, b.fp, b.fp + 8);
 }
 
+/** Clips polygon \a in by the half-plane sign * coord[axis] <= h into \a out. */
+template <int axis>
+void
+clipHalfPlane (const FixedPoly& in, FixedPoly& out, double sign, double h)
+{
+  out.clear ();
+  const int n = in.size ();
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1 == n) ? 0 : i + 1;
+    const double pc = sign * (axis == 0 ? in.x[i] : in.y[i]), qc = sign * (axis == 0 ? in.x[j] : in.y[j]);
+    const bool pin = pc <= h, qin = qc <= h;
+    if (pin)
+      out.push (in.x[i], in.y[i]);
+    if (pin != qin) {
+      const double t = (h - pc) / (qc - pc);
+      out.push (in.x[i] + t * (in.x[j] - in.x[i]), in.y[i] + t * (in.y[j] - in.y[i]));
+    }
+  }
+}
+
+/** Area of the footprint of \a s inside the rectangle of \a c: the corners of \a s are taken into the frame of
+ * \a c, where its rectangle is [-hx, hx] x [-hy, hy], and clipped by its four sides (Sutherland-Hodgman). */
 double
 clipQuads (const detail::BoxGeometry& s, const detail::BoxGeometry& c)
 {
-  // work relative to the subject's centre: smaller numbers, less cancellation
-  const double ox = s.cx, oy = s.cy;
-  FixedPoly in, tmp;
-  for (int i = 0; i < 4; ++i)
-    in.push (s.fp[2 * i] - ox, s.fp[2 * i + 1] - oy);
-  double ccx[4], ccy[4];
+  FixedPoly p, q;
+  bool inside = true;
   for (int i = 0; i < 4; ++i) {
-    ccx[i] = c.fp[2 * i] - ox;
-    ccy[i] = c.fp[2 * i + 1] - oy;
+    const double dx = s.fp[2 * i] - c.cx, dy = s.fp[2 * i + 1] - c.cy;
+    const double lx = c.ux * dx + c.uy * dy, ly = c.vx * dx + c.vy * dy;
+    p.push (lx, ly);
+    inside = inside && std::abs (lx) <= c.hx && std::abs (ly) <= c.hy;
   }
-  return clipArea (in, tmp, ccx, ccy, 4);
+  if (inside)
+    return s.area;
+  clipHalfPlane<0> (p, q, 1.0, c.hx);
+  clipHalfPlane<0> (q, p, -1.0, c.hx);
+  clipHalfPlane<1> (p, q, 1.0, c.hy);
+  clipHalfPlane<1> (q, p, -1.0, c.hy);
+  if (p.size () < 3)
+    return 0.0;
+  return std::abs (signedArea (p)); // the frame of c may be mirrored (left-handed axes)
 }
 
 int
@@ -187,8 +215,20 @@ makeGeometry (const OrientedBox3D& b)
     g.ymax = g.cy + ey;
     const double q[8] = {g.xmin, g.ymin, g.xmax, g.ymin, g.xmax, g.ymax, g.xmin, g.ymax};
     std::copy (q, q + 8, g.fp);
+    g.ux = 1.0;
+    g.uy = 0.0;
+    g.vx = 0.0;
+    g.vy = 1.0;
+    g.hx = ex;
+    g.hy = ey;
   }
   else {
+    g.ux = ax;
+    g.uy = ay;
+    g.vx = bx;
+    g.vy = by;
+    g.hx = hx;
+    g.hy = hy;
     const double ux = ax * hx, uy = ay * hx, vx = bx * hy, vy = by * hy;
     double sx[4] = {-1, 1, 1, -1}, sy[4] = {-1, -1, 1, 1};
     if (ux * vy - uy * vx < 0.0) { // counter-clockwise whatever the handedness of the two axes
@@ -321,15 +361,38 @@ iou3dMatrix (const std::vector<OrientedBox3D>& a, const std::vector<OrientedBox3
   Eigen::MatrixXf m (na, nb);
   if (na == 0 || nb == 0)
     return m;
+  // bounds of the first set as arrays: the rejection test runs as a branch-free, vectorisable pass over a column
+  // (the same comparisons as detail::intersectionVolume, so a rejected pair is exactly one it would give 0 for)
+  std::vector<double> x0 (na), x1 (na), y0 (na), y1 (na), z0 (na), z1 (na);
+  for (long i = 0; i < na; ++i) {
+    x0[i] = ga[i].xmin;
+    x1[i] = ga[i].xmax;
+    y0[i] = ga[i].ymin;
+    y1[i] = ga[i].ymax;
+    z0[i] = ga[i].zmin;
+    z1[i] = ga[i].zmax;
+  }
   const int nt = resolveThreads (threads);
   (void)nt;
   // column by column: Eigen's storage is column-major, so each thread writes contiguous memory
-#pragma omp parallel for num_threads(nt) schedule(dynamic, 16)
-  for (long j = 0; j < nb; ++j) {
-    const detail::BoxGeometry& bj = gb[j];
-    float* col = m.data () + j * na;
-    for (long i = 0; i < na; ++i)
-      col[i] = static_cast<float> (detail::iou (ga[i], bj));
+#pragma omp parallel num_threads(nt)
+  {
+    std::vector<int> cand (na);
+#pragma omp for schedule(dynamic, 16)
+    for (long j = 0; j < nb; ++j) {
+      const detail::BoxGeometry& bj = gb[j];
+      float* col = m.data () + j * na;
+      int nc = 0;
+      for (long i = 0; i < na; ++i) {
+        const bool overlap = (x0[i] < bj.xmax) & (bj.xmin < x1[i]) & (y0[i] < bj.ymax) & (bj.ymin < y1[i]) &
+                             (z0[i] < bj.zmax) & (bj.zmin < z1[i]);
+        cand[nc] = static_cast<int> (i);
+        nc += overlap;
+        col[i] = 0.f;
+      }
+      for (int k = 0; k < nc; ++k)
+        col[cand[k]] = static_cast<float> (detail::iou (ga[cand[k]], bj));
+    }
   }
   return m;
 }

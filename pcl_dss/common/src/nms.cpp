@@ -12,57 +12,93 @@
 #include <map>
 #include <numeric>
 
+#include <Eigen/Core>
+
 namespace pcl {
 namespace dss {
 
 namespace {
 
-/** Kept boxes indexed by a uniform 2D grid over their footprint bounds, so a candidate is only compared with the
- * kept boxes whose bounds overlap its own cells. Boxes that would span more than kMaxCells cells go to a list that
- * every query scans. */
+/** True if IoU(a, b) > threshold, deciding from cheap upper bounds where they suffice: IoU <= min(v) / max(v), and
+ * the intersection is at most the overlap of the axis-aligned bounds. The exact IoU (the one iou3d returns) decides
+ * otherwise; the bounds carry a small slack so rounding never makes them disagree with it. */
+bool
+iouExceeds (const detail::BoxGeometry& a, const detail::BoxGeometry& b, double threshold)
+{
+  const double dz = std::min (a.zmax, b.zmax) - std::max (a.zmin, b.zmin);
+  if (!(dz > 0.0))
+    return false;
+  const double dx = std::min (a.xmax, b.xmax) - std::max (a.xmin, b.xmin);
+  const double dy = std::min (a.ymax, b.ymax) - std::max (a.ymin, b.ymin);
+  if (!(dx > 0.0) || !(dy > 0.0))
+    return false;
+  if (!(a.axis_aligned && b.axis_aligned)) {
+    constexpr double kSlack = 1e-9;
+    const double vmin = std::min (a.volume, b.volume), vmax = std::max (a.volume, b.volume);
+    if (vmin <= (threshold - kSlack) * vmax)
+      return false;
+    const double ib = dx * dy * dz;
+    const double ub = a.volume + b.volume - ib;
+    if (ub > 0.0 && ib <= (threshold - kSlack) * ub)
+      return false;
+  }
+  return detail::iou (a, b) > threshold;
+}
+
+/** Kept boxes indexed by a uniform 3D grid over their bounds (cell edge about the median box extent per axis), so
+ * a candidate is only compared with the kept boxes registered in the cells its own bounds touch. A box that would
+ * span more than kMaxCells cells goes to a list that every query scans. The grid has at most about 4 n cells. */
 class KeptGrid
 {
 public:
-  KeptGrid (const std::vector<detail::BoxGeometry>& g)
+  explicit KeptGrid (const std::vector<detail::BoxGeometry>& g)
   {
     if (g.empty ())
       return;
-    x0_ = y0_ = HUGE_VAL;
-    double x1 = -HUGE_VAL, y1 = -HUGE_VAL;
-    std::vector<double> ext;
-    ext.reserve (g.size ());
+    Eigen::Array3d lo = Eigen::Array3d::Constant (HUGE_VAL), hi = Eigen::Array3d::Constant (-HUGE_VAL);
+    std::vector<double> ext[3];
+    for (auto& e : ext)
+      e.reserve (g.size ());
     for (const auto& b : g) {
-      x0_ = std::min (x0_, b.xmin);
-      y0_ = std::min (y0_, b.ymin);
-      x1 = std::max (x1, b.xmax);
-      y1 = std::max (y1, b.ymax);
-      ext.push_back (std::max (b.xmax - b.xmin, b.ymax - b.ymin));
+      const Eigen::Array3d bl (b.xmin, b.ymin, b.zmin), bh (b.xmax, b.ymax, b.zmax);
+      lo = lo.min (bl);
+      hi = hi.max (bh);
+      for (int a = 0; a < 3; ++a)
+        ext[a].push_back (bh[a] - bl[a]);
     }
-    std::nth_element (ext.begin (), ext.begin () + ext.size () / 2, ext.end ());
-    double cell = ext[ext.size () / 2];
-    const double span = std::max (x1 - x0_, y1 - y0_);
-    cell = std::max (cell, span / kMaxDim);
-    if (!(cell > 0.0) || !std::isfinite (cell))
-      cell = std::max (span, 1.0);
+    const Eigen::Array3d span = (hi - lo).max (1e-9);
+    Eigen::Array3d cell;
+    for (int a = 0; a < 3; ++a) {
+      std::nth_element (ext[a].begin (), ext[a].begin () + ext[a].size () / 2, ext[a].end ());
+      const double med = ext[a][ext[a].size () / 2];
+      cell[a] = (med > 0.0 && std::isfinite (med)) ? med : span[a];
+    }
+    // cap the number of cells at about 4 n (and 2^20)
+    const double max_cells = std::min (4.0 * static_cast<double> (g.size ()) + 8.0, 1048576.0);
+    auto count = [&] () { return ((span / cell).floor () + 1.0).prod (); };
+    while (count () > max_cells)
+      cell *= 1.25;
+    origin_ = lo;
     inv_cell_ = 1.0 / cell;
-    nx_ = std::min (kMaxDim, std::max (1, static_cast<int> (std::floor ((x1 - x0_) * inv_cell_)) + 1));
-    ny_ = std::min (kMaxDim, std::max (1, static_cast<int> (std::floor ((y1 - y0_) * inv_cell_)) + 1));
-    cells_.resize (static_cast<std::size_t> (nx_) * ny_);
+    for (int a = 0; a < 3; ++a)
+      dims_[a] = static_cast<int> (std::floor (span[a] / cell[a])) + 1;
+    cells_.resize (static_cast<std::size_t> (dims_[0]) * dims_[1] * dims_[2]);
     stamp_.assign (g.size (), -1);
   }
 
   void
   insert (int id, const detail::BoxGeometry& b)
   {
-    int i0, i1, j0, j1;
-    range (b, i0, i1, j0, j1);
-    if (static_cast<long> (i1 - i0 + 1) * (j1 - j0 + 1) > kMaxCells) {
+    int r[6];
+    range (b, r);
+    if (static_cast<long> (r[1] - r[0] + 1) * (r[3] - r[2] + 1) * (r[5] - r[4] + 1) > kMaxCells) {
       large_.push_back (id);
       return;
     }
-    for (int j = j0; j <= j1; ++j)
-      for (int i = i0; i <= i1; ++i)
-        cells_[static_cast<std::size_t> (j) * nx_ + i].push_back (id);
+    for (int i = r[0]; i <= r[1]; ++i)
+      for (int j = r[2]; j <= r[3]; ++j)
+        for (int k = r[4]; k <= r[5]; ++k)
+          cells_[cellIndex (i, j, k)].push_back (id);
   }
 
   /** True if some kept box overlaps \a b with IoU above \a threshold. \a query is a unique id of this query. */
@@ -70,40 +106,47 @@ public:
   suppressed (const detail::BoxGeometry& b, int query, const std::vector<detail::BoxGeometry>& g, double threshold)
   {
     for (int id : large_)
-      if (detail::iou (g[id], b) > threshold)
+      if (iouExceeds (g[id], b, threshold))
         return true;
-    int i0, i1, j0, j1;
-    range (b, i0, i1, j0, j1);
-    for (int j = j0; j <= j1; ++j)
-      for (int i = i0; i <= i1; ++i)
-        for (int id : cells_[static_cast<std::size_t> (j) * nx_ + i]) {
-          if (stamp_[id] == query)
-            continue;
-          stamp_[id] = query;
-          if (detail::iou (g[id], b) > threshold)
-            return true;
-        }
+    int r[6];
+    range (b, r);
+    for (int i = r[0]; i <= r[1]; ++i)
+      for (int j = r[2]; j <= r[3]; ++j)
+        for (int k = r[4]; k <= r[5]; ++k)
+          for (int id : cells_[cellIndex (i, j, k)]) {
+            if (stamp_[id] == query)
+              continue;
+            stamp_[id] = query;
+            if (iouExceeds (g[id], b, threshold))
+              return true;
+          }
     return false;
   }
 
 private:
-  static constexpr int kMaxDim = 512;
   static constexpr long kMaxCells = 64;
 
-  void
-  range (const detail::BoxGeometry& b, int& i0, int& i1, int& j0, int& j1) const
+  std::size_t
+  cellIndex (int i, int j, int k) const
   {
-    auto clampi = [] (double v, int n) {
-      return static_cast<int> (std::min<double> (n - 1, std::max (0.0, std::floor (v))));
-    };
-    i0 = clampi ((b.xmin - x0_) * inv_cell_, nx_);
-    i1 = clampi ((b.xmax - x0_) * inv_cell_, nx_);
-    j0 = clampi ((b.ymin - y0_) * inv_cell_, ny_);
-    j1 = clampi ((b.ymax - y0_) * inv_cell_, ny_);
+    return (static_cast<std::size_t> (i) * dims_[1] + j) * dims_[2] + k;
   }
 
-  double x0_ = 0.0, y0_ = 0.0, inv_cell_ = 1.0;
-  int nx_ = 1, ny_ = 1;
+  void
+  range (const detail::BoxGeometry& b, int* r) const
+  {
+    const double lo[3] = {b.xmin, b.ymin, b.zmin}, hi[3] = {b.xmax, b.ymax, b.zmax};
+    for (int a = 0; a < 3; ++a) {
+      auto clampi = [&] (double v) {
+        return static_cast<int> (std::min<double> (dims_[a] - 1, std::max (0.0, std::floor (v))));
+      };
+      r[2 * a] = clampi ((lo[a] - origin_[a]) * inv_cell_[a]);
+      r[2 * a + 1] = clampi ((hi[a] - origin_[a]) * inv_cell_[a]);
+    }
+  }
+
+  Eigen::Array3d origin_ = Eigen::Array3d::Zero (), inv_cell_ = Eigen::Array3d::Ones ();
+  int dims_[3] = {1, 1, 1};
   std::vector<std::vector<int>> cells_;
   std::vector<int> large_;
   std::vector<int> stamp_;
@@ -115,8 +158,8 @@ std::vector<int>
 nms3d (const std::vector<OrientedBox3D>& boxes, float threshold, int top_k)
 {
   static const char* where = "pcl::dss::nms3d";
-  if (std::isnan (threshold))
-    DSS_THROW (InvalidInput, where, "threshold is NaN");
+  if (!(threshold >= 0.f))
+    DSS_THROW (InvalidInput, where, "IoU threshold must be >= 0 (got " + std::to_string (threshold) + ")");
   const int n = static_cast<int> (boxes.size ());
   std::vector<detail::BoxGeometry> g (boxes.size ());
   for (int i = 0; i < n; ++i) {
