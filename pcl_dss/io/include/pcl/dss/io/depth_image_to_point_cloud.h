@@ -124,6 +124,8 @@ private:
   PointFrame output_frame_ = PointFrame::CAMERA;
   float max_depth_ = 8.f;
   std::uint8_t default_rgb_[3] = {255, 255, 255};
+  bool depth_size_mismatch_ = false; ///< setInputFrame got a frame whose depth size disagrees with its camera
+  bool color_size_mismatch_ = false; ///< setInputFrame got a frame whose rgb size disagrees with its colour size
   std::vector<float> xyz_; ///< scratch: 3 floats per pixel
 };
 

@@ -1,0 +1,167 @@
+/*
+ * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#include <pcl/dss/common/error.h>
+#include <pcl/dss/io/atomic_file.h>
+
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <system_error>
+
+namespace fs = std::filesystem;
+
+namespace pcl {
+namespace dss {
+
+namespace {
+std::string
+uniqueTag ()
+{
+  static std::atomic<unsigned long> counter{0};
+  return std::to_string (static_cast<long> (::getpid ())) + "-" + std::to_string (counter++);
+}
+
+void
+ensureParent (const fs::path& p)
+{
+  const fs::path parent = p.parent_path ();
+  if (parent.empty ())
+    return;
+  std::error_code ec;
+  fs::create_directories (parent, ec);
+  if (ec || !fs::is_directory (parent))
+    throw IOError (p.string (), "cannot create parent folder " + parent.string () +
+                                    (ec ? " (" + ec.message () + ")" : ""));
+}
+} // namespace
+
+std::string
+temporaryPathFor (const std::string& path)
+{
+  const fs::path p (path);
+  // keep the extension: OpenCV and PCL choose the format from it
+  const std::string name = "." + p.stem ().string () + ".tmp-" + uniqueTag () + p.extension ().string ();
+  return (p.parent_path () / name).string ();
+}
+
+void
+atomicWrite (const std::string& path, const std::function<void (const std::string&)>& writer)
+{
+  if (path.empty ())
+    throw IOError ("<empty path>", "cannot write: empty file name");
+  ensureParent (path);
+  if (fs::is_directory (path))
+    throw IOError (path, "cannot write: it is a folder");
+  const std::string tmp = temporaryPathFor (path);
+  try {
+    writer (tmp);
+  }
+  catch (...) {
+    std::error_code ec;
+    fs::remove (tmp, ec);
+    throw;
+  }
+  std::error_code ec;
+  if (!fs::is_regular_file (tmp, ec)) {
+    fs::remove (tmp, ec);
+    throw IOError (path, "writing failed (no output was produced)");
+  }
+  fs::rename (tmp, path, ec);
+  if (ec) {
+    std::error_code ec2;
+    fs::remove (tmp, ec2);
+    throw IOError (path, "cannot rename the temporary file into place: " + ec.message ());
+  }
+}
+
+void
+atomicWriteString (const std::string& path, const std::string& data)
+{
+  atomicWrite (path, [&] (const std::string& tmp) {
+    std::ofstream f (tmp, std::ios::binary | std::ios::trunc);
+    if (!f)
+      throw IOError (path, "cannot open for writing");
+    f.write (data.data (), static_cast<std::streamsize> (data.size ()));
+    f.flush ();
+    if (!f)
+      throw IOError (path, "write failed (disk full?)");
+  });
+}
+
+void
+atomicWriteFolder (const std::string& folder, const std::function<void (const std::string&)>& writer)
+{
+  fs::path target (folder);
+  if (folder.empty ())
+    throw IOError ("<empty path>", "cannot write: empty folder name");
+  if (!target.has_filename ()) // "a/b/" -> "a/b"
+    target = target.parent_path ();
+  ensureParent (target);
+  const fs::path parent = target.parent_path ();
+  const std::string name = target.filename ().string ();
+  const fs::path tmp = parent / ("." + name + ".tmp-" + uniqueTag ());
+  std::error_code ec;
+  fs::remove_all (tmp, ec);
+  fs::create_directories (tmp, ec);
+  if (ec)
+    throw IOError (target.string (), "cannot create temporary folder " + tmp.string () + ": " + ec.message ());
+  try {
+    writer (tmp.string ());
+  }
+  catch (...) {
+    fs::remove_all (tmp, ec);
+    throw;
+  }
+  fs::path old;
+  if (fs::exists (target, ec)) {
+    if (!fs::is_directory (target, ec)) {
+      fs::remove_all (tmp, ec);
+      throw IOError (target.string (), "cannot write a folder: a file of that name exists");
+    }
+    old = parent / ("." + name + ".old-" + uniqueTag ());
+    fs::rename (target, old, ec);
+    if (ec) {
+      std::error_code ec2;
+      fs::remove_all (tmp, ec2);
+      throw IOError (target.string (), "cannot move the existing folder aside: " + ec.message ());
+    }
+  }
+  fs::rename (tmp, target, ec);
+  if (ec) {
+    std::error_code ec2;
+    if (!old.empty ())
+      fs::rename (old, target, ec2); // put the old one back
+    fs::remove_all (tmp, ec2);
+    throw IOError (target.string (), "cannot rename the temporary folder into place: " + ec.message ());
+  }
+  if (!old.empty ())
+    fs::remove_all (old, ec);
+}
+
+std::string
+readFileToString (const std::string& path)
+{
+  std::error_code ec;
+  const fs::file_status st = fs::status (path, ec);
+  if (!fs::exists (st))
+    throw IOError (path, "file not found");
+  if (!fs::is_regular_file (st))
+    throw IOError (path, "not a regular file");
+  std::ifstream f (path, std::ios::binary);
+  if (!f)
+    throw IOError (path, "cannot open for reading (permissions?)");
+  std::ostringstream ss;
+  ss << f.rdbuf ();
+  if (f.bad ())
+    throw IOError (path, "read error");
+  return ss.str ();
+}
+
+} // namespace dss
+} // namespace pcl

@@ -1,0 +1,25 @@
+/*
+ * pcl_dss: internal helpers of pcl_dss_io (not installed).
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <string>
+
+namespace pcl {
+namespace dss {
+namespace detail {
+
+/** \brief Decode an image held in memory; throws IOError naming \a source (empty, truncated PNG/JPEG, garbage). */
+cv::Mat
+decodeImage (const std::string& buffer, const std::string& source, int flags);
+
+/** \brief cv::imwrite to \a path atomically (format from the extension); throws IOError. */
+void
+encodeImageFile (const std::string& path, const cv::Mat& image);
+
+} // namespace detail
+} // namespace dss
+} // namespace pcl
