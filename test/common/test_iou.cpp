@@ -179,9 +179,10 @@ TEST (IoU, MatrixEqualsPairwise)
 {
   std::mt19937 rng (pcl::dss::test::testSeed (3));
   std::vector<OrientedBox3D> a, b;
-  for (int i = 0; i < 60; ++i)
+  // 200 x 100 pairs: enough work for the threaded path (the matrix goes parallel from 16384 pairs)
+  for (int i = 0; i < 200; ++i)
     a.push_back (pcl::dss::test::randomBox (rng, 1.5f));
-  for (int i = 0; i < 45; ++i) {
+  for (int i = 0; i < 100; ++i) {
     OrientedBox3D x = pcl::dss::test::randomBox (rng, 1.5f);
     if (i % 3 == 0) // axis-aligned ones take the fast path
       x = OrientedBox3D::fromYaw (x.centroid, (i % 4) * kPi / 2, x.half_size);
@@ -189,14 +190,14 @@ TEST (IoU, MatrixEqualsPairwise)
   }
   for (int threads : {1, 2, 0}) {
     const Eigen::MatrixXf m = iou3dMatrix (a, b, threads);
-    ASSERT_EQ (m.rows (), 60);
-    ASSERT_EQ (m.cols (), 45);
-    for (int i = 0; i < 60; ++i)
-      for (int j = 0; j < 45; ++j)
+    ASSERT_EQ (m.rows (), 200);
+    ASSERT_EQ (m.cols (), 100);
+    for (int i = 0; i < 200; ++i)
+      for (int j = 0; j < 100; ++j)
         ASSERT_EQ (m (i, j), iou3d (a[i], b[j])) << i << " " << j;
   }
   EXPECT_EQ (iou3dMatrix ({}, b).size (), 0);
-  EXPECT_EQ (iou3dMatrix (a, {}).rows (), 60);
+  EXPECT_EQ (iou3dMatrix (a, {}).rows (), 200);
 }
 
 TEST (IoU, AxisAlignedFastPathAgreesWithClipping)

@@ -374,8 +374,8 @@ iou3dMatrix (const std::vector<OrientedBox3D>& a, const std::vector<OrientedBox3
   }
   const int nt = resolveThreads (threads);
   (void)nt;
-  // column by column: Eigen's storage is column-major, so each thread writes contiguous memory
-#pragma omp parallel num_threads(nt)
+  // column by column (threads only where there is enough work to pay for them): Eigen's storage is column-major, so each thread writes contiguous memory
+#pragma omp parallel num_threads(nt) if (na * nb >= 16384)
   {
     std::vector<int> cand (na);
 #pragma omp for schedule(dynamic, 16)
