@@ -4,7 +4,10 @@ file(GLOB _dss_nets_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${C
 dss_add_library(nets
   SOURCES ${_dss_nets_srcs}
   PUBLIC_DEPS pcl_dss_common Eigen3::Eigen nlohmann_json::nlohmann_json)
-target_include_directories(pcl_dss_nets PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# dss_add_library is called from nets/src, so the public include folder nets/include is added here
+target_include_directories(pcl_dss_nets PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/../include>
+                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/../include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 if(OpenMP_CXX_FOUND)
   target_link_libraries(pcl_dss_nets PRIVATE OpenMP::OpenMP_CXX)
 endif()

@@ -197,7 +197,7 @@ public:
   }
 
 protected:
-  /** \brief "[pcl::dss::<cls>::<fn>] layer 'name' (Type): " prefix for messages. */
+  /** \brief "[pcl::dss::<fn>] layer 'name' (Type): " prefix for messages (throw InvalidInput (where ("Conv::reshape") + "...")). */
   std::string
   where (const char* fn) const;
 

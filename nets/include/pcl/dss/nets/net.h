@@ -35,8 +35,10 @@ namespace dss {
  *
  * Every blob is produced by exactly one layer (no in-place layers; Conv/InnerProduct fuse "relu": true instead).
  * The layers are topologically sorted; a cycle, an unknown type, a missing bottom, a duplicate top or a shape that
- * does not fit throws InvalidInput naming the layer. In Phase::Test no diffs are allocated and activations whose
- * last consumer has run share storage (a static plan made at reshape()).
+ * does not fit throws InvalidInput naming the layer. A blob read by several layers gets an automatic "Split" layer
+ * (named "<blob>_split", tops "<blob>_split_<i>") so that backward sums the gradients. In Phase::Test no diffs are
+ * allocated and activations whose last consumer has run share storage (a static plan made at reshape()), so after
+ * forward() only inputs, outputs and keepBlobs() hold valid values. One net runs on one thread at a time.
  */
 class Net
 {
@@ -104,6 +106,10 @@ public:
   /** \brief Re-infer every shape from the current input shapes and re-plan memory. */
   void
   reshape ();
+  /** \brief In Phase::Test, keep these blobs' values after forward() (by default only inputs and outputs keep
+   *  theirs; other activations share storage once consumed). Re-plans memory. */
+  void
+  keepBlobs (const std::vector<std::string>& names);
 
   /** \brief Run every layer forward; returns the weighted sum of the loss layers' losses (0 without any). */
   float
@@ -170,6 +176,8 @@ private:
     std::vector<Blob*> bottoms, tops;
     std::vector<bool> propagate;
     float loss_weight = 0.f;
+    bool input = false;
+    bool run_backward = false;
   };
   void
   build (const nlohmann::json& spec);
@@ -184,7 +192,7 @@ private:
   std::map<std::string, Blob::Ptr> blobs_;
   std::vector<std::string> order_;
   std::vector<std::string> inputs_, outputs_;
-  std::vector<Storage::Ptr> pool_;
+  std::vector<std::string> keep_;
 };
 
 } // namespace dss
