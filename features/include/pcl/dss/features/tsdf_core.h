@@ -1,0 +1,91 @@
+/*
+ * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#pragma once
+
+#include <pcl/dss/common/box.h>
+#include <pcl/dss/common/camera.h>
+#include <pcl/dss/common/frame.h>
+#include <pcl/dss/features/tsdf_volume.h>
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <vector>
+
+namespace pcl {
+namespace dss {
+
+/** \brief The observed frame the TSDF is computed from, in plain arrays (no PCL).
+ *
+ * \a points is organised: one xyz triple per depth pixel (row-major, camera.width x camera.height), in the frame
+ * the grids are given in (the upright frame), NaN where depth is missing. The observed depth of a pixel is the
+ * camera-frame z of its point. \a world_to_camera maps those points into the camera frame of \a camera (x right,
+ * y down, z forward): for upright points it is camera.cameraToUpright()^T with zero translation.
+ */
+struct TSDFFrame
+{
+  const float* points = nullptr;            ///< 3 floats per pixel, organised, NaN = missing
+  const std::uint8_t* rgb = nullptr;        ///< optional 3 bytes per pixel (needed by DIRECTIONAL_RGB)
+  CameraModel camera;                       ///< intrinsics and image size (pixel_offset honoured)
+  Eigen::Matrix3f world_to_camera = Eigen::Matrix3f::Identity (); ///< rotation points -> camera frame
+  Eigen::Vector3f world_to_camera_t = Eigen::Vector3f::Zero ();  ///< translation points -> camera frame
+
+  /** \brief Number of pixels (= points). */
+  std::size_t
+  numPixels () const
+  {
+    return static_cast<std::size_t> (camera.width) * camera.height;
+  }
+
+  EIGEN_MAKE_ALIGNED_OPERATOR_NEW
+};
+
+/** \brief Options of a TSDF computation. */
+struct TSDFOptions
+{
+  TSDFEncoding encoding = TSDFEncoding::DIRECTIONAL; ///< channels to compute
+  float truncation = 2.f;                            ///< truncation in voxels (the paper: 2 x voxel size)
+  bool half = false;                                 ///< store IEEE half instead of float
+  int threads = 0;                                   ///< CPU threads (0 = OpenMP default)
+};
+
+/** \brief Largest number of grids in one call (the RPN gives 2000 proposals). */
+constexpr std::size_t kMaxTSDFGrids = 100000;
+/** \brief Largest number of voxels along one grid axis. */
+constexpr int kMaxTSDFDim = 2048;
+
+/** \brief Check a frame, grids and options; throws InvalidInput naming the problem (empty or all-NaN cloud,
+ * bad camera, grid with a non-positive or non-finite voxel size, non-orthonormal axes, dims out of range, too
+ * many values, bad truncation, DIRECTIONAL_RGB without colour). \a where names the caller in the message. */
+void
+validateTSDFInput (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::Vector3i& dims,
+                   const TSDFOptions& opt, const char* where);
+
+/** \brief Grids for oriented boxes: each box padded by \a padding, \a dims voxels along its basis rows. Throws
+ * InvalidInput (with the box's index) for a box with a NaN/inf value, a non-positive half size, a basis that is not
+ * orthonormal, or a non-positive/non-finite padding. */
+TSDFGridVector
+gridsFromBoxes (const OrientedBox3DVector& boxes, float padding, const Eigen::Vector3i& dims);
+
+/** \brief The CPU TSDF (exact nearest point through a uniform cell grid, OpenMP over voxels).
+ *
+ * Per voxel: the nearest observed point within the truncation radius mu = truncation x largest voxel edge (ties:
+ * lowest pixel index); channels as documented in TSDFVolume; sign -1 where the voxel centre projects onto a pixel
+ * whose observed depth is smaller than the voxel's camera depth, +1 otherwise (in front, outside the image or
+ * missing depth). No point within mu: all distance channels +-truncation, colour 0.
+ * \throws InvalidInput (see validateTSDFInput)
+ */
+void
+computeTSDF (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::Vector3i& dims,
+             const TSDFOptions& opt, TSDFVolume& out);
+
+/** \brief Fit pinhole intrinsics to an organised cloud in the camera frame (least squares on u = fx x/z + cx and
+ * v = fy y/z + cy over the valid points, pixel_offset 0), for clouds that come without a camera (PCD). Throws
+ * InvalidInput if fewer than 16 valid points or a degenerate fit. */
+CameraModel
+estimateCameraFromOrganized (const float* xyz, int width, int height);
+
+} // namespace dss
+} // namespace pcl

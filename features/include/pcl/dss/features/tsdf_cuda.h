@@ -1,0 +1,72 @@
+/*
+ * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#pragma once
+
+#include <pcl/dss/features/tsdf_core.h>
+#include <pcl/dss/features/tsdf_volume.h>
+
+#include <memory>
+
+namespace pcl {
+namespace dss {
+
+/** \brief The CUDA TSDF: the same function as computeTSDF (bit-for-bit in float, up to rounding in half), with the
+ * cell grid built on the GPU (points sorted by cell with cub) and one thread per voxel, z fastest (coalesced).
+ *
+ * Keeps its device buffers between calls: upload a frame once, then run any number of grid batches. Work is
+ * queued on the legacy default stream; \ref run returns without waiting. Throws pcl::dss::Exception on a CUDA
+ * error and InvalidInput on bad input (see validateTSDFInput).
+ */
+class TSDFCudaContext
+{
+public:
+  using Ptr = std::shared_ptr<TSDFCudaContext>;
+  using ConstPtr = std::shared_ptr<const TSDFCudaContext>;
+
+  TSDFCudaContext ();
+  ~TSDFCudaContext ();
+  TSDFCudaContext (const TSDFCudaContext&) = delete;
+  TSDFCudaContext&
+  operator= (const TSDFCudaContext&) = delete;
+
+  /** \brief True if a CUDA device can be used (false on machines without a GPU or driver). */
+  static bool
+  deviceAvailable ();
+
+  /** \brief Copy the frame's points (and colour) to the device. The frame is remembered for \ref run (its camera
+   * and transform; the host arrays are not read again). */
+  void
+  upload (const TSDFFrame& frame);
+
+  /** \brief Queue the TSDF of \a grids for the uploaded frame (cell grid build + voxel kernel); the result stays
+   * on the device until \ref download. */
+  void
+  run (const TSDFGridVector& grids, const Eigen::Vector3i& dims, const TSDFOptions& opt);
+
+  /** \brief Wait for the queued work and copy the last result into \a out (metadata included). */
+  void
+  download (TSDFVolume& out);
+
+  /** \brief Wait for the queued work. */
+  void
+  synchronize ();
+
+  /** \brief upload + run + download. */
+  void
+  compute (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::Vector3i& dims, const TSDFOptions& opt,
+           TSDFVolume& out);
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/** \brief One-shot CUDA TSDF (creates a context). */
+void
+computeTSDFCuda (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::Vector3i& dims,
+                 const TSDFOptions& opt, TSDFVolume& out);
+
+} // namespace dss
+} // namespace pcl

@@ -1,0 +1,213 @@
+/*
+ * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
+ * SPDX-License-Identifier: BSD-3-Clause
+ *
+ * The per-voxel TSDF arithmetic, shared verbatim by the CPU core (g++) and the CUDA kernels (nvcc, built with
+ * -fmad=false) so that both give the same floats. Plain POD structs and raw pointers only: no Eigen, PCL or OpenCV.
+ */
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#if defined(__CUDACC__)
+#define DSS_HD __host__ __device__ __forceinline__
+#else
+#define DSS_HD inline
+#endif
+
+namespace pcl {
+namespace dss {
+namespace detail {
+
+/** \brief Encodings as integers (same order as pcl::dss::TSDFEncoding). */
+enum : int
+{
+  kEncDirectional = 0,
+  kEncProjectiveDirectional = 1,
+  kEncSingle = 2,
+  kEncDirectionalRGB = 3
+};
+
+/** \brief One oriented voxel grid: voxel (i, j, k) has its centre at origin + axes^T * ((i, j, k) + 0.5) * voxel. */
+struct TSDFGridPOD
+{
+  float origin[3]; ///< world position of the grid's minimum corner (m)
+  float axes[9];   ///< row-major 3x3, rows = the grid's unit axes in the world frame
+  float voxel[3];  ///< voxel edge along each grid axis (m)
+};
+
+/** \brief Pinhole camera with the world-to-camera rigid transform; u = fx * x / z + cx (0-based pixel centres). */
+struct TSDFCameraPOD
+{
+  float fx, fy, cx, cy; ///< cx, cy already include the pixel offset (cx - pixel_offset)
+  int width, height;
+  float R[9]; ///< row-major world -> camera rotation
+  float t[3]; ///< world -> camera translation
+};
+
+/** \brief The uniform cell grid that buckets the points (cells of edge \a cell, origin \a lo). */
+struct TSDFCellGridPOD
+{
+  float lo[3];
+  float cell;
+  int n[3];
+};
+
+/** \brief Everything a voxel needs besides the point arrays. */
+struct TSDFParamsPOD
+{
+  int encoding;
+  int channels;
+  int dims[3];
+  float truncation; ///< in voxels (the paper: 2)
+};
+
+/** \brief A point as stored in the sorted cell arrays: x, y, z and the original (pixel) index. */
+struct alignas (16) TSDFPoint
+{
+  float x, y, z;
+  int idx;
+};
+
+/** \brief Number of channels of an encoding (0 for an unknown one). */
+DSS_HD int
+encodingChannels (int enc)
+{
+  return enc == kEncDirectional || enc == kEncProjectiveDirectional ? 3
+         : enc == kEncSingle                                        ? 1
+         : enc == kEncDirectionalRGB                                ? 6
+                                                                    : 0;
+}
+
+DSS_HD float
+maxVoxel (const TSDFGridPOD& g)
+{
+  return fmaxf (g.voxel[0], fmaxf (g.voxel[1], g.voxel[2]));
+}
+
+/** \brief World centre of voxel (i, j, k) of grid \a g. */
+DSS_HD void
+voxelCenter (const TSDFGridPOD& g, int i, int j, int k, float* v)
+{
+  const float l0 = (static_cast<float> (i) + 0.5f) * g.voxel[0];
+  const float l1 = (static_cast<float> (j) + 0.5f) * g.voxel[1];
+  const float l2 = (static_cast<float> (k) + 0.5f) * g.voxel[2];
+  for (int a = 0; a < 3; ++a)
+    v[a] = g.origin[a] + g.axes[0 + a] * l0 + g.axes[3 + a] * l1 + g.axes[6 + a] * l2;
+}
+
+/** \brief Cell coordinate of a position along one axis (may be outside [0, n)). */
+DSS_HD int
+cellCoord (float p, float lo, float cell)
+{
+  return static_cast<int> (floorf ((p - lo) / cell));
+}
+
+/** \brief Sign of a voxel: -1 if it projects onto a pixel with an observed depth smaller than its own, else +1
+ * (in front of the surface, outside the image, behind the camera or missing depth: free/unknown). Also returns the
+ * pixel index (or -1) for the projective encoding. */
+DSS_HD float
+voxelSign (const float* v, const TSDFCameraPOD& cam, const float* depth, int& pixel)
+{
+  pixel = -1;
+  const float xc = cam.R[0] * v[0] + cam.R[1] * v[1] + cam.R[2] * v[2] + cam.t[0];
+  const float yc = cam.R[3] * v[0] + cam.R[4] * v[1] + cam.R[5] * v[2] + cam.t[1];
+  const float zc = cam.R[6] * v[0] + cam.R[7] * v[1] + cam.R[8] * v[2] + cam.t[2];
+  if (!(zc > 1e-6f))
+    return 1.f;
+  const float u = floorf (cam.fx * xc / zc + cam.cx + 0.5f);
+  const float w = floorf (cam.fy * yc / zc + cam.cy + 0.5f);
+  if (!(u >= 0.f && u < static_cast<float> (cam.width) && w >= 0.f && w < static_cast<float> (cam.height)))
+    return 1.f;
+  const int pix = static_cast<int> (w) * cam.width + static_cast<int> (u);
+  pixel = pix;
+  const float d = depth[pix];
+  return d > 0.f && zc > d ? -1.f : 1.f;
+}
+
+/** \brief Squared distance without fused multiply-add (the same float on CPU and GPU). */
+DSS_HD float
+dist2 (float dx, float dy, float dz)
+{
+#if defined(__CUDA_ARCH__)
+  return __fadd_rn (__fadd_rn (__fmul_rn (dx, dx), __fmul_rn (dy, dy)), __fmul_rn (dz, dz));
+#else
+  return dx * dx + dy * dy + dz * dz;
+#endif
+}
+
+/** \brief Nearest point to \a v within \a mu among the bucketed points (ties: lowest index). Returns its index in
+ * the sorted array or -1. */
+DSS_HD int
+nearestPoint (const float* v, float mu, const TSDFCellGridPOD& cg, const int* cell_start, const int* cell_end,
+              const TSDFPoint* pts, float& best_d2)
+{
+  int lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = cellCoord (v[a] - mu, cg.lo[a], cg.cell);
+    hi[a] = cellCoord (v[a] + mu, cg.lo[a], cg.cell);
+    lo[a] = lo[a] < 0 ? 0 : lo[a];
+    hi[a] = hi[a] >= cg.n[a] ? cg.n[a] - 1 : hi[a];
+    if (lo[a] > hi[a])
+      return -1;
+  }
+  best_d2 = mu * mu;
+  int best = -1, best_idx = 0x7fffffff;
+  for (int cx = lo[0]; cx <= hi[0]; ++cx)
+    for (int cy = lo[1]; cy <= hi[1]; ++cy) {
+      const int base = (cx * cg.n[1] + cy) * cg.n[2];
+      for (int cz = lo[2]; cz <= hi[2]; ++cz) {
+        const int s = cell_start[base + cz], e = cell_end[base + cz];
+        for (int p = s; p < e; ++p) {
+          const TSDFPoint q = pts[p];
+          const float d2 = dist2 (q.x - v[0], q.y - v[1], q.z - v[2]);
+          if (d2 < best_d2 || (d2 == best_d2 && q.idx < best_idx)) {
+            best_d2 = d2;
+            best = p;
+            best_idx = q.idx;
+          }
+        }
+      }
+    }
+  return best;
+}
+
+/** \brief Write the channels of one voxel. \a found: a surface point \a q (world) within the truncation radius,
+ * with colour \a rgb (3 bytes, may be null). out(c) = out[c * stride]. */
+template <typename Store>
+DSS_HD void
+writeVoxel (const TSDFGridPOD& g, const TSDFParamsPOD& prm, const float* v, float sign, bool found,
+            const float* q, const std::uint8_t* rgb, Store store)
+{
+  const float T = prm.truncation;
+  if (prm.encoding == kEncSingle) {
+    float val = T;
+    if (found) {
+      const float d = sqrtf (dist2 (q[0] - v[0], q[1] - v[1], q[2] - v[2])) / maxVoxel (g);
+      val = d < T ? d : T;
+    }
+    store (0, sign * val);
+    return;
+  }
+  float dw[3] = {0.f, 0.f, 0.f};
+  if (found)
+    for (int a = 0; a < 3; ++a)
+      dw[a] = q[a] - v[a];
+  for (int a = 0; a < 3; ++a) {
+    float val = T;
+    if (found) {
+      const float dl = g.axes[3 * a + 0] * dw[0] + g.axes[3 * a + 1] * dw[1] + g.axes[3 * a + 2] * dw[2];
+      const float d = fabsf (dl) / g.voxel[a];
+      val = d < T ? d : T;
+    }
+    store (a, sign * val);
+  }
+  if (prm.encoding == kEncDirectionalRGB)
+    for (int c = 0; c < 3; ++c)
+      store (3 + c, found && rgb ? static_cast<float> (rgb[c]) / 255.f : 0.f);
+}
+
+} // namespace detail
+} // namespace dss
+} // namespace pcl

@@ -1,0 +1,148 @@
+/*
+ * pcl_dss: tests of pcl/dss/features/tsdf_cuda.h: the CUDA TSDF equals the CPU core (no PCL; skips without a GPU).
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#include "tsdf_test_utils.h"
+
+#include <cuda_runtime_api.h>
+#include <dss_test_utils.h>
+
+#include <pcl/dss/common/error.h>
+#include <pcl/dss/features/tsdf_core.h>
+#include <pcl/dss/features/tsdf_cuda.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+using namespace pcl::dss;
+using namespace pcl::dss::test;
+
+namespace {
+
+/** Max |gpu - cpu| over all values, and the number of values differing by more than \a tol. */
+std::pair<double, std::size_t>
+compare (const TSDFVolume& gpu, const TSDFVolume& cpu, double tol_abs, double tol_rel)
+{
+  EXPECT_EQ (gpu.size (), cpu.size ());
+  double mx = 0.0;
+  std::size_t bad = 0;
+  for (std::size_t i = 0; i < std::min (gpu.size (), cpu.size ()); ++i) {
+    const double a = gpu.at (i), b = cpu.at (i);
+    const double d = std::abs (a - b);
+    if (!(d <= tol_abs + tol_rel * std::abs (b)))
+      ++bad;
+    mx = std::max (mx, std::isnan (d) ? 1e30 : d);
+  }
+  return {mx, bad};
+}
+
+} // namespace
+
+TEST (TSDFCuda, NoDeviceIsReportedNotCrashed)
+{
+  // Works with and without a GPU: deviceAvailable never throws, and a context throws a clear error without one.
+  if (TSDFCudaContext::deviceAvailable ()) {
+    EXPECT_NO_THROW (TSDFCudaContext ());
+  }
+  else {
+    EXPECT_THROW (TSDFCudaContext (), pcl::dss::Exception);
+  }
+}
+
+class TSDFCudaEncodings : public ::testing::TestWithParam<std::tuple<TSDFEncoding, bool>>
+{};
+
+TEST_P (TSDFCudaEncodings, SceneAndBoxesEqualCPU)
+{
+  DSS_SKIP_WITHOUT_GPU ();
+  const TSDFEncoding enc = std::get<0> (GetParam ());
+  const bool half = std::get<1> (GetParam ());
+  const unsigned seed = testSeed (77);
+  const SyntheticFrame s = makeSyntheticFrame (160, 120, seed);
+  std::mt19937 rng (seed);
+  TSDFOptions opt;
+  opt.encoding = enc;
+  opt.half = half;
+  TSDFCudaContext ctx;
+  ctx.upload (s.frame ());
+
+  // scene grid (room-turned) and a batch of boxes, poisoned outputs in between
+  VoxelGrid vg;
+  vg.voxel_size = 0.05f;
+  vg.dims = Eigen::Vector3i (64, 72, 40);
+  vg.origin = Eigen::Vector3f (-1.6f, 0.3f, -1.4f);
+  const TSDFGridVector scene = {TSDFGrid::fromVoxelGrid (vg, 0.2f)};
+  const Eigen::Vector3i bdims (30, 30, 30);
+  const TSDFGridVector boxes = gridsFromBoxes (randomBoxes (s.points, 50, rng), 1.25f, bdims);
+  for (int which = 0; which < 2; ++which) {
+    const TSDFGridVector& grids = which == 0 ? scene : boxes;
+    const Eigen::Vector3i dims = which == 0 ? vg.dims : bdims;
+    TSDFVolume cpu, gpu;
+    computeTSDF (s.frame (), grids, dims, opt, cpu);
+    gpu.data.assign (cpu.size (), std::numeric_limits<float>::quiet_NaN ());
+    ctx.run (grids, dims, opt);
+    ctx.download (gpu);
+    ASSERT_EQ (gpu.half, half);
+    ASSERT_EQ (gpu.channels, cpu.channels);
+    ASSERT_EQ (gpu.size (), cpu.size ());
+    // float: the same arithmetic (shared code, no FMA) -> within 1e-4 voxel units; half: both round the same float
+    const auto r = half ? compare (gpu, cpu, 1e-3, 1e-3) : compare (gpu, cpu, 1e-4, 0.0);
+    EXPECT_EQ (r.second, 0u) << (which ? "boxes" : "scene") << ": max abs diff " << r.first << " seed " << seed;
+    RecordProperty (which ? "max_abs_diff_boxes" : "max_abs_diff_scene", std::to_string (r.first));
+    // some voxels must be near a surface and some behind, or the test says little
+    std::size_t neg = 0, near = 0;
+    for (std::size_t i = 0; i < cpu.voxelsPerGrid (); ++i) {
+      const float v = cpu.at (i);
+      neg += v < 0.f;
+      near += std::abs (v) < cpu.truncation;
+    }
+    if (which == 0) {
+      EXPECT_GT (neg, 0u);
+      EXPECT_GT (near, 0u);
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P (All, TSDFCudaEncodings,
+                          ::testing::Combine (::testing::Values (TSDFEncoding::DIRECTIONAL,
+                                                                 TSDFEncoding::PROJECTIVE_DIRECTIONAL,
+                                                                 TSDFEncoding::SINGLE, TSDFEncoding::DIRECTIONAL_RGB),
+                                              ::testing::Bool ()),
+                          [] (const ::testing::TestParamInfo<std::tuple<TSDFEncoding, bool>>& i) {
+                            return encodingName (std::get<0> (i.param)) + (std::get<1> (i.param) ? "_half" : "_float");
+                          });
+
+TEST (TSDFCuda, FullSizeSceneGridEqualsCPU)
+{
+  DSS_SKIP_WITHOUT_GPU ();
+  const SyntheticFrame s = makeSyntheticFrame (640, 480, testSeed (88));
+  const VoxelGrid vg = VoxelGrid::sceneDefault ();
+  const TSDFGridVector grids = {TSDFGrid::fromVoxelGrid (vg)};
+  TSDFOptions opt;
+  TSDFVolume cpu, gpu;
+  computeTSDF (s.frame (), grids, vg.dims, opt, cpu);
+  computeTSDFCuda (s.frame (), grids, vg.dims, opt, gpu);
+  const auto r = compare (gpu, cpu, 1e-4, 0.0);
+  EXPECT_EQ (r.second, 0u) << "max abs diff " << r.first;
+}
+
+TEST (TSDFCuda, InvalidInputThrows)
+{
+  DSS_SKIP_WITHOUT_GPU ();
+  const SyntheticFrame s = makeSyntheticFrame (32, 24, 5);
+  TSDFCudaContext ctx;
+  TSDFVolume out;
+  EXPECT_THROW (ctx.run ({TSDFGrid ()}, Eigen::Vector3i (4, 4, 4), TSDFOptions ()), InvalidInput); // no frame
+  EXPECT_THROW (ctx.download (out), InvalidInput);
+  std::vector<float> nan (s.points.size (), std::numeric_limits<float>::quiet_NaN ());
+  TSDFFrame f = s.frame ();
+  f.points = nan.data ();
+  EXPECT_THROW (ctx.upload (f), InvalidInput);
+  ctx.upload (s.frame ());
+  TSDFGrid bad;
+  bad.voxel_size.x () = 0.f;
+  EXPECT_THROW (ctx.run ({bad}, Eigen::Vector3i (4, 4, 4), TSDFOptions ()), InvalidInput);
+  EXPECT_THROW (ctx.run ({TSDFGrid ()}, Eigen::Vector3i (0, 4, 4), TSDFOptions ()), InvalidInput);
+}
