@@ -1,0 +1,950 @@
+/*
+ * pcl_dss: the CUDA backend's layers and makeCUDABackend.
+ * SPDX-License-Identifier: BSD-3-Clause
+ *
+ * Same Layer protocol, geometry and parameters as the CPU backend (Conv / Pool / InnerProduct reuse the shared
+ * geometry bases of cpu/cpu_layers.h); activations live on the GPU in the backend's storage dtype, parameters in
+ * float32 on the GPU (master weights). Weights are cast to the storage dtype before each forward when that is not
+ * float32; parameter gradients are computed in the storage dtype and accumulated into the float32 diffs.
+ */
+#include "cpu/cpu_layers.h"
+#include "cuda/cuda_ops.h"
+#include "param_utils.h"
+
+#include <pcl/dss/common/error.h>
+#include <pcl/dss/nets/cuda_backend.h>
+
+#include <cuda_runtime_api.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <sstream>
+
+namespace pcl {
+namespace dss {
+namespace cuda {
+namespace {
+
+ElemType
+elem (DType t)
+{
+  switch (t) {
+  case DType::Float16:
+    return ElemType::F16;
+  case DType::BFloat16:
+    return ElemType::BF16;
+  default:
+    return ElemType::F32;
+  }
+}
+
+/** \a t on the GPU as \a dtype: *t itself when it already is, else a converted copy. */
+Tensor
+onDevice (const Tensor& t, DType dtype)
+{
+  Tensor r = t.device () == Device::CUDA ? t : t.to (Device::CUDA);
+  return r.dtype () == dtype ? r : r.cast (dtype);
+}
+
+/** Device pointer of a CUDA tensor of the expected dtype; InvalidInput otherwise (e.g. a blob the Net put on the
+ * host). */
+const void*
+cptr (const Tensor& t, DType dtype, const std::string& where)
+{
+  if (t.empty ())
+    return nullptr;
+  if (t.device () != Device::CUDA || t.dtype () != dtype)
+    throw InvalidInput (where + "expected a " + toString (dtype) + " CUDA tensor, got " + t.toString ());
+  return t.raw ();
+}
+void*
+mptr (Tensor& t, DType dtype, const std::string& where)
+{
+  if (t.empty ())
+    return nullptr;
+  if (t.device () != Device::CUDA || t.dtype () != dtype)
+    throw InvalidInput (where + "expected a " + toString (dtype) + " CUDA tensor, got " + t.toString ());
+  return t.raw ();
+}
+
+/** Resize a top to \a shape in storage dtype on the GPU. */
+void
+setTop (Blob* top, const Shape& shape, DType dtype)
+{
+  top->data.resize (shape, dtype, Device::CUDA);
+}
+
+/** Move a parameter blob (created on the host by the shared bases) to the GPU once. */
+void
+paramToDevice (Blob& b)
+{
+  if (!b.data.empty () && b.data.device () != Device::CUDA)
+    b.data = b.data.to (Device::CUDA).cast (DType::Float32);
+  if (!b.diff.empty () && b.diff.device () != Device::CUDA)
+    b.diff = b.diff.to (Device::CUDA).cast (DType::Float32);
+}
+
+/** A growing device buffer owned by one layer (argmax indices, casted weights). */
+class DeviceBuffer
+{
+public:
+  DeviceBuffer () = default;
+  ~DeviceBuffer () { deviceFree (ptr_); }
+  DeviceBuffer (const DeviceBuffer&) = delete;
+  DeviceBuffer&
+  operator= (const DeviceBuffer&) = delete;
+  void*
+  get (std::size_t bytes)
+  {
+    if (bytes > bytes_) {
+      deviceFree (ptr_);
+      ptr_ = nullptr;
+      bytes_ = 0;
+      ptr_ = deviceMalloc (bytes);
+      bytes_ = bytes;
+    }
+    return ptr_;
+  }
+  std::size_t
+  bytes () const
+  {
+    return bytes_;
+  }
+
+private:
+  void* ptr_ = nullptr;
+  std::size_t bytes_ = 0;
+};
+
+/** The float32 master parameter as the storage dtype (itself for float32). */
+const void*
+paramAs (const Tensor& p, DType storage, DeviceBuffer& buf)
+{
+  if (p.empty ())
+    return nullptr;
+  if (storage == DType::Float32)
+    return p.raw ();
+  void* d = buf.get (static_cast<std::size_t> (p.numel ()) * dtypeSize (storage));
+  cast (ElemType::F32, p.raw (), elem (storage), d, p.numel ());
+  return d;
+}
+
+/** Accumulate a parameter gradient computed in the storage dtype (scratch slot 3) into the float32 diff. */
+void
+accumulateParamGrad (DType storage, const void* grad, Tensor& diff)
+{
+  castAccumulate (elem (storage), grad, ElemType::F32, diff.raw (), diff.numel (), 1.f);
+}
+
+/** The loss_weight a Net put into a loss top's diff (1 when there is none). */
+float
+lossWeight (const Blob& top)
+{
+  if (top.diff.empty ())
+    return 1.f;
+  return top.diff.toVector ()[0];
+}
+
+void
+writeLoss (Blob* top, float value)
+{
+  top->data.resize ({1}, DType::Float32, Device::CUDA);
+  copyToDevice (top->data.raw (), &value, sizeof (float));
+}
+
+// ------------------------------------------------------------------------------------------------ Conv
+class CudaConv : public cpu::ConvBase
+{
+public:
+  CudaConv (const LayerSpec& s, DType storage) : ConvBase (s), storage_ (storage) {}
+  void
+  reshape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
+  {
+    ConvBase::reshape (bottom, top);
+    setTop (top[0], top[0]->data.shape (), storage_);
+    paramToDevice (weight_);
+    paramToDevice (bias_blob_);
+    const int off = 3 - spatial_;
+    shape_.nd = spatial_;
+    shape_.n = n_;
+    shape_.c = c_;
+    shape_.k = num_output_;
+    for (int i = 0; i < spatial_; ++i) {
+      shape_.in[i] = in_[off + i];
+      shape_.kernel[i] = k_[off + i];
+      shape_.stride[i] = s_[off + i];
+      shape_.pad[i] = p_[off + i];
+      shape_.out[i] = out_[off + i];
+    }
+  }
+  void
+  forward (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
+  {
+    const std::string w = where ("CudaConv::forward");
+    const void* x = cptr (bottom[0]->data, storage_, w);
+    void* y = mptr (top[0]->data, storage_, w);
+    const void* wt = paramAs (weight_.data, storage_, wcast_);
+    const void* b = bias_ ? paramAs (bias_blob_.data, storage_, bcast_) : nullptr;
+    convForward (elem (storage_), shape_, x, wt, b, relu_, y);
+  }
+  void
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
+  {
+    const std::string w = where ("CudaConv::backward");
+    const ElemType t = elem (storage_);
+    void* dy = mptr (top[0]->diff, storage_, w);
+    const std::int64_t ny = top[0]->data.numel ();
+    if (relu_) // mask the top diff in place by the fused ReLU (the top diff has no other reader)
+      reluBackward (t, ny, cptr (top[0]->data, storage_, w), dy, dy, 0.f);
+    const void* x = cptr (bottom[0]->data, storage_, w);
+    if (storage_ == DType::Float32)
+      convBackwardFilter (t, shape_, x, dy, weight_.diff.raw (), 1.f);
+    else {
+      void* g = workspace (static_cast<std::size_t> (weight_.data.numel ()) * dtypeSize (storage_), 3);
+      convBackwardFilter (t, shape_, x, dy, g, 0.f);
+      accumulateParamGrad (storage_, g, weight_.diff);
+    }
+    if (bias_)
+      biasBackward (t, n_, num_output_, out_[0] * out_[1] * out_[2], dy, static_cast<float*> (bias_blob_.diff.raw ()),
+                    1.f);
+    if (pd[0])
+      convBackwardData (t, shape_, dy, paramAs (weight_.data, storage_, wcast_),
+                        mptr (bottom[0]->diff, storage_, w), 0.f);
+  }
+  std::size_t
+  workspaceBytes () const override
+  {
+    return wcast_.bytes () + bcast_.bytes ();
+  }
+
+private:
+  DType storage_;
+  ConvShape shape_;
+  DeviceBuffer wcast_, bcast_;
+};
+
+// ------------------------------------------------------------------------------------------------ InnerProduct
+class CudaInnerProduct : public cpu::InnerProductBase
+{
+public:
+  CudaInnerProduct (const LayerSpec& s, DType storage) : InnerProductBase (s), storage_ (storage) {}
+  void
+  reshape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
+  {
+    InnerProductBase::reshape (bottom, top);
+    setTop (top[0], top[0]->data.shape (), storage_);
+    paramToDevice (weight_);
+    paramToDevice (bias_blob_);
+  }
+  void
+  forward (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
+  {
+    const std::string w = where ("CudaInnerProduct::forward");
+    const void* x = cptr (bottom[0]->data, storage_, w);
+    const void* wt = paramAs (weight_.data, storage_, wcast_);
+    const void* b = bias_ ? paramAs (bias_blob_.data, storage_, bcast_) : nullptr;
+    // y[N, O] = x[N, K] W[O, K]^T (+ b, ReLU in the cuBLASLt epilogue)
+    gemm (elem (storage_), false, true, n_, num_output_, k_, 1.f, x, wt, 0.f, mptr (top[0]->data, storage_, w), b,
+          relu_);
+  }
+  void
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
+  {
+    const std::string w = where ("CudaInnerProduct::backward");
+    const ElemType t = elem (storage_);
+    void* dy = mptr (top[0]->diff, storage_, w);
+    if (relu_)
+      reluBackward (t, top[0]->data.numel (), cptr (top[0]->data, storage_, w), dy, dy, 0.f);
+    const void* x = cptr (bottom[0]->data, storage_, w);
+    // dW[O, K] += dy[N, O]^T x[N, K]
+    if (storage_ == DType::Float32)
+      gemm (t, true, false, num_output_, k_, n_, 1.f, dy, x, 1.f, weight_.diff.raw ());
+    else {
+      void* g = workspace (static_cast<std::size_t> (weight_.data.numel ()) * dtypeSize (storage_), 3);
+      gemm (t, true, false, num_output_, k_, n_, 1.f, dy, x, 0.f, g);
+      accumulateParamGrad (storage_, g, weight_.diff);
+    }
+    if (bias_)
+      biasBackward (t, n_, num_output_, 1, dy, static_cast<float*> (bias_blob_.diff.raw ()), 1.f);
+    // dx[N, K] = dy[N, O] W[O, K]
+    if (pd[0])
+      gemm (t, false, false, n_, k_, num_output_, 1.f, dy, paramAs (weight_.data, storage_, wcast_), 0.f,
+            mptr (bottom[0]->diff, storage_, w));
+  }
+  std::size_t
+  workspaceBytes () const override
+  {
+    return wcast_.bytes () + bcast_.bytes ();
+  }
+
+private:
+  DType storage_;
+  DeviceBuffer wcast_, bcast_;
+};
+
+// ------------------------------------------------------------------------------------------------ Pool
+class CudaPool : public cpu::PoolBase
+{
+public:
+  CudaPool (const LayerSpec& s, DType storage) : PoolBase (s), storage_ (storage) {}
+  void
+  reshape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
+  {
+    PoolBase::reshape (bottom, top);
+    setTop (top[0], top[0]->data.shape (), storage_);
+    const int off = 3 - spatial_;
+    shape_.nd = spatial_;
+    shape_.planes = n_ * c_;
+    for (int i = 0; i < spatial_; ++i) {
+      shape_.in[i] = in_[off + i];
+      shape_.out[i] = out_[off + i];
+      shape_.kernel[i] = k_[off + i];
+      shape_.stride[i] = s_[off + i];
+      shape_.pad[i] = p_[off + i];
+    }
+  }
+  void
+  forward (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
+  {
+    const std::string w = where ("CudaPool::forward");
+    std::int32_t* arg = nullptr;
+    if (phase_ == Phase::Train)
+      arg = static_cast<std::int32_t*> (argmax_.get (static_cast<std::size_t> (top[0]->data.numel ()) * 4));
+    maxPoolForward (elem (storage_), shape_, cptr (bottom[0]->data, storage_, w), mptr (top[0]->data, storage_, w),
+                    arg);
+    have_argmax_ = arg != nullptr;
+  }
+  void
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
+  {
+    const std::string w = where ("CudaPool::backward");
+    if (!pd[0])
+      return;
+    if (!have_argmax_)
+      throw InvalidInput (w + "backward without a forward in the train phase");
+    maxPoolBackward (elem (storage_), shape_, cptr (top[0]->diff, storage_, w),
+                     static_cast<const std::int32_t*> (argmax_.get (0)), mptr (bottom[0]->diff, storage_, w), 0.f);
+  }
+  std::size_t
+  workspaceBytes () const override
+  {
+    return argmax_.bytes ();
+  }
+
+private:
+  DType storage_;
+  PoolShape shape_;
+  DeviceBuffer argmax_;
+  bool have_argmax_ = false;
+};
+
+// ------------------------------------------------------------------------------------------------ ReLU
+class CudaReLU : public Layer
+{
+public:
+  CudaReLU (const LayerSpec& s, DType storage) : Layer (s), storage_ (storage)
+  {
+    slope_ = param::getFloat (spec_.params, "negative_slope", 0.f, where ("ReLU::ReLU"));
+  }
+  void
+  reshape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
+  {
+    param::checkCounts (bottom, top, 1, 1, 1, where ("ReLU::reshape"));
+    setTop (top[0], bottom[0]->data.shape (), storage_);
+  }
+  void
+  forward (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
+  {
+    const std::string w = where ("CudaReLU::forward");
+    reluForward (elem (storage_), top[0]->data.numel (), cptr (bottom[0]->data, storage_, w),
+                 mptr (top[0]->data, storage_, w), slope_);
+  }
+  void
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
+  {
+    if (!pd[0])
+      return;
+    const std::string w = where ("CudaReLU::backward");
+    reluBackward (elem (storage_), top[0]->data.numel (), cptr (bottom[0]->data, storage_, w),
+                  cptr (top[0]->diff, storage_, w), mptr (bottom[0]->diff, storage_, w), 0.f, slope_);
+  }
+
+private:
+  DType storage_;
+  float slope_ = 0.f;
+};
+
+// ------------------------------------------------------------------------------------------------ Dropout
+class CudaDropout : public Layer
+{
+public:
+  CudaDropout (const LayerSpec& s, DType storage) : Layer (s), storage_ (storage)
+  {
+    const std::string w = where ("Dropout::Dropout");
+    ratio_ = param::getFloat (spec_.params, "ratio", 0.5f, w);
+    if (!(ratio_ >= 0.f && ratio_ < 1.f))
+      throw InvalidInput (w + "\"ratio\" must be in [0, 1)");
+    seed_ = static_cast<std::uint64_t> (
+        param::getInt (spec_.params, "seed", 1, 0, std::numeric_limits<std::int64_t>::max (), w));
+  }
+  void
+  reshape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
+  {
+    param::checkCounts (bottom, top, 1, 1, 1, where ("Dropout::reshape"));
+    setTop (top[0], bottom[0]->data.shape (), storage_);
+  }
+  void
+  forward (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
+  {
+    const std::string w = where ("CudaDropout::forward");
+    const std::int64_t n = top[0]->data.numel ();
+    const void* x = cptr (bottom[0]->data, storage_, w);
+    void* y = mptr (top[0]->data, storage_, w);
+    if (phase_ == Phase::Test || ratio_ == 0.f) {
+      copyDeviceToDevice (y, x, static_cast<std::size_t> (n) * dtypeSize (storage_));
+      masked_ = false;
+      return;
+    }
+    // one counter-based stream per call: the mask is a hash of (call seed, index), regenerated in backward
+    call_seed_ = seed_ * 0x9E3779B97F4A7C15ull + (++calls_);
+    dropoutForward (elem (storage_), n, ratio_, call_seed_, x, y);
+    masked_ = true;
+  }
+  void
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
+  {
+    if (!pd[0])
+      return;
+    const std::string w = where ("CudaDropout::backward");
+    const std::int64_t n = top[0]->data.numel ();
+    const void* dy = cptr (top[0]->diff, storage_, w);
+    void* dx = mptr (bottom[0]->diff, storage_, w);
+    if (!masked_)
+      copyDeviceToDevice (dx, dy, static_cast<std::size_t> (n) * dtypeSize (storage_));
+    else
+      dropoutBackward (elem (storage_), n, ratio_, call_seed_, dy, dx, 0.f);
+  }
+  void
+  setSeed (std::uint64_t seed) override
+  {
+    seed_ = seed;
+    calls_ = 0;
+  }
+  nlohmann::json
+  state () const override
+  {
+    return nlohmann::json{{"seed", seed_}, {"calls", calls_}};
+  }
+  void
+  setState (const nlohmann::json& s) override
+  {
+    const std::string w = where ("Dropout::setState");
+    if (!s.is_object () || !s.contains ("seed") || !s.contains ("calls") || !s.at ("seed").is_number_unsigned () ||
+        !s.at ("calls").is_number_unsigned ())
+      throw InvalidInput (w + "state needs unsigned \"seed\" and \"calls\" (a CUDA Dropout state)");
+    seed_ = s.at ("seed").get<std::uint64_t> ();
+    calls_ = s.at ("calls").get<std::uint64_t> ();
+  }
+
+private:
+  DType storage_;
+  float ratio_ = 0.5f;
+  std::uint64_t seed_ = 1, calls_ = 0, call_seed_ = 0;
+  bool masked_ = false;
+};
+
+// ------------------------------------------------------------------------------------------------ Concat
+class CudaConcat : public Layer
+{
+public:
+  CudaConcat (const LayerSpec& s, DType storage) : Layer (s), storage_ (storage)
+  {
+    axis_ = static_cast<int> (param::getInt (spec_.params, "axis", 1, -8, 8, where ("Concat::Concat")));
+  }
+  void
+  reshape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
+  {
+    const std::string w = where ("Concat::reshape");
+    param::checkCounts (bottom, top, 1, 64, 1, w);
+    Shape s = bottom[0]->data.shape ();
+    const int r = static_cast<int> (s.size ());
+    ax_ = axis_ < 0 ? axis_ + r : axis_;
+    if (ax_ < 0 || ax_ >= r)
+      throw InvalidInput (w + "axis " + std::to_string (axis_) + " out of range for " + shapeToString (s));
+    std::int64_t total = 0;
+    for (const Blob* b : bottom) {
+      const Shape& t = b->data.shape ();
+      bool ok = t.size () == s.size ();
+      for (std::size_t i = 0; ok && i < t.size (); ++i)
+        ok = static_cast<int> (i) == ax_ || t[i] == s[i];
+      if (!ok)
+        throw InvalidInput (w + "inputs " + shapeToString (s) + " and " + shapeToString (t) +
+                            " differ outside axis " + std::to_string (ax_));
+      total += t[static_cast<std::size_t> (ax_)];
+    }
+    s[static_cast<std::size_t> (ax_)] = total;
+    setTop (top[0], s, storage_);
+  }
+  void
+  forward (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
+  {
+    run (bottom, top, {}, true);
+  }
+  void
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
+  {
+    run (bottom, top, pd, false);
+  }
+
+private:
+  // each bottom is a [outer, chunk] block of the top's [outer, tdim * inner] rows: one strided 2D copy
+  void
+  run (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top, const std::vector<bool>& pd, bool fwd)
+  {
+    const std::string w = where (fwd ? "CudaConcat::forward" : "CudaConcat::backward");
+    const Shape& ts = top[0]->data.shape ();
+    std::int64_t outer = 1, inner = 1;
+    for (int i = 0; i < ax_; ++i)
+      outer *= ts[static_cast<std::size_t> (i)];
+    for (std::size_t i = static_cast<std::size_t> (ax_) + 1; i < ts.size (); ++i)
+      inner *= ts[i];
+    const std::size_t es = dtypeSize (storage_);
+    const std::size_t trow = static_cast<std::size_t> (ts[static_cast<std::size_t> (ax_)] * inner) * es;
+    std::int64_t off = 0;
+    for (std::size_t b = 0; b < bottom.size (); ++b) {
+      const std::int64_t bd = bottom[b]->data.dim (ax_);
+      const std::size_t brow = static_cast<std::size_t> (bd * inner) * es;
+      if (fwd) {
+        char* t = static_cast<char*> (mptr (top[0]->data, storage_, w));
+        copy2D (t + static_cast<std::size_t> (off * inner) * es, trow, cptr (bottom[b]->data, storage_, w), brow, brow,
+                static_cast<std::size_t> (outer));
+      }
+      else if (pd[b]) {
+        const char* t = static_cast<const char*> (cptr (top[0]->diff, storage_, w));
+        copy2D (mptr (bottom[b]->diff, storage_, w), brow, t + static_cast<std::size_t> (off * inner) * es, trow, brow,
+                static_cast<std::size_t> (outer));
+      }
+      off += bd;
+    }
+  }
+  DType storage_;
+  int axis_ = 1, ax_ = 1;
+};
+
+// ------------------------------------------------------------------------------------------------ Split
+class CudaSplit : public Layer
+{
+public:
+  CudaSplit (const LayerSpec& s, DType storage) : Layer (s), storage_ (storage) {}
+  void
+  reshape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
+  {
+    param::checkCounts (bottom, top, 1, 1, static_cast<int> (top.size ()), where ("Split::reshape"));
+    for (Blob* t : top)
+      setTop (t, bottom[0]->data.shape (), storage_);
+  }
+  int
+  aliasedBottom () const override
+  {
+    return 0;
+  }
+  void
+  forward (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
+  {
+    for (Blob* t : top)
+      t->data = bottom[0]->data.view (bottom[0]->data.shape ());
+  }
+  void
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
+  {
+    if (!pd[0])
+      return;
+    const std::string w = where ("CudaSplit::backward");
+    const std::int64_t n = bottom[0]->data.numel ();
+    void* dx = mptr (bottom[0]->diff, storage_, w);
+    copyDeviceToDevice (dx, cptr (top[0]->diff, storage_, w), static_cast<std::size_t> (n) * dtypeSize (storage_));
+    for (std::size_t t = 1; t < top.size (); ++t)
+      axpby (elem (storage_), n, 1.f, cptr (top[t]->diff, storage_, w), 1.f, dx);
+  }
+
+private:
+  DType storage_;
+};
+
+// ------------------------------------------------------------------------------------------------ ROIPooling
+class CudaROIPooling : public Layer
+{
+public:
+  CudaROIPooling (const LayerSpec& s, DType storage) : Layer (s), storage_ (storage)
+  {
+    const std::string w = where ("ROIPooling::ROIPooling");
+    shape_.pooled_h = param::getInt (spec_.params, "pooled_h", 7, 1, 4096, w);
+    shape_.pooled_w = param::getInt (spec_.params, "pooled_w", 7, 1, 4096, w);
+    shape_.spatial_scale = param::getFloat (spec_.params, "spatial_scale", 1.f / 16.f, w);
+    if (!(shape_.spatial_scale > 0.f) || !std::isfinite (shape_.spatial_scale))
+      throw InvalidInput (w + "\"spatial_scale\" must be positive");
+  }
+  void
+  reshape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
+  {
+    const std::string w = where ("ROIPooling::reshape");
+    param::checkCounts (bottom, top, 2, 2, 1, w);
+    const Shape& f = bottom[0]->data.shape ();
+    const Shape& r = bottom[1]->data.shape ();
+    if (f.size () != 4)
+      throw InvalidInput (w + "features must be [N, C, H, W], got " + shapeToString (f));
+    if (r.size () != 2 || r[1] != 5)
+      throw InvalidInput (w + "rois must be [R, 5] (batch, x1, y1, x2, y2), got " + shapeToString (r));
+    setTop (top[0], {r[0], f[1], shape_.pooled_h, shape_.pooled_w}, storage_);
+  }
+  void
+  forward (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
+  {
+    const std::string w = where ("CudaROIPooling::forward");
+    const Shape& f = bottom[0]->data.shape ();
+    shape_.batch = f[0];
+    shape_.channels = f[1];
+    shape_.height = f[2];
+    shape_.width = f[3];
+    shape_.rois = bottom[1]->data.dim (0);
+    // the boxes are few: validate on the host (same rules as the CPU layer), keep an fp32 device copy
+    const std::vector<float> h = bottom[1]->data.toVector ();
+    for (std::int64_t r = 0; r < shape_.rois; ++r) {
+      const float* roi = h.data () + r * 5;
+      for (int i = 0; i < 5; ++i)
+        if (!std::isfinite (roi[i]))
+          throw InvalidInput (w + "roi " + std::to_string (r) + " is not finite");
+      if (roi[0] < 0.f || roi[0] >= static_cast<float> (shape_.batch) || roi[0] != std::floor (roi[0]))
+        throw InvalidInput (w + "roi " + std::to_string (r) + " has batch index " + std::to_string (roi[0]) +
+                            " outside [0, " + std::to_string (shape_.batch) + ")");
+    }
+    rois_ = Tensor ({shape_.rois, 5}, DType::Float32, Device::CUDA);
+    if (shape_.rois > 0)
+      copyToDevice (rois_.raw (), h.data (), h.size () * sizeof (float));
+    std::int32_t* arg =
+        static_cast<std::int32_t*> (argmax_.get (static_cast<std::size_t> (std::max<std::int64_t> (top[0]->data.numel (), 1)) * 4));
+    roiPoolForward (elem (storage_), shape_, cptr (bottom[0]->data, storage_, w),
+                    static_cast<const float*> (rois_.raw ()), mptr (top[0]->data, storage_, w), arg);
+  }
+  void
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
+  {
+    const std::string w = where ("CudaROIPooling::backward");
+    if (pd.size () > 1 && pd[1])
+      bottom[1]->diff.zero (); // no gradient w.r.t. the box coordinates (as in Fast R-CNN)
+    if (!pd[0])
+      return;
+    roiPoolBackward (elem (storage_), shape_, cptr (top[0]->diff, storage_, w), static_cast<const float*> (rois_.raw ()),
+                     static_cast<const std::int32_t*> (argmax_.get (0)), mptr (bottom[0]->diff, storage_, w), 0.f);
+  }
+  std::size_t
+  workspaceBytes () const override
+  {
+    return argmax_.bytes () + rois_.bytes ();
+  }
+
+private:
+  DType storage_;
+  RoiPoolShape shape_;
+  Tensor rois_;
+  DeviceBuffer argmax_;
+};
+
+// ------------------------------------------------------------------------------------------------ losses
+LossNormalization
+parseNorm (const nlohmann::json& p, const char* dflt, const std::string& w)
+{
+  const std::string s = param::getString (p, "normalization", dflt, w);
+  if (s == "valid")
+    return LossNormalization::Valid;
+  if (s == "batch")
+    return LossNormalization::Batch;
+  if (s == "weights")
+    return LossNormalization::Weights;
+  if (s == "none")
+    return LossNormalization::None;
+  throw InvalidInput (w + "unknown \"normalization\" '" + s + "' (valid, batch, weights, none)");
+}
+
+class CudaSoftmaxWithLoss : public Layer
+{
+public:
+  CudaSoftmaxWithLoss (const LayerSpec& s, DType storage) : Layer (s), storage_ (storage)
+  {
+    const std::string w = where ("SoftmaxWithLoss::SoftmaxWithLoss");
+    axis_ = static_cast<int> (param::getInt (spec_.params, "axis", 1, 0, 8, w));
+    ignore_ = static_cast<int> (param::getInt (spec_.params, "ignore_label", -1, -1000000, 1000000, w));
+    norm_ = parseNorm (spec_.params, "valid", w);
+  }
+  bool
+  isLoss () const override
+  {
+    return true;
+  }
+  void
+  reshape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
+  {
+    const std::string w = where ("SoftmaxWithLoss::reshape");
+    if (top.empty () || top.size () > 2)
+      throw InvalidInput (w + "needs 1 or 2 tops (loss [, prob])");
+    if (bottom.size () < 2 || bottom.size () > 3)
+      throw InvalidInput (w + "needs bottoms scores, labels [, weights]");
+    const Shape& s = bottom[0]->data.shape ();
+    if (static_cast<int> (s.size ()) <= axis_)
+      throw InvalidInput (w + "scores " + shapeToString (s) + " have no axis " + std::to_string (axis_));
+    outer_ = 1;
+    inner_ = 1;
+    for (int i = 0; i < axis_; ++i)
+      outer_ *= s[static_cast<std::size_t> (i)];
+    for (std::size_t i = static_cast<std::size_t> (axis_) + 1; i < s.size (); ++i)
+      inner_ *= s[i];
+    classes_ = s[static_cast<std::size_t> (axis_)];
+    if (bottom[1]->data.numel () != outer_ * inner_)
+      throw InvalidInput (w + "labels " + shapeToString (bottom[1]->data.shape ()) + " do not match scores " +
+                          shapeToString (s) + " (need " + std::to_string (outer_ * inner_) + " labels)");
+    if (bottom.size () == 3 && bottom[2]->data.numel () != outer_ * inner_)
+      throw InvalidInput (w + "weights " + shapeToString (bottom[2]->data.shape ()) + " do not match the labels");
+    top[0]->data.resize ({1}, DType::Float32, Device::CUDA);
+    if (top.size () == 2)
+      setTop (top[1], s, storage_);
+  }
+  void
+  forward (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
+  {
+    const std::string w = where ("CudaSoftmaxWithLoss::forward");
+    const DType aux = bottom[1]->data.dtype ();
+    labels_ = onDevice (bottom[1]->data, aux);
+    weights_ = bottom.size () == 3 ? onDevice (bottom[2]->data, aux) : Tensor ();
+    prob_.resize (bottom[0]->data.shape (), DType::Float32, Device::CUDA);
+    const SoftmaxLossSums r =
+        softmaxLossForward (elem (storage_), outer_, classes_, inner_, cptr (bottom[0]->data, storage_, w), elem (aux),
+                            labels_.raw (), weights_.empty () ? nullptr : weights_.raw (), ignore_,
+                            static_cast<float*> (prob_.raw ()));
+    switch (norm_) {
+    case LossNormalization::Valid:
+      norm_value_ = r.valid;
+      break;
+    case LossNormalization::Batch:
+      norm_value_ = static_cast<double> (outer_);
+      break;
+    case LossNormalization::Weights:
+      norm_value_ = r.weight;
+      break;
+    case LossNormalization::None:
+      norm_value_ = 1.0;
+      break;
+    }
+    writeLoss (top[0], static_cast<float> (norm_value_ > 0 ? r.loss / norm_value_ : 0.0));
+    if (top.size () == 2)
+      cast (ElemType::F32, prob_.raw (), elem (storage_), mptr (top[1]->data, storage_, w), prob_.numel ());
+  }
+  void
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
+  {
+    const std::string w = where ("CudaSoftmaxWithLoss::backward");
+    for (std::size_t b = 1; b < bottom.size (); ++b)
+      if (pd[b])
+        bottom[b]->diff.zero ();
+    if (!pd[0])
+      return;
+    const float scale = norm_value_ > 0 ? static_cast<float> (lossWeight (*top[0]) / norm_value_) : 0.f;
+    softmaxLossBackward (elem (storage_), outer_, classes_, inner_, static_cast<const float*> (prob_.raw ()),
+                         elem (labels_.dtype ()), labels_.raw (), weights_.empty () ? nullptr : weights_.raw (),
+                         ignore_, scale, mptr (bottom[0]->diff, storage_, w), 0.f);
+  }
+  std::size_t
+  workspaceBytes () const override
+  {
+    return prob_.bytes ();
+  }
+
+private:
+  DType storage_;
+  int axis_ = 1, ignore_ = -1;
+  LossNormalization norm_ = LossNormalization::Valid;
+  std::int64_t outer_ = 0, inner_ = 0, classes_ = 0;
+  Tensor prob_, labels_, weights_;
+  double norm_value_ = 0.0;
+};
+
+class CudaSmoothL1Loss : public Layer
+{
+public:
+  CudaSmoothL1Loss (const LayerSpec& s, DType storage) : Layer (s), storage_ (storage)
+  {
+    const std::string w = where ("SmoothL1Loss::SmoothL1Loss");
+    sigma_ = param::getFloat (spec_.params, "sigma", 1.f, w);
+    if (!(sigma_ > 0.f) || !std::isfinite (sigma_))
+      throw InvalidInput (w + "\"sigma\" must be positive");
+    norm_ = parseNorm (spec_.params, "batch", w);
+  }
+  bool
+  isLoss () const override
+  {
+    return true;
+  }
+  void
+  reshape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
+  {
+    const std::string w = where ("SmoothL1Loss::reshape");
+    param::checkCounts (bottom, top, 2, 3, 1, w);
+    const Shape& s = bottom[0]->data.shape ();
+    for (std::size_t b = 1; b < bottom.size (); ++b)
+      if (bottom[b]->data.numel () != bottom[0]->data.numel ())
+        throw InvalidInput (w + "input " + std::to_string (b) + " " + shapeToString (bottom[b]->data.shape ()) +
+                            " does not match predictions " + shapeToString (s));
+    if (s.empty ())
+      throw InvalidInput (w + "empty predictions");
+    top[0]->data.resize ({1}, DType::Float32, Device::CUDA);
+  }
+  void
+  forward (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
+  {
+    const std::string w = where ("CudaSmoothL1Loss::forward");
+    const DType aux = bottom[1]->data.dtype ();
+    target_ = onDevice (bottom[1]->data, aux);
+    weights_ = bottom.size () == 3 ? onDevice (bottom[2]->data, aux) : Tensor ();
+    const std::int64_t n = bottom[0]->data.numel ();
+    const SmoothL1Sums r = smoothL1Forward (elem (storage_), n, cptr (bottom[0]->data, storage_, w), elem (aux),
+                                            target_.raw (), weights_.empty () ? nullptr : weights_.raw (), sigma_);
+    switch (norm_) {
+    case LossNormalization::Valid:
+      norm_value_ = r.nonzero;
+      break;
+    case LossNormalization::Batch:
+      norm_value_ = static_cast<double> (bottom[0]->data.dim (0));
+      break;
+    case LossNormalization::Weights:
+      norm_value_ = r.weight;
+      break;
+    case LossNormalization::None:
+      norm_value_ = 1.0;
+      break;
+    }
+    writeLoss (top[0], static_cast<float> (norm_value_ > 0 ? r.loss / norm_value_ : 0.0));
+  }
+  void
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
+  {
+    const std::string w = where ("CudaSmoothL1Loss::backward");
+    if (bottom.size () == 3 && pd[2])
+      bottom[2]->diff.zero ();
+    const float scale = norm_value_ > 0 ? static_cast<float> (lossWeight (*top[0]) / norm_value_) : 0.f;
+    void* dx = pd[0] ? mptr (bottom[0]->diff, storage_, w) : nullptr;
+    void* dt = nullptr;
+    if (pd[1]) {
+      if (bottom[1]->diff.dtype () != target_.dtype () || bottom[1]->diff.device () != Device::CUDA)
+        throw InvalidInput (w + "target diff must be a CUDA tensor of the target's dtype");
+      dt = bottom[1]->diff.raw ();
+    }
+    if (!dx && !dt)
+      return;
+    smoothL1Backward (elem (storage_), bottom[0]->data.numel (), cptr (bottom[0]->data, storage_, w),
+                      elem (target_.dtype ()), target_.raw (), weights_.empty () ? nullptr : weights_.raw (), sigma_,
+                      scale, dx, dt);
+  }
+
+private:
+  DType storage_;
+  float sigma_ = 1.f;
+  LossNormalization norm_ = LossNormalization::Batch;
+  Tensor target_, weights_;
+  double norm_value_ = 0.0;
+};
+
+// ------------------------------------------------------------------------------------------------ backend
+class CUDABackend : public Backend
+{
+public:
+  CUDABackend (DType storage, int device_index) : storage_ (storage), device_ (device_index) {}
+  Device
+  device () const override
+  {
+    return Device::CUDA;
+  }
+  DType
+  storage () const override
+  {
+    return storage_;
+  }
+  std::string
+  name () const override
+  {
+    return std::string ("cuda-cudnn (") + toString (storage_) + ", device " + std::to_string (device_) + ")";
+  }
+  std::vector<std::string>
+  layerTypes () const override
+  {
+    return {"Conv", "Pool", "ReLU", "InnerProduct", "Dropout", "Concat", "Split", "ROIPooling", "SoftmaxWithLoss",
+            "SmoothL1Loss"};
+  }
+  Layer::Ptr
+  createLayer (const LayerSpec& s) override
+  {
+    const std::string& t = s.type;
+    if (t == "Conv")
+      return std::make_shared<CudaConv> (s, storage_);
+    if (t == "Pool")
+      return std::make_shared<CudaPool> (s, storage_);
+    if (t == "InnerProduct")
+      return std::make_shared<CudaInnerProduct> (s, storage_);
+    if (t == "ReLU")
+      return std::make_shared<CudaReLU> (s, storage_);
+    if (t == "Dropout")
+      return std::make_shared<CudaDropout> (s, storage_);
+    if (t == "Concat")
+      return std::make_shared<CudaConcat> (s, storage_);
+    if (t == "Split")
+      return std::make_shared<CudaSplit> (s, storage_);
+    if (t == "ROIPooling")
+      return std::make_shared<CudaROIPooling> (s, storage_);
+    if (t == "SoftmaxWithLoss")
+      return std::make_shared<CudaSoftmaxWithLoss> (s, storage_);
+    if (t == "SmoothL1Loss")
+      return std::make_shared<CudaSmoothL1Loss> (s, storage_);
+    DSS_THROW (InvalidInput, "pcl::dss::CUDABackend::createLayer", "layer '" + s.name + "': unknown type '" + t + "'");
+  }
+  void
+  synchronize () override
+  {
+    cuda::synchronize ("pcl::dss::CUDABackend::synchronize");
+  }
+
+private:
+  DType storage_;
+  int device_;
+};
+
+} // namespace
+} // namespace cuda
+
+Backend::Ptr
+makeCUDABackend (DType storage, int device_index)
+{
+  const char* fn = "pcl::dss::makeCUDABackend";
+  int n = 0;
+  if (cudaGetDeviceCount (&n) != cudaSuccess || n == 0) {
+    (void)cudaGetLastError ();
+    DSS_THROW (InvalidInput, fn, "no CUDA device is usable");
+  }
+  if (device_index < 0 || device_index >= n)
+    DSS_THROW (InvalidInput, fn,
+               "device " + std::to_string (device_index) + " does not exist (" + std::to_string (n) + " devices)");
+  // one device per process: the cuDNN / cuBLASLt handles and the scratch buffers belong to the current device
+  int current = 0;
+  if (cudaGetDevice (&current) != cudaSuccess || current != device_index) {
+    if (cudaSetDevice (device_index) != cudaSuccess)
+      DSS_THROW (InvalidInput, fn, "cannot select device " + std::to_string (device_index));
+  }
+  return std::make_shared<cuda::CUDABackend> (storage, device_index);
+}
+
+bool
+cudaBackendBuilt ()
+{
+  return true;
+}
+
+} // namespace dss
+} // namespace pcl
