@@ -60,7 +60,7 @@ decodeImage (const std::string& buffer, const std::string& source, int flags)
     img = cv::imdecode (raw, flags);
   }
   catch (const cv::Exception& e) {
-    throw IOError (source, std::string ("cannot decode image: ") + e.what ());
+    throw IOError (source, "cannot decode image: " + oneLine (e.err));
   }
   if (img.empty ())
     throw IOError (source, "cannot decode image (not an image, corrupt or unsupported format)");
@@ -78,7 +78,7 @@ encodeImageFile (const std::string& path, const cv::Mat& image)
       ok = cv::imwrite (tmp, image);
     }
     catch (const cv::Exception& e) {
-      throw IOError (path, std::string ("cannot encode image: ") + e.what ());
+      throw IOError (path, "cannot encode image: " + oneLine (e.err));
     }
     if (!ok)
       throw IOError (path, "cannot write image (unsupported extension or folder not writable)");

@@ -12,6 +12,18 @@ namespace pcl {
 namespace dss {
 namespace detail {
 
+/** \brief \a text on one line: newlines and tabs become spaces, trailing blanks removed (for error messages). */
+inline std::string
+oneLine (std::string text)
+{
+  for (char& c : text)
+    if (c == '\n' || c == '\r' || c == '\t')
+      c = ' ';
+  while (!text.empty () && text.back () == ' ')
+    text.pop_back ();
+  return text;
+}
+
 /** \brief Decode an image held in memory; throws IOError naming \a source (empty, truncated PNG/JPEG, garbage). */
 cv::Mat
 decodeImage (const std::string& buffer, const std::string& source, int flags);

@@ -6,12 +6,15 @@
 #include <pcl/dss/io/atomic_file.h>
 #include <pcl/dss/io/rgbd_pairs.h>
 
+#include "image_codec.h"
+
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
 
 #include <cctype>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 
 namespace pcl {
@@ -59,6 +62,15 @@ pgmField (const std::string& b, std::size_t& pos, const std::string& source, con
     ++pos;
   }
   return v;
+}
+
+/** A caller-given camera counts when its focal lengths and principal point are usable; its size comes from the
+ * depth image. */
+bool
+hasIntrinsics (const CameraModel& c)
+{
+  return std::isfinite (c.fx) && std::isfinite (c.fy) && std::isfinite (c.cx) && std::isfinite (c.cy) && c.fx > 0.f &&
+         c.fy > 0.f && c.Rtilt.allFinite ();
 }
 
 void
@@ -147,7 +159,7 @@ loadNYUFrame (const std::string& depth_path, const std::string& color_path, cons
   ColorImage c = loadColorImage (color_path);
   checkSameSize (d, c, depth_path, color_path);
   CameraModel cam = camera;
-  if (!cam.isValid ()) {
+  if (!hasIntrinsics (cam)) {
     cam = nyuDepthCamera ();
     if (cam.width != d.width || cam.height != d.height)
       throw IOError (depth_path, "depth is " + std::to_string (d.width) + "x" + std::to_string (d.height) +
@@ -163,21 +175,170 @@ loadTUMFrame (const std::string& depth_path, const std::string& color_path, cons
   ColorImage c = loadColorImage (color_path);
   checkSameSize (d, c, depth_path, color_path);
   CameraModel cam = camera;
-  if (!cam.isValid ())
+  if (!hasIntrinsics (cam))
     cam = tumDefaultCamera ();
   return makeFrame (std::move (d), std::move (c), cam, std::filesystem::path (depth_path).stem ().string ());
+}
+
+PCDHeaderInfo
+parsePCDHeader (const std::string& b, const std::string& source)
+{
+  if (b.empty ())
+    throw IOError (source, "empty file");
+  PCDHeaderInfo h;
+  bool have_fields = false, have_size = false, have_type = false, have_count = false, have_width = false,
+       have_points = false;
+  std::size_t pos = 0;
+  int lines = 0;
+  auto toSize = [&] (const std::string& tok, const char* key) {
+    std::size_t v = 0;
+    if (tok.empty () || tok.size () > 10 || tok.find_first_not_of ("0123456789") != std::string::npos)
+      throw IOError (source, std::string ("malformed PCD header: ") + key + " value '" + tok.substr (0, 16) +
+                                 "' is not a non-negative integer");
+    v = std::stoull (tok);
+    return v;
+  };
+  while (true) {
+    if (pos >= b.size ())
+      throw IOError (source, "malformed PCD: header without a DATA line");
+    if (++lines > 1000 || pos > 65536)
+      throw IOError (source, "malformed PCD: header too long (no DATA line)");
+    std::size_t eol = b.find ('\n', pos);
+    if (eol == std::string::npos)
+      eol = b.size ();
+    std::string line = b.substr (pos, eol - pos);
+    pos = std::min (b.size (), eol + 1);
+    if (!line.empty () && line.back () == '\r')
+      line.pop_back ();
+    std::vector<std::string> tok;
+    for (std::size_t i = 0; i < line.size ();) {
+      while (i < line.size () && std::isspace (static_cast<unsigned char> (line[i])))
+        ++i;
+      std::size_t j = i;
+      while (j < line.size () && !std::isspace (static_cast<unsigned char> (line[j])))
+        ++j;
+      if (j > i)
+        tok.push_back (line.substr (i, j - i));
+      i = j;
+    }
+    if (tok.empty () || tok[0][0] == '#')
+      continue;
+    const std::string key = tok[0];
+    const std::vector<std::string> val (tok.begin () + 1, tok.end ());
+    if (val.size () > 256)
+      throw IOError (source, "malformed PCD header: too many values for " + key.substr (0, 16));
+    if (key == "VERSION" || key == "VIEWPOINT")
+      continue;
+    if (key == "FIELDS" || key == "COLUMNS") {
+      h.fields = val;
+      have_fields = true;
+    }
+    else if (key == "SIZE") {
+      h.sizes.clear ();
+      for (const auto& v : val) {
+        const std::size_t s = toSize (v, "SIZE");
+        if (s != 1 && s != 2 && s != 4 && s != 8)
+          throw IOError (source, "malformed PCD header: SIZE " + v + " is not 1, 2, 4 or 8");
+        h.sizes.push_back (static_cast<int> (s));
+      }
+      have_size = true;
+    }
+    else if (key == "TYPE") {
+      h.types.clear ();
+      for (const auto& v : val) {
+        if (v.size () != 1 || (v[0] != 'I' && v[0] != 'U' && v[0] != 'F'))
+          throw IOError (source, "malformed PCD header: TYPE '" + v.substr (0, 8) + "' is not I, U or F");
+        h.types.push_back (v[0]);
+      }
+      have_type = true;
+    }
+    else if (key == "COUNT") {
+      h.counts.clear ();
+      for (const auto& v : val) {
+        const std::size_t c = toSize (v, "COUNT");
+        if (c == 0 || c > 100000)
+          throw IOError (source, "malformed PCD header: COUNT " + v + " out of range");
+        h.counts.push_back (static_cast<int> (c));
+      }
+      have_count = true;
+    }
+    else if (key == "WIDTH" || key == "HEIGHT" || key == "POINTS") {
+      if (val.size () != 1)
+        throw IOError (source, "malformed PCD header: " + key + " needs one value");
+      const std::size_t v = toSize (val[0], key.c_str ());
+      if (key == "WIDTH") {
+        h.width = v;
+        have_width = true;
+      }
+      else if (key == "HEIGHT")
+        h.height = v;
+      else {
+        h.points = v;
+        have_points = true;
+      }
+    }
+    else if (key == "DATA") {
+      if (val.size () != 1 || (val[0] != "ascii" && val[0] != "binary" && val[0] != "binary_compressed"))
+        throw IOError (source, "malformed PCD header: DATA must be ascii, binary or binary_compressed");
+      h.data = val[0];
+      break;
+    }
+    else
+      throw IOError (source, "malformed PCD header: unknown key '" + key.substr (0, 24) + "'");
+  }
+  h.header_bytes = pos;
+  if (!have_fields || h.fields.empty ())
+    throw IOError (source, "malformed PCD header: no FIELDS");
+  if (!have_size || !have_type)
+    throw IOError (source, "malformed PCD header: no SIZE or TYPE");
+  if (!have_count)
+    h.counts.assign (h.fields.size (), 1);
+  if (h.sizes.size () != h.fields.size () || h.types.size () != h.fields.size () ||
+      h.counts.size () != h.fields.size ())
+    throw IOError (source, "malformed PCD header: FIELDS, SIZE, TYPE and COUNT have different lengths");
+  for (std::size_t i = 0; i < h.fields.size (); ++i)
+    if (h.types[i] == 'F' && h.sizes[i] != 4 && h.sizes[i] != 8)
+      throw IOError (source, "malformed PCD header: float field " + h.fields[i].substr (0, 24) + " of size " +
+                                 std::to_string (h.sizes[i]));
+  if (!have_width)
+    throw IOError (source, "malformed PCD header: no WIDTH");
+  if (!have_points)
+    h.points = h.width * h.height;
+  if (h.width * h.height != h.points)
+    throw IOError (source, "malformed PCD header: WIDTH x HEIGHT (" + std::to_string (h.width) + " x " +
+                               std::to_string (h.height) + ") != POINTS (" + std::to_string (h.points) + ")");
+  if (h.points > 100000000u)
+    throw IOError (source, "malformed PCD header: too many points");
+  if (h.points == 0)
+    throw IOError (source, "malformed PCD: no points");
+  for (std::size_t i = 0; i < h.fields.size (); ++i)
+    h.point_bytes += static_cast<std::size_t> (h.sizes[i]) * h.counts[i];
+  const std::size_t need = h.points * h.point_bytes;
+  const std::size_t have = b.size () - h.header_bytes;
+  if (h.data == "binary" && have < need)
+    throw IOError (source, "truncated PCD binary data (" + std::to_string (have) + " of " + std::to_string (need) +
+                               " bytes)");
+  if (h.data == "binary_compressed") {
+    if (have < 8)
+      throw IOError (source, "truncated PCD binary_compressed data (no size words)");
+    std::uint32_t csize = 0, usize = 0;
+    std::memcpy (&csize, b.data () + h.header_bytes, 4);
+    std::memcpy (&usize, b.data () + h.header_bytes + 4, 4);
+    if (usize != need)
+      throw IOError (source, "malformed PCD binary_compressed data (uncompressed size " + std::to_string (usize) +
+                                 ", header says " + std::to_string (need) + ")");
+    if (csize == 0 || have - 8 < csize)
+      throw IOError (source, "truncated PCD binary_compressed data (" + std::to_string (have - 8) + " of " +
+                                 std::to_string (csize) + " bytes)");
+  }
+  return h;
 }
 
 pcl::PointCloud<pcl::PointXYZRGB>::Ptr
 loadPCD (const std::string& path)
 {
-  std::error_code ec;
-  if (!std::filesystem::exists (path, ec))
-    throw IOError (path, "file not found");
-  if (!std::filesystem::is_regular_file (path, ec))
-    throw IOError (path, "not a regular file");
-  if (std::filesystem::file_size (path, ec) == 0)
-    throw IOError (path, "empty file");
+  // validate first: PCL 1.13's PCDReader crashes on some malformed files
+  parsePCDHeader (readFileToString (path), path);
   pcl::PCLPointCloud2 blob;
   pcl::PCDReader reader;
   int res = -1;
@@ -185,7 +346,7 @@ loadPCD (const std::string& path)
     res = reader.read (path, blob);
   }
   catch (const std::exception& e) {
-    throw IOError (path, std::string ("malformed PCD: ") + e.what ());
+    throw IOError (path, "malformed PCD: " + detail::oneLine (e.what ()));
   }
   if (res < 0)
     throw IOError (path, "malformed PCD (PCL's reader failed, code " + std::to_string (res) + ")");
@@ -201,12 +362,25 @@ loadPCD (const std::string& path)
   if (blob.data.size () < static_cast<std::size_t> (blob.row_step) * blob.height)
     throw IOError (path, "PCD data shorter than its header says");
   auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZRGB>> ();
-  pcl::fromPCLPointCloud2 (blob, *cloud);
-  if (!has_rgb)
-    for (auto& p : cloud->points) {
-      p.r = p.g = p.b = 255;
-      p.a = 255;
-    }
+  if (has_rgb) {
+    pcl::fromPCLPointCloud2 (blob, *cloud);
+    return cloud;
+  }
+  pcl::PointCloud<pcl::PointXYZ> xyz; // no colour in the file: white points (and no PCL warning about 'rgb')
+  pcl::fromPCLPointCloud2 (blob, xyz);
+  cloud->resize (xyz.size ());
+  cloud->width = xyz.width;
+  cloud->height = xyz.height;
+  cloud->is_dense = xyz.is_dense;
+  cloud->sensor_origin_ = xyz.sensor_origin_;
+  cloud->sensor_orientation_ = xyz.sensor_orientation_;
+  for (std::size_t i = 0; i < xyz.size (); ++i) {
+    auto& p = (*cloud)[i];
+    p.x = xyz[i].x;
+    p.y = xyz[i].y;
+    p.z = xyz[i].z;
+    p.r = p.g = p.b = p.a = 255;
+  }
   return cloud;
 }
 

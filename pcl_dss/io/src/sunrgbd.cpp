@@ -231,7 +231,7 @@ parseSUNRGBDAnnotation (const std::string& text, const std::string& source)
     doc = json::parse (text);
   }
   catch (const json::exception& e) {
-    throw IOError (source, std::string ("malformed JSON: ") + e.what ());
+    throw IOError (source, "malformed JSON: " + detail::oneLine (e.what ()));
   }
   if (!doc.is_object ())
     throw IOError (source, "annotation is not a JSON object");
@@ -324,7 +324,7 @@ formatSUNRGBDAnnotation (const OrientedBox3DVector& boxes, const std::string& fr
     objects.push_back ({{"name", name}, {"polygon", json::array ({poly})}});
   }
   json doc = {{"name", frame_name}, {"frames", json::array ({json::object ()})}, {"objects", objects},
-              {"generator", "pcl_dss"}};
+              {"extrinsics", "00000000000000.txt"}, {"generator", "pcl_dss"}};
   return doc.dump (1) + "\n";
 }
 

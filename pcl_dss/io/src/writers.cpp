@@ -126,7 +126,7 @@ parseDetectionsJSON (const std::string& text, const std::string& source)
     doc = json::parse (text);
   }
   catch (const json::exception& e) {
-    throw IOError (source, std::string ("malformed JSON: ") + e.what ());
+    throw IOError (source, "malformed JSON: " + detail::oneLine (e.what ()));
   }
   if (!doc.is_object ())
     throw IOError (source, "detections file is not a JSON object");
@@ -249,7 +249,7 @@ writePCDImpl (const std::string& path, const pcl::PointCloud<PointT>& cloud)
       res = pcl::io::savePCDFileBinary (tmp, cloud);
     }
     catch (const std::exception& e) {
-      throw IOError (path, std::string ("cannot write PCD: ") + e.what ());
+      throw IOError (path, "cannot write PCD: " + detail::oneLine (e.what ()));
     }
     if (res < 0)
       throw IOError (path, "cannot write PCD (PCL error " + std::to_string (res) + ")");
@@ -277,7 +277,7 @@ writePLYImpl (const std::string& path, const pcl::PointCloud<PointT>& cloud)
       res = w.write (tmp, finite, true /*binary*/, false /*no camera element*/);
     }
     catch (const std::exception& e) {
-      throw IOError (path, std::string ("cannot write PLY: ") + e.what ());
+      throw IOError (path, "cannot write PLY: " + detail::oneLine (e.what ()));
     }
     if (res < 0)
       throw IOError (path, "cannot write PLY (PCL error " + std::to_string (res) + ")");

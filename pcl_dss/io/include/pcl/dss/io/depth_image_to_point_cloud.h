@@ -5,6 +5,7 @@
 #pragma once
 
 #include <pcl/dss/common/camera.h>
+#include <pcl/dss/common/error.h>
 #include <pcl/dss/common/frame.h>
 
 #include <pcl/point_cloud.h>

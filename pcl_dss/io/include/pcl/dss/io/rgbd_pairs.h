@@ -12,6 +12,7 @@
 #include <pcl/point_types.h>
 
 #include <string>
+#include <vector>
 
 namespace pcl {
 namespace dss {
@@ -35,7 +36,8 @@ DepthImage
 loadNYUDepthPGM (const std::string& path);
 
 /** \brief Load a NYU raw pair: depth PGM + colour (PPM/PNG/JPEG) of the same size.
- * camera = \a camera if valid, else nyuDepthCamera() (its size must match the depth). The raw colour is not
+ * camera = \a camera if it has intrinsics (fx, fy > 0; its size is set from the depth), else nyuDepthCamera() (then
+ * the depth must be 640 x 480). The raw colour is not
  * registered to the depth in NYU's raw dumps; it is stored as is. \throws IOError (missing/malformed file,
  * depth and colour of different sizes). */
 RGBDFrame
@@ -43,11 +45,30 @@ loadNYUFrame (const std::string& depth_path, const std::string& color_path,
               const CameraModel& camera = CameraModel ());
 
 /** \brief Load a TUM RGB-D pair: depth PNG (uint16 / 5000 = m) + colour PNG of the same size, with \a camera
- * (tumDefaultCamera() when \a camera is not valid; its size is set from the depth image).
+ * (tumDefaultCamera() when \a camera has no intrinsics, i.e. fx or fy <= 0; the size is set from the depth image).
  * \throws IOError (missing/malformed file, different sizes). */
 RGBDFrame
 loadTUMFrame (const std::string& depth_path, const std::string& color_path,
               const CameraModel& camera = CameraModel ());
+
+/** \brief What \ref parsePCDHeader found in a PCD header. */
+struct PCDHeaderInfo
+{
+  std::vector<std::string> fields; ///< field names
+  std::vector<int> sizes;          ///< bytes per element of each field
+  std::vector<char> types;         ///< 'I', 'U' or 'F'
+  std::vector<int> counts;         ///< elements per field
+  std::size_t width = 0, height = 1, points = 0;
+  std::string data;                ///< "ascii", "binary" or "binary_compressed"
+  std::size_t header_bytes = 0;    ///< offset of the data section
+  std::size_t point_bytes = 0;     ///< bytes per point (sum of size x count)
+};
+
+/** \brief Validate a PCD file held in \a buffer before PCL reads it (PCL 1.13's reader crashes on some malformed
+ * files): header keys and their consistency (FIELDS/SIZE/TYPE/COUNT lengths, WIDTH x HEIGHT = POINTS), and that the
+ * binary / binary_compressed data is as long as the header says. \throws IOError naming \a source and the problem. */
+PCDHeaderInfo
+parsePCDHeader (const std::string& buffer, const std::string& source = "cloud.pcd");
 
 /** \brief Load a PCD file (any PCL encoding: ascii, binary, binary_compressed; organised or not) as XYZRGB. Fields
  * without rgb/rgba get white. \throws IOError (missing file, malformed header/data, no x/y/z fields). */
