@@ -22,6 +22,16 @@ cudaBackendBuilt ()
   return false;
 }
 
+CudaMemoryStats
+cudaMemoryStats ()
+{
+  return {};
+}
+
+void
+resetCudaPeakMemory ()
+{}
+
 } // namespace dss
 } // namespace pcl
 

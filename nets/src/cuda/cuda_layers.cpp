@@ -946,5 +946,20 @@ cudaBackendBuilt ()
   return true;
 }
 
+CudaMemoryStats
+cudaMemoryStats ()
+{
+  CudaMemoryStats m;
+  m.in_use = cuda::deviceBytesInUse ();
+  m.peak = cuda::devicePeakBytes ();
+  return m;
+}
+
+void
+resetCudaPeakMemory ()
+{
+  cuda::resetDevicePeak ();
+}
+
 } // namespace dss
 } // namespace pcl

@@ -6,6 +6,8 @@
 
 #include <pcl/dss/nets/backend.h>
 
+#include <cstddef>
+
 namespace pcl {
 namespace dss {
 
@@ -18,6 +20,24 @@ makeCUDABackend (DType storage = DType::Float16, int device_index = 0);
 /** \brief True when the library was built with the CUDA backend (a device may still be missing at run time). */
 bool
 cudaBackendBuilt ();
+
+/** \brief GPU memory held by pcl_dss_nets' device allocator (CUDA tensors and the backend's scratch buffers; not
+ *  cuDNN's / cuBLAS's own handles). */
+struct CudaMemoryStats
+{
+  /** \brief Bytes allocated now. */
+  std::size_t in_use = 0;
+  /** \brief High-water mark of in_use since the start or the last resetCudaPeakMemory(). */
+  std::size_t peak = 0;
+};
+
+/** \brief The allocator's counters (zeros without CUDA). */
+CudaMemoryStats
+cudaMemoryStats ();
+
+/** \brief Restart the high-water mark at the current use (no-op without CUDA). */
+void
+resetCudaPeakMemory ();
 
 } // namespace dss
 } // namespace pcl

@@ -1,0 +1,256 @@
+/*
+ * pcl_dss: benchmarks of the CUDA backend of pcl_dss_nets (compiled into dss_bench when pcl_dss_nets_cuda exists).
+ *
+ * BM_RpnForward/<dtype>: the paper's RPN (models/rpn_paper.json) on a 3 x 208 x 208 x 100 volume, test phase.
+ * BM_RpnTrainStep/<dtype>: the same net with the two-level softmax + smooth-L1 losses, one forward + backward.
+ * BM_Conv3d/<layer>: the RPN's convolutions alone (bf16), for the per-layer breakdown.
+ * Times come from CUDA events around each pass (after two warm-up passes); the counters report the median over the
+ * iterations ("ms_median"), the achieved TFLOP/s at the median, and GPU memory: the backend allocator's high-water
+ * mark ("alloc_peak_GiB") and the device's used memory from cudaMemGetInfo ("dev_used_GiB", everything the process
+ * holds, cuDNN / cuBLAS included). Without a GPU every benchmark skips with a message.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#include <pcl/dss/common/error.h>
+#include <pcl/dss/nets/cuda_backend.h>
+#include <pcl/dss/nets/net.h>
+
+#include <benchmark/benchmark.h>
+#include <cuda_runtime_api.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace pcl::dss;
+
+bool
+haveGpu (benchmark::State& state)
+{
+  int n = 0;
+  if (cudaGetDeviceCount (&n) != cudaSuccess || n == 0) {
+    (void)cudaGetLastError ();
+    state.SkipWithError ("no CUDA device");
+    return false;
+  }
+  return true;
+}
+
+nlohmann::json
+loadSpec (const std::string& name)
+{
+  const std::string path = std::string (DSS_SOURCE_DIR) + "/models/" + name;
+  std::ifstream in (path);
+  if (!in)
+    throw IOError (path, "cannot open the net spec");
+  return nlohmann::json::parse (in);
+}
+
+/** The paper RPN plus its training losses: per level a softmax over 2 classes (score channel = class * A + anchor,
+ * reshaped to [N, 2, A * S]) and a weighted smooth L1 over the 6 * A offsets. Labels sample 256 anchors per level
+ * (128 positive) like the paper; the rest are ignored (-1). */
+nlohmann::json
+rpnTrainSpec (std::int64_t d = 208, std::int64_t h = 208, std::int64_t w = 100)
+{
+  nlohmann::json s = loadSpec ("rpn_paper.json");
+  auto& L = s["layers"];
+  L[0]["params"]["shape"] = {1, 3, d, h, w};
+  // both heads' grid: the 1/4 grid plus one (kernel 2 pad 1, resp. pool 2 stride 1 pad 1): 53 x 53 x 26
+  const std::int64_t gd = d / 4 + 1, gh = h / 4 + 1, gw = w / 4 + 1;
+  const std::int64_t S = gd * gh * gw;
+  for (int lvl = 1; lvl <= 2; ++lvl) {
+    const std::int64_t A = lvl == 1 ? 4 : 15;
+    const std::string l = "_l" + std::to_string (lvl);
+    L.push_back ({{"name", "label" + l}, {"type", "Input"}, {"tops", {"label" + l}}, {"params", {{"shape", {1, A * S}}}}});
+    L.push_back ({{"name", "target" + l}, {"type", "Input"}, {"tops", {"target" + l}},
+                  {"params", {{"shape", {1, 6 * A, gd, gh, gw}}}}});
+    L.push_back ({{"name", "bw" + l}, {"type", "Input"}, {"tops", {"bw" + l}}, {"params", {{"shape", {1, 6 * A, gd, gh, gw}}}}});
+    L.push_back ({{"name", "score_flat" + l}, {"type", "Reshape"}, {"bottoms", {"score" + l}},
+                  {"tops", {"score_flat" + l}}, {"params", {{"shape", {0, 2, -1}}}}});
+    L.push_back ({{"name", "cls_loss" + l}, {"type", "SoftmaxWithLoss"}, {"bottoms", {"score_flat" + l, "label" + l}},
+                  {"tops", {"cls_loss" + l}}});
+    L.push_back ({{"name", "reg_loss" + l}, {"type", "SmoothL1Loss"}, {"bottoms", {"bbox" + l, "target" + l, "bw" + l}},
+                  {"tops", {"reg_loss" + l}}, {"params", {{"normalization", "weights"}}}});
+  }
+  return s;
+}
+
+double
+median (std::vector<double> v)
+{
+  std::sort (v.begin (), v.end ());
+  return v.empty () ? 0.0 : v[v.size () / 2];
+}
+
+void
+fillRandom (Net& net, const std::string& blob, unsigned seed, float lo, float hi)
+{
+  Tensor& t = net.blob (blob).data;
+  std::mt19937 rng (seed);
+  std::uniform_real_distribution<float> u (lo, hi);
+  std::vector<float> v (static_cast<std::size_t> (t.numel ()));
+  for (auto& x : v)
+    x = u (rng);
+  t.copyFrom (Tensor::fromVector (t.shape (), v));
+}
+
+void
+fillLabels (Net& net, const std::string& blob, unsigned seed)
+{
+  Tensor& t = net.blob (blob).data;
+  std::vector<float> v (static_cast<std::size_t> (t.numel ()), -1.f);
+  std::mt19937 rng (seed);
+  std::uniform_int_distribution<std::size_t> pick (0, v.size () - 1);
+  for (int i = 0; i < 256; ++i)
+    v[pick (rng)] = i < 128 ? 1.f : 0.f;
+  t.copyFrom (Tensor::fromVector (t.shape (), v));
+}
+
+/** Time \a pass with CUDA events; counters as described at the top. */
+template <typename F>
+void
+timePasses (benchmark::State& state, const char* what, Net& net, double flops, std::size_t free_before, F&& pass)
+{
+  cudaEvent_t a, b;
+  cudaEventCreate (&a);
+  cudaEventCreate (&b);
+  for (int w = 0; w < 2; ++w) // warm-up: plans, workspaces, lazy allocations
+    pass ();
+  net.backend ().synchronize ();
+  std::vector<double> ms;
+  for (auto _ : state) {
+    cudaEventRecord (a, nullptr);
+    pass ();
+    cudaEventRecord (b, nullptr);
+    cudaEventSynchronize (b);
+    float t = 0.f;
+    cudaEventElapsedTime (&t, a, b);
+    ms.push_back (t);
+    state.SetIterationTime (t * 1e-3);
+  }
+  std::size_t free_after = 0, total = 0;
+  cudaMemGetInfo (&free_after, &total);
+  cudaEventDestroy (a);
+  cudaEventDestroy (b);
+  const double med = median (ms);
+  const auto st = cudaMemoryStats ();
+  state.counters["ms_median"] = med;
+  state.counters["ms_min"] = ms.empty () ? 0.0 : *std::min_element (ms.begin (), ms.end ());
+  state.counters["TFLOPs"] = flops * 1e-12;
+  state.counters["TFLOP/s"] = med > 0 ? flops / (med * 1e-3) * 1e-12 : 0.0;
+  state.counters["alloc_peak_GiB"] = static_cast<double> (st.peak) / (1024.0 * 1024.0 * 1024.0);
+  state.counters["dev_used_GiB"] =
+      static_cast<double> (free_before > free_after ? free_before - free_after : 0) / (1024.0 * 1024.0 * 1024.0);
+  state.counters["net_MiB"] = static_cast<double> (net.memory ().total ()) / (1024.0 * 1024.0);
+  std::fprintf (stderr, "[%s] %s median %.3f ms, %.2f TFLOP/s, allocator peak %.3f GiB, device used %.3f GiB; %s\n",
+                what, net.backend ().name ().c_str (), med, state.counters["TFLOP/s"].value,
+                state.counters["alloc_peak_GiB"].value, state.counters["dev_used_GiB"].value,
+                net.memory ().toString ().c_str ());
+}
+
+DType
+dtypeArg (std::int64_t a)
+{
+  return a == 0 ? DType::Float32 : (a == 1 ? DType::Float16 : DType::BFloat16);
+}
+
+void
+BM_RpnForward (benchmark::State& state)
+{
+  if (!haveGpu (state))
+    return;
+  try {
+    const DType st = dtypeArg (state.range (0));
+    state.SetLabel (toString (st));
+    cudaDeviceSynchronize ();
+    resetCudaPeakMemory ();
+    std::size_t free_before = 0, total = 0;
+    cudaMemGetInfo (&free_before, &total);
+    Net net (loadSpec ("rpn_paper.json"), makeCUDABackend (st), Phase::Test, 1);
+    fillRandom (net, "data", 11, -1.f, 1.f);
+    timePasses (state, "RpnForward", net, net.flops (), free_before, [&] { net.forward (); });
+  }
+  catch (const Exception& e) {
+    state.SkipWithError (e.what ());
+  }
+}
+BENCHMARK (BM_RpnForward)->Arg (1)->Arg (2)->Arg (0)->UseManualTime ()->Unit (benchmark::kMillisecond)->Iterations (10);
+
+void
+BM_RpnTrainStep (benchmark::State& state)
+{
+  if (!haveGpu (state))
+    return;
+  try {
+    const DType st = dtypeArg (state.range (0));
+    state.SetLabel (toString (st));
+    cudaDeviceSynchronize ();
+    resetCudaPeakMemory ();
+    std::size_t free_before = 0, total = 0;
+    cudaMemGetInfo (&free_before, &total);
+    Net net (rpnTrainSpec (), makeCUDABackend (st), Phase::Train, 1);
+    fillRandom (net, "data", 11, -1.f, 1.f);
+    for (int lvl = 1; lvl <= 2; ++lvl) {
+      const std::string l = "_l" + std::to_string (lvl);
+      fillLabels (net, "label" + l, 20 + lvl);
+      fillRandom (net, "target" + l, 30 + lvl, -1.f, 1.f);
+      fillRandom (net, "bw" + l, 40 + lvl, 0.f, 1.f);
+    }
+    // forward + backward: about 3x the forward FLOPs
+    timePasses (state, "RpnTrainStep", net, 3.0 * net.flops (), free_before, [&] {
+      net.zeroParamDiffs ();
+      net.forward ();
+      net.backward ();
+    });
+  }
+  catch (const Exception& e) {
+    state.SkipWithError (e.what ());
+  }
+}
+BENCHMARK (BM_RpnTrainStep)->Arg (2)->Arg (1)->UseManualTime ()->Unit (benchmark::kMillisecond)->Iterations (5);
+
+/** One RPN convolution alone (bf16): 0 conv1, 1 conv2, 2 conv3, 3 bbox_l2 head. */
+void
+BM_Conv3d (benchmark::State& state)
+{
+  if (!haveGpu (state))
+    return;
+  struct L
+  {
+    const char* name;
+    std::int64_t c, d, h, w, k, ks, pad;
+  };
+  const L ls[] = {{"conv1", 3, 208, 208, 100, 96, 5, 2},
+                  {"conv2", 96, 104, 104, 50, 192, 3, 1},
+                  {"conv3", 192, 52, 52, 25, 384, 3, 1},
+                  {"bbox_l2", 384, 53, 53, 26, 90, 5, 2}};
+  const L& l = ls[state.range (0)];
+  try {
+    state.SetLabel (l.name);
+    nlohmann::json spec = {{"name", l.name},
+                           {"layers",
+                            {{{"name", "data"}, {"type", "Input"}, {"tops", {"data"}}, {"params", {{"shape", {1, l.c, l.d, l.h, l.w}}}}},
+                             {{"name", "conv"},
+                              {"type", "Conv"},
+                              {"bottoms", {"data"}},
+                              {"tops", {"conv"}},
+                              {"params", {{"num_output", l.k}, {"kernel", l.ks}, {"pad", l.pad}, {"relu", true}}}}}}};
+    cudaDeviceSynchronize ();
+    resetCudaPeakMemory ();
+    std::size_t free_before = 0, total = 0;
+    cudaMemGetInfo (&free_before, &total);
+    Net net (spec, makeCUDABackend (DType::BFloat16), Phase::Test, 1);
+    fillRandom (net, "data", 5, -1.f, 1.f);
+    timePasses (state, l.name, net, net.flops (), free_before, [&] { net.forward (); });
+  }
+  catch (const Exception& e) {
+    state.SkipWithError (e.what ());
+  }
+}
+BENCHMARK (BM_Conv3d)->DenseRange (0, 3)->UseManualTime ()->Unit (benchmark::kMillisecond)->Iterations (10);
+
+} // namespace
