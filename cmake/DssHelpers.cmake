@@ -3,7 +3,7 @@ include(GNUInstallDirs)
 
 if(DSS_SANITIZE)
   set(_dss_san -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_compile_options($<$<COMPILE_LANGUAGE:CXX>:${_dss_san}>)
+  add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:${_dss_san}>") # quoted: the list stays inside the genex
   add_link_options(${_dss_san})
 endif()
 
