@@ -368,8 +368,17 @@ Net::reshapeInput (const std::string& input, const Shape& shape)
 {
   for (auto& n : nodes_)
     if (n.input && n.tops[0]->name == input) {
-      static_cast<InputLayer*> (n.layer.get ())->setShape (shape);
-      reshape ();
+      auto* in = static_cast<InputLayer*> (n.layer.get ());
+      const Shape old = n.tops[0]->data.shape ();
+      in->setShape (shape);
+      try {
+        reshape ();
+      }
+      catch (const Exception&) {
+        in->setShape (old); // leave the net as it was
+        reshape ();
+        throw;
+      }
       return;
     }
   DSS_THROW (InvalidInput, "pcl::dss::Net::reshapeInput", "net '" + name_ + "' has no input '" + input + "'");
@@ -508,13 +517,25 @@ Net::zeroParamDiffs ()
     kv.second.blob->diff.zero ();
 }
 
+namespace {
+/** FNV-1a: a stable per-name stream, so weights do not depend on the order of the layers in the file. */
+std::uint64_t
+nameHash (const std::string& s, std::uint64_t seed)
+{
+  std::uint64_t h = 1469598103934665603ull ^ (seed * 0x9e3779b97f4a7c15ull);
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+} // namespace
+
 void
 Net::initWeights (std::uint64_t seed)
 {
-  std::mt19937_64 rng (seed);
-  std::uint64_t k = 0;
   for (auto& n : nodes_) {
-    n.layer->setSeed (seed * 1000003ull + (++k));
+    n.layer->setSeed (nameHash (n.layer->name (), seed));
     const auto& p = n.layer->spec ().params;
     const std::string w = "[pcl::dss::Net::initWeights] layer '" + n.layer->name () + "': ";
     for (auto& prm : n.layer->params ()) {
@@ -526,6 +547,7 @@ Net::initWeights (std::uint64_t seed)
       }
       const std::int64_t fan_in = t.rank () > 0 && t.dim (0) > 0 ? t.numel () / t.dim (0) : 1;
       const float stdv = param::getFloat (p, "weight_std", static_cast<float> (std::sqrt (2.0 / static_cast<double> (std::max<std::int64_t> (fan_in, 1)))), w);
+      std::mt19937_64 rng (nameHash (prm.blob->name, seed));
       std::normal_distribution<float> nd (0.f, stdv);
       std::vector<float> v (static_cast<std::size_t> (t.numel ()));
       for (auto& x : v)
