@@ -15,8 +15,7 @@ install(DIRECTORY ${_dss_features_inc}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 if(DSS_WITH_CUDA)
   dss_add_library(features_cuda
     SOURCES tsdf_cuda.cpp cuda/tsdf_kernels.cu
-    PUBLIC_DEPS pcl_dss::features_core
-    PRIVATE_DEPS CUDA::cudart)
+    PUBLIC_DEPS pcl_dss::features_core CUDA::cudart)
   target_include_directories(pcl_dss_features_cuda PUBLIC $<BUILD_INTERFACE:${_dss_features_inc}>)
   # the CPU core and the kernels share tsdf_kernel.h; no FMA contraction so that both round the same way
   target_compile_options(pcl_dss_features_cuda PRIVATE $<$<COMPILE_LANGUAGE:CUDA>:-fmad=false -Xcompiler=-Wall,-Wextra>)

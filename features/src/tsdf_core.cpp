@@ -201,7 +201,7 @@ makeTSDFPlan (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::
     }
   }
   std::nth_element (mus.begin (), mus.begin () + mus.size () / 2, mus.end ());
-  float cell = mus[mus.size () / 2];
+  float cell = 0.5f * mus[mus.size () / 2]; // half the median truncation radius: tighter pruning, rows stay short
   const Eigen::Vector3f ext = hi - lo;
   const double vol = static_cast<double> (ext.x ()) * ext.y () * ext.z ();
   cell = std::max (cell, static_cast<float> (std::cbrt (vol / static_cast<double> (kMaxCells))) * 1.01f);
@@ -253,7 +253,6 @@ computeTSDF (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::V
   }
   for (std::size_t c = 0; c < plan.num_cells; ++c)
     cell_start[c + 1] += cell_start[c];
-  std::vector<int> cell_end (cell_start.begin () + 1, cell_start.end ());
   std::vector<TSDFPoint> pts (static_cast<std::size_t> (cell_start[plan.num_cells]));
   {
     std::vector<int> fill (cell_start.begin (), cell_start.end () - 1);
@@ -305,7 +304,7 @@ computeTSDF (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::V
         }
         else {
           float d2;
-          const int b = nearestPoint (v, mu, plan.cells, cell_start.data (), cell_end.data (), pts.data (), d2);
+          const int b = nearestPoint (v, mu, plan.cells, cell_start.data (), pts.data (), d2);
           if (b >= 0) {
             found = true;
             q[0] = pts[b].x, q[1] = pts[b].y, q[2] = pts[b].z;

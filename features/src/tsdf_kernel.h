@@ -137,13 +137,19 @@ dist2 (float dx, float dy, float dz)
 #endif
 }
 
-/** \brief Nearest point to \a v within \a mu among the bucketed points (ties: lowest index). Returns its index in
- * the sorted array or -1. */
+/** \brief Nearest point to \a v within \a mu among the bucketed points (ties: lowest index).
+ *
+ * \a offsets has num_cells + 1 entries (CSR: the points of cell c are sorted[offsets[c] .. offsets[c+1])), so the
+ * cells of one row along the cell grid's z are one contiguous range. Rows (x, y cell columns) are visited in rings
+ * of growing Chebyshev distance around the voxel's column; a row is skipped when its xy distance exceeds the best
+ * distance so far, its z range is cut to the best distance, and the rings stop once the next ring is further than
+ * the best point. The pruning is conservative (strict comparisons and a small margin), so the result is the exact
+ * nearest point. Returns the index in the sorted array or -1. */
 DSS_HD int
-nearestPoint (const float* v, float mu, const TSDFCellGridPOD& cg, const int* cell_start, const int* cell_end,
-              const TSDFPoint* pts, float& best_d2)
+nearestPoint (const float* v, float mu, const TSDFCellGridPOD& cg, const int* offsets, const TSDFPoint* pts,
+              float& best_d2)
 {
-  int lo[3], hi[3];
+  int lo[3], hi[3], c0[3];
   for (int a = 0; a < 3; ++a) {
     lo[a] = cellCoord (v[a] - mu, cg.lo[a], cg.cell);
     hi[a] = cellCoord (v[a] + mu, cg.lo[a], cg.cell);
@@ -151,14 +157,48 @@ nearestPoint (const float* v, float mu, const TSDFCellGridPOD& cg, const int* ce
     hi[a] = hi[a] >= cg.n[a] ? cg.n[a] - 1 : hi[a];
     if (lo[a] > hi[a])
       return -1;
+    c0[a] = cellCoord (v[a], cg.lo[a], cg.cell);
+    c0[a] = c0[a] < lo[a] ? lo[a] : c0[a] > hi[a] ? hi[a] : c0[a];
   }
   best_d2 = mu * mu;
   int best = -1, best_idx = 0x7fffffff;
-  for (int cx = lo[0]; cx <= hi[0]; ++cx)
-    for (int cy = lo[1]; cy <= hi[1]; ++cy) {
-      const int base = (cx * cg.n[1] + cy) * cg.n[2];
-      for (int cz = lo[2]; cz <= hi[2]; ++cz) {
-        const int s = cell_start[base + cz], e = cell_end[base + cz];
+  const float C = cg.cell;
+  int kmax = c0[0] - lo[0];
+  kmax = hi[0] - c0[0] > kmax ? hi[0] - c0[0] : kmax;
+  kmax = c0[1] - lo[1] > kmax ? c0[1] - lo[1] : kmax;
+  kmax = hi[1] - c0[1] > kmax ? hi[1] - c0[1] : kmax;
+  for (int k = 0; k <= kmax; ++k) {
+    // everything outside rings 0 .. k-1 is at least (k - 1) * C + (distance to the own column's faces) away
+    if (k >= 2 && (static_cast<float> (k - 1) * C) * (static_cast<float> (k - 1) * C) > best_d2)
+      break;
+    const int x0 = c0[0] - k < lo[0] ? lo[0] : c0[0] - k, x1 = c0[0] + k > hi[0] ? hi[0] : c0[0] + k;
+    const int y0 = c0[1] - k < lo[1] ? lo[1] : c0[1] - k, y1 = c0[1] + k > hi[1] ? hi[1] : c0[1] + k;
+    for (int cx = x0; cx <= x1; ++cx) {
+      const bool xedge = cx == c0[0] - k || cx == c0[0] + k;
+      const float ax = cg.lo[0] + static_cast<float> (cx) * C;
+      float dx = ax - v[0];
+      const float dx2 = v[0] - (ax + C);
+      dx = dx > dx2 ? dx : dx2;
+      dx = dx > 0.f ? dx : 0.f;
+      for (int cy = y0; cy <= y1; ++cy) {
+        if (!xedge && cy != c0[1] - k && cy != c0[1] + k)
+          continue; // inside the ring: done in an earlier ring
+        const float ay = cg.lo[1] + static_cast<float> (cy) * C;
+        float dy = ay - v[1];
+        const float dy2 = v[1] - (ay + C);
+        dy = dy > dy2 ? dy : dy2;
+        dy = dy > 0.f ? dy : 0.f;
+        const float dxy2 = dist2 (dx, dy, 0.f);
+        if (dxy2 > best_d2)
+          continue;
+        const float rz = sqrtf (best_d2 - dxy2) * 1.0001f + 1e-6f;
+        int z0 = cellCoord (v[2] - rz, cg.lo[2], cg.cell), z1 = cellCoord (v[2] + rz, cg.lo[2], cg.cell);
+        z0 = z0 < lo[2] ? lo[2] : z0;
+        z1 = z1 > hi[2] ? hi[2] : z1;
+        if (z0 > z1)
+          continue;
+        const int base = (cx * cg.n[1] + cy) * cg.n[2];
+        const int s = offsets[base + z0], e = offsets[base + z1 + 1];
         for (int p = s; p < e; ++p) {
           const TSDFPoint q = pts[p];
           const float d2 = dist2 (q.x - v[0], q.y - v[1], q.z - v[2]);
@@ -170,6 +210,7 @@ nearestPoint (const float* v, float mu, const TSDFCellGridPOD& cg, const int* ce
         }
       }
     }
+  }
   return best;
 }
 

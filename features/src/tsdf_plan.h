@@ -28,7 +28,7 @@ struct TSDFPlan
 };
 
 /** \brief Validate (throws InvalidInput naming \a where) and flatten. The cell grid covers the union of the grids'
- * bounds grown by their truncation radius; its cell edge is the median truncation radius (grown if there would be
+ * bounds grown by their truncation radius; its cell edge is half the median truncation radius (grown if there would be
  * more than 2^24 cells). Points outside it cannot be within the truncation radius of any voxel. */
 TSDFPlan
 makeTSDFPlan (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::Vector3i& dims,

@@ -92,20 +92,12 @@ depthKeyKernel (const float* __restrict__ pts, std::size_t n, TSDFCameraPOD cam,
 }
 
 __global__ void
-cellRangeKernel (const unsigned* __restrict__ keys, const int* __restrict__ vals, const float* __restrict__ pts,
-                 std::size_t n, unsigned invalid, int* __restrict__ start, int* __restrict__ end,
-                 TSDFPoint* __restrict__ sorted)
+gatherKernel (const int* __restrict__ vals, const float* __restrict__ pts, std::size_t n,
+              TSDFPoint* __restrict__ sorted)
 {
   const std::size_t i = blockIdx.x * static_cast<std::size_t> (blockDim.x) + threadIdx.x;
   if (i >= n)
     return;
-  const unsigned k = keys[i];
-  if (k == invalid)
-    return;
-  if (i == 0 || keys[i - 1] != k)
-    start[k] = static_cast<int> (i);
-  if (i + 1 == n || keys[i + 1] != k)
-    end[k] = static_cast<int> (i + 1);
   const int src = vals[i];
   TSDFPoint q;
   q.x = pts[3 * static_cast<std::size_t> (src)];
@@ -113,6 +105,24 @@ cellRangeKernel (const unsigned* __restrict__ keys, const int* __restrict__ vals
   q.z = pts[3 * static_cast<std::size_t> (src) + 2];
   q.idx = src;
   sorted[i] = q;
+}
+
+/** offsets[c] = first sorted position whose key is >= c (CSR row pointers; c in [0, num_cells]). */
+__global__ void
+offsetsKernel (const unsigned* __restrict__ keys, std::size_t n, std::size_t num_cells, int* __restrict__ offsets)
+{
+  const std::size_t c = blockIdx.x * static_cast<std::size_t> (blockDim.x) + threadIdx.x;
+  if (c > num_cells)
+    return;
+  std::size_t lo = 0, hi = n;
+  while (lo < hi) {
+    const std::size_t mid = (lo + hi) / 2;
+    if (keys[mid] < c)
+      lo = mid + 1;
+    else
+      hi = mid;
+  }
+  offsets[c] = static_cast<int> (lo);
 }
 
 template <typename OutT>
@@ -146,8 +156,8 @@ template <typename OutT>
 __global__ void __launch_bounds__ (256)
 tsdfKernel (const TSDFGridPOD* __restrict__ grids, std::size_t total, TSDFParamsPOD prm, TSDFCameraPOD cam,
             TSDFCellGridPOD cg, const float* __restrict__ depth, const float* __restrict__ pts,
-            const std::uint8_t* __restrict__ rgb, const int* __restrict__ cell_start,
-            const int* __restrict__ cell_end, const TSDFPoint* __restrict__ sorted, OutT* __restrict__ out)
+            const std::uint8_t* __restrict__ rgb, const int* __restrict__ offsets,
+            const TSDFPoint* __restrict__ sorted, OutT* __restrict__ out)
 {
   const std::size_t t = blockIdx.x * static_cast<std::size_t> (blockDim.x) + threadIdx.x;
   if (t >= total)
@@ -179,7 +189,7 @@ tsdfKernel (const TSDFGridPOD* __restrict__ grids, std::size_t total, TSDFParams
   }
   else {
     float d2;
-    const int b = nearestPoint (v, mu, cg, cell_start, cell_end, sorted, d2);
+    const int b = nearestPoint (v, mu, cg, offsets, sorted, d2);
     if (b >= 0) {
       const TSDFPoint s = sorted[b];
       found = true;
@@ -206,7 +216,7 @@ struct TSDFCudaState
 {
   std::size_t npix = 0;
   bool has_rgb = false;
-  DevBuf points, rgb, depth, keys_in, keys_out, vals_in, vals_out, sorted, cell_start, cell_end, grids, temp, out;
+  DevBuf points, rgb, depth, keys_in, keys_out, vals_in, vals_out, sorted, offsets, grids, temp, out;
   std::size_t out_bytes = 0;
 };
 
@@ -265,8 +275,7 @@ tsdfCudaRun (TSDFCudaState* s, const TSDFCameraPOD& cam, const TSDFCellGridPOD& 
   s->vals_in.reserve (n * sizeof (int), "cudaMalloc(values)");
   s->vals_out.reserve (n * sizeof (int), "cudaMalloc(values)");
   s->sorted.reserve (n * sizeof (TSDFPoint), "cudaMalloc(sorted points)");
-  s->cell_start.reserve (num_cells * sizeof (int), "cudaMalloc(cells)");
-  s->cell_end.reserve (num_cells * sizeof (int), "cudaMalloc(cells)");
+  s->offsets.reserve ((num_cells + 1) * sizeof (int), "cudaMalloc(cell offsets)");
   s->grids.reserve (num_grids * sizeof (TSDFGridPOD), "cudaMalloc(grids)");
   check (cudaMemcpyAsync (s->grids.ptr, grids, num_grids * sizeof (TSDFGridPOD), cudaMemcpyHostToDevice, 0),
          "upload grids");
@@ -287,12 +296,12 @@ tsdfCudaRun (TSDFCudaState* s, const TSDFCameraPOD& cam, const TSDFCellGridPOD& 
                                           s->keys_out.as<unsigned> (), s->vals_in.as<int> (),
                                           s->vals_out.as<int> (), static_cast<int> (n), 0, bits, 0),
          "cub sort");
-  check (cudaMemsetAsync (s->cell_start.ptr, 0, num_cells * sizeof (int), 0), "memset");
-  check (cudaMemsetAsync (s->cell_end.ptr, 0, num_cells * sizeof (int), 0), "memset");
-  cellRangeKernel<<<blocksFor (n), kBlock>>> (s->keys_out.as<unsigned> (), s->vals_out.as<int> (),
-                                              s->points.as<float> (), n, invalid, s->cell_start.as<int> (),
-                                              s->cell_end.as<int> (), s->sorted.as<TSDFPoint> ());
-  checkLaunch ("cellRangeKernel");
+  gatherKernel<<<blocksFor (n), kBlock>>> (s->vals_out.as<int> (), s->points.as<float> (), n,
+                                           s->sorted.as<TSDFPoint> ());
+  checkLaunch ("gatherKernel");
+  offsetsKernel<<<blocksFor (num_cells + 1), kBlock>>> (s->keys_out.as<unsigned> (), n, num_cells,
+                                                        s->offsets.as<int> ());
+  checkLaunch ("offsetsKernel");
 
   const std::size_t vpg = static_cast<std::size_t> (prm.dims[0]) * prm.dims[1] * prm.dims[2];
   const std::size_t total = num_grids * vpg;
@@ -304,11 +313,11 @@ tsdfCudaRun (TSDFCudaState* s, const TSDFCameraPOD& cam, const TSDFCellGridPOD& 
   if (half)
     tsdfKernel<__half><<<blocksFor (total), kBlock>>> (
         s->grids.as<TSDFGridPOD> (), total, prm, cam, cells, s->depth.as<float> (), s->points.as<float> (), rgb,
-        s->cell_start.as<int> (), s->cell_end.as<int> (), s->sorted.as<TSDFPoint> (), s->out.as<__half> ());
+        s->offsets.as<int> (), s->sorted.as<TSDFPoint> (), s->out.as<__half> ());
   else
     tsdfKernel<float><<<blocksFor (total), kBlock>>> (
         s->grids.as<TSDFGridPOD> (), total, prm, cam, cells, s->depth.as<float> (), s->points.as<float> (), rgb,
-        s->cell_start.as<int> (), s->cell_end.as<int> (), s->sorted.as<TSDFPoint> (), s->out.as<float> ());
+        s->offsets.as<int> (), s->sorted.as<TSDFPoint> (), s->out.as<float> ());
   checkLaunch ("tsdfKernel");
 }
 

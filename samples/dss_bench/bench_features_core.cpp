@@ -1,0 +1,53 @@
+/*
+ * pcl_dss: benchmarks of pcl_dss_features_core (the CPU TSDF) on a synthetic 640x480 frame.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#include "bench_features_frame.h"
+
+#include <pcl/dss/features/tsdf_core.h>
+
+#include <benchmark/benchmark.h>
+
+namespace {
+
+using namespace pcl::dss;
+
+/** The paper's scene volume (208 x 208 x 100 at 2.5 cm, 4.3 M voxels), directional TSDF, float. */
+void
+BM_TSDFCpuScene (benchmark::State& st)
+{
+  static const dss_bench_tsdf::Frame fr = dss_bench_tsdf::makeFrame ();
+  const VoxelGrid g = VoxelGrid::sceneDefault ();
+  const TSDFGridVector grids = {TSDFGrid::fromVoxelGrid (g)};
+  TSDFOptions opt;
+  opt.encoding = static_cast<TSDFEncoding> (st.range (0));
+  TSDFVolume vol;
+  for (auto _ : st) {
+    computeTSDF (fr.frame (), grids, g.dims, opt, vol);
+    benchmark::DoNotOptimize (vol.data.data ());
+  }
+  st.SetLabel (encodingName (opt.encoding));
+  st.counters["voxels/s"] = benchmark::Counter (static_cast<double> (g.numVoxels ()), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK (BM_TSDFCpuScene)->Arg (0)->Arg (1)->Unit (benchmark::kMillisecond)->Iterations (2)->UseRealTime ();
+
+/** Proposal boxes, 30^3 each, padded x1.25, directional TSDF. */
+void
+BM_TSDFCpuBoxes (benchmark::State& st)
+{
+  static const dss_bench_tsdf::Frame fr = dss_bench_tsdf::makeFrame ();
+  const Eigen::Vector3i dims (30, 30, 30);
+  const TSDFGridVector grids =
+      gridsFromBoxes (dss_bench_tsdf::makeProposals (fr, static_cast<int> (st.range (0))), 1.25f, dims);
+  TSDFOptions opt;
+  TSDFVolume vol;
+  for (auto _ : st) {
+    computeTSDF (fr.frame (), grids, dims, opt, vol);
+    benchmark::DoNotOptimize (vol.data.data ());
+  }
+  st.counters["voxels/s"] =
+      benchmark::Counter (static_cast<double> (grids.size () * 27000), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK (BM_TSDFCpuBoxes)->Arg (100)->Unit (benchmark::kMillisecond)->Iterations (2)->UseRealTime ();
+
+} // namespace

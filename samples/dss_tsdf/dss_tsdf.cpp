@@ -1,0 +1,284 @@
+/*
+ * pcl_dss: dss_tsdf -- the TSDF feature volume of one RGB-D frame (Deep Sliding Shapes, section 3.1).
+ * SPDX-License-Identifier: BSD-3-Clause
+ *
+ * dss_tsdf --input <SUN RGB-D frame folder | organised .pcd> --output vol.tsdf|vol.npy [--encoding directional]
+ *          [--device cpu|cuda] [--half] [--room-yaw RAD] [--gt-boxes] [--threads N] [--quiet]
+ * Writes the volume, <stem>_tsdf.ply (voxels with a surface point within the truncation distance, red behind the
+ * surface, blue in front) and <stem>_tsdf.png (those voxels projected into the camera, nearest first).
+ */
+#include <pcl/dss/common/error.h>
+#include <pcl/dss/features/tsdf_estimation.h>
+#include <pcl/dss/io/sunrgbd.h>
+#include <pcl/dss/io/writers.h>
+
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
+
+#include <CLI/CLI.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <limits>
+
+namespace fs = std::filesystem;
+using namespace pcl::dss;
+using Cloud = pcl::PointCloud<pcl::PointXYZRGB>;
+
+namespace {
+
+bool quiet = false;
+
+void
+say (const std::string& s)
+{
+  if (!quiet)
+    std::cerr << "dss_tsdf: " << s << std::endl;
+}
+
+double
+now ()
+{
+  return std::chrono::duration<double> (std::chrono::steady_clock::now ().time_since_epoch ()).count ();
+}
+
+/** Load the input: a SUN RGB-D folder (upright cloud + camera + boxes) or an organised PCD (camera frame, intrinsics
+ * fitted to the cloud). Returns the cloud in the frame given by \a frame. */
+Cloud::Ptr
+loadInput (const std::string& input, CameraModel& cam, PointFrame& frame, OrientedBox3DVector& boxes)
+{
+  Cloud::Ptr cloud (new Cloud);
+  if (fs::is_directory (input)) {
+    const RGBDFrame f = loadSUNRGBDFrame (input);
+    cam = f.camera;
+    boxes = f.boxes;
+    std::vector<float> xyz (3 * f.depth.size ());
+    depthToPoints (f.depth.data (), cam, PointFrame::UPRIGHT, xyz.data ());
+    cloud->resize (f.depth.size ());
+    cloud->width = cam.width;
+    cloud->height = cam.height;
+    cloud->is_dense = false;
+    for (int v = 0; v < cam.height; ++v)
+      for (int u = 0; u < cam.width; ++u) {
+        const std::size_t i = static_cast<std::size_t> (v) * cam.width + u;
+        auto& p = (*cloud)[i];
+        p.x = xyz[3 * i], p.y = xyz[3 * i + 1], p.z = xyz[3 * i + 2];
+        p.r = p.g = p.b = 160;
+        if (!f.rgb.empty () && f.color_width > 0 && f.color_height > 0) { // register by scaling pixel coordinates
+          const int cu = std::min (f.color_width - 1, u * f.color_width / cam.width);
+          const int cv = std::min (f.color_height - 1, v * f.color_height / cam.height);
+          const std::uint8_t* c = &f.rgb[3 * (static_cast<std::size_t> (cv) * f.color_width + cu)];
+          p.r = c[0], p.g = c[1], p.b = c[2];
+        }
+      }
+    frame = PointFrame::UPRIGHT;
+    return cloud;
+  }
+  if (!fs::exists (input))
+    throw IOError (input, "no such file or folder");
+  if (pcl::io::loadPCDFile (input, *cloud) != 0)
+    throw IOError (input, "cannot read as PCD");
+  if (!cloud->isOrganized ())
+    throw IOError (input, "the PCD cloud is not organised (the TSDF sign needs the depth image)");
+  std::vector<float> xyz (3 * cloud->size ());
+  for (std::size_t i = 0; i < cloud->size (); ++i) {
+    const auto& p = (*cloud)[i];
+    xyz[3 * i] = p.x, xyz[3 * i + 1] = p.y, xyz[3 * i + 2] = p.z;
+  }
+  cam = estimateCameraFromOrganized (xyz.data (), cloud->width, cloud->height);
+  frame = PointFrame::CAMERA;
+  return cloud;
+}
+
+/** Voxels with a surface point within the truncation distance: centre (world) and colour by sign. */
+Cloud
+nearSurfaceVoxels (const TSDFVolume& vol)
+{
+  Cloud out;
+  const int nd = vol.encoding == TSDFEncoding::SINGLE ? 1 : 3;
+  for (std::size_t g = 0; g < vol.numGrids (); ++g)
+    for (int i = 0; i < vol.dims.x (); ++i)
+      for (int j = 0; j < vol.dims.y (); ++j)
+        for (int k = 0; k < vol.dims.z (); ++k) {
+          float m = 0.f, sgn = 1.f;
+          bool near = false;
+          for (int c = 0; c < nd; ++c) {
+            const float v = vol.value (g, c, i, j, k);
+            near = near || std::abs (v) < vol.truncation;
+            m = std::max (m, std::abs (v));
+            sgn = std::signbit (v) ? -1.f : 1.f;
+          }
+          if (!near)
+            continue;
+          const Eigen::Vector3f p = vol.grids[g].center (i, j, k);
+          pcl::PointXYZRGB q;
+          q.x = p.x (), q.y = p.y (), q.z = p.z ();
+          const auto s = static_cast<std::uint8_t> (255.f * (1.f - 0.6f * m / vol.truncation));
+          q.r = sgn < 0 ? s : 40;
+          q.g = 40;
+          q.b = sgn < 0 ? 40 : s;
+          out.push_back (q);
+        }
+  out.width = static_cast<std::uint32_t> (out.size ());
+  out.height = 1;
+  return out;
+}
+
+/** Project the near-surface voxels into the camera (z-buffer, 2x2 splats) over a dimmed copy of the input. */
+cv::Mat
+renderView (const Cloud& voxels, const Cloud& input, const CameraModel& cam, PointFrame frame)
+{
+  cv::Mat img (cam.height, cam.width, CV_8UC3, cv::Scalar (0, 0, 0));
+  for (int v = 0; v < cam.height; ++v)
+    for (int u = 0; u < cam.width; ++u) {
+      const auto& p = input[static_cast<std::size_t> (v) * cam.width + u];
+      if (std::isfinite (p.x))
+        img.at<cv::Vec3b> (v, u) = cv::Vec3b (p.b / 3, p.g / 3, p.r / 3);
+    }
+  (void)frame;
+  cv::Mat zbuf (cam.height, cam.width, CV_32F, cv::Scalar (std::numeric_limits<float>::infinity ()));
+  for (const auto& q : voxels) {
+    Eigen::Vector2f uv;
+    float z;
+    if (!cam.projectUpright (Eigen::Vector3f (q.x, q.y, q.z), uv, z))
+      continue;
+    const int u0 = static_cast<int> (std::floor (uv.x () + 0.5f)), v0 = static_cast<int> (std::floor (uv.y () + 0.5f));
+    for (int dv = -1; dv <= 1; ++dv)
+      for (int du = -1; du <= 1; ++du) {
+        const int u = u0 + du, v = v0 + dv;
+        if (u < 0 || v < 0 || u >= cam.width || v >= cam.height || zbuf.at<float> (v, u) <= z)
+          continue;
+        zbuf.at<float> (v, u) = z;
+        img.at<cv::Vec3b> (v, u) = cv::Vec3b (q.b, q.g, q.r);
+      }
+  }
+  return img;
+}
+
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  CLI::App app{"dss_tsdf: the directional TSDF volume of an RGB-D frame (Deep Sliding Shapes), with PLY and PNG "
+               "pictures of the voxels near the observed surface"};
+  std::string input, output, encoding = "directional", device = "cpu";
+  int threads = 0;
+  bool half = false, gt_boxes = false;
+  float room_yaw = 0.f, truncation = 2.f;
+  app.add_option ("--input", input, "SUN RGB-D frame folder, or an organised .pcd (camera frame)")->required ();
+  app.add_option ("--output", output,
+                  "volume file: .tsdf (header + all grids, docs/tsdf.md) or .npy (float32 C x X x Y x Z, first "
+                  "grid); <stem>_tsdf.ply and <stem>_tsdf.png are written beside it")
+      ->required ();
+  app.add_option ("--encoding", encoding, "directional | projective | single | directional_rgb")
+      ->check (CLI::IsMember ({"directional", "projective", "single", "directional_rgb"}))
+      ->capture_default_str ();
+  app.add_option ("--device", device, "cpu | cuda")->check (CLI::IsMember ({"cpu", "cuda"}))->capture_default_str ();
+  app.add_option ("--threads", threads, "CPU threads (0 = all)")->check (CLI::NonNegativeNumber);
+  app.add_option ("--room-yaw", room_yaw, "room yaw in radians: the scene grid's x axis direction in the upright frame");
+  app.add_option ("--truncation", truncation, "truncation in voxels")->capture_default_str ();
+  app.add_flag ("--half", half, "store IEEE half values in the .tsdf file");
+  app.add_flag ("--gt-boxes", gt_boxes,
+                "volumes over the frame's annotated boxes (padded x1.25, 30^3) instead of the scene grid");
+  app.add_flag ("--quiet", quiet, "no progress on stderr");
+  CLI11_PARSE (app, argc, argv);
+
+  try {
+    const std::string ext = fs::path (output).extension ().string ();
+    if (ext != ".tsdf" && ext != ".npy")
+      throw InvalidInput ("[dss_tsdf] --output must end in .tsdf or .npy: " + output);
+    const double t0 = now ();
+    say ("reading " + input);
+    CameraModel cam;
+    PointFrame frame;
+    OrientedBox3DVector boxes;
+    Cloud::Ptr cloud = loadInput (input, cam, frame, boxes);
+    say ("cloud " + std::to_string (cloud->width) + "x" + std::to_string (cloud->height) + " (" +
+         std::to_string (now () - t0).substr (0, 5) + " s)");
+
+    TSDFEstimation<pcl::PointXYZRGB> est;
+    est.setInputCloud (cloud);
+    est.setCloudFrame (frame);
+    est.setCameraModel (cam);
+    est.setEncoding (parseEncoding (encoding));
+    est.setTruncation (truncation);
+    est.setHalfPrecision (half);
+    est.setNumberOfThreads (threads);
+    est.setDevice (device == "cuda" ? TSDFDevice::CUDA : TSDFDevice::CPU);
+    TSDFVolume vol;
+    if (gt_boxes) {
+      if (boxes.empty ())
+        throw InvalidInput ("[dss_tsdf] --gt-boxes: the input has no annotated boxes");
+      est.setBoxes (boxes);
+      say ("computing " + encoding + " TSDF of " + std::to_string (boxes.size ()) + " boxes x 30^3 on " + device);
+      est.compute (vol);
+    }
+    else {
+      // the scene volume in x slabs, so that progress and an ETA can be shown
+      const VoxelGrid full = VoxelGrid::sceneDefault ();
+      const int slabs = device == "cpu" ? 8 : 1;
+      const int step = (full.dims.x () + slabs - 1) / slabs;
+      say ("computing " + encoding + " TSDF, scene grid 208x208x100 @ 2.5 cm on " + device);
+      const double tc = now ();
+      for (int s = 0, x0 = 0; x0 < full.dims.x (); ++s, x0 += step) {
+        VoxelGrid part = full;
+        part.dims.x () = std::min (step, full.dims.x () - x0);
+        part.origin.x () = full.origin.x () + x0 * full.voxel_size;
+        est.setSceneGrid (part);
+        est.setRoomYaw (room_yaw);
+        TSDFVolume pv;
+        est.compute (pv);
+        if (s == 0) {
+          vol = pv;
+          vol.dims = full.dims;
+          vol.grids[0] = TSDFGrid::fromVoxelGrid (full, room_yaw);
+          vol.resize (1);
+        }
+        const std::size_t plane = static_cast<std::size_t> (full.dims.y ()) * full.dims.z ();
+        const std::size_t n = part.dims.x () * plane;
+        for (int c = 0; c < vol.channels; ++c) {
+          const std::size_t dst = vol.index (0, c, x0, 0, 0), src = pv.index (0, c, 0, 0, 0);
+          if (vol.half)
+            std::copy_n (pv.half_data.begin () + src, n, vol.half_data.begin () + dst);
+          else
+            std::copy_n (pv.data.begin () + src, n, vol.data.begin () + dst);
+        }
+        const double done = static_cast<double> (x0 + part.dims.x ()) / full.dims.x ();
+        const double el = now () - tc;
+        if (!quiet && slabs > 1)
+          std::fprintf (stderr, "\rdss_tsdf: %3.0f%%  %.1f s elapsed, ETA %.1f s   ", 100.0 * done, el,
+                        el / done - el);
+      }
+      if (!quiet && slabs > 1)
+        std::fprintf (stderr, "\n");
+      say ("TSDF in " + std::to_string (now () - tc).substr (0, 5) + " s");
+    }
+
+    if (ext == ".tsdf")
+      saveTSDFVolume (output, vol);
+    else
+      saveTSDFNpy (output, vol, 0);
+    const fs::path stem = fs::path (output).parent_path () / fs::path (output).stem ();
+    const Cloud near = nearSurfaceVoxels (vol);
+    if (!near.empty ())
+      writeCloudPLY (stem.string () + "_tsdf.ply", near);
+    writePNG (stem.string () + "_tsdf.png", renderView (near, *cloud, cam, frame));
+    say ("wrote " + output + ", " + stem.string () + "_tsdf.ply (" + std::to_string (near.size ()) +
+         " near-surface voxels), " + stem.string () + "_tsdf.png");
+  }
+  catch (const pcl::dss::Exception& e) {
+    std::cerr << "dss_tsdf: " << e.what () << std::endl;
+    return 1;
+  }
+  catch (const std::exception& e) {
+    std::cerr << "dss_tsdf: " << e.what () << std::endl;
+    return 1;
+  }
+  return 0;
+}
