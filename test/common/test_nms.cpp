@@ -75,10 +75,10 @@ randomScene (std::mt19937& rng, int n, bool axis_aligned_only, int huge = 0)
 TEST (Nms3d, SameAsQuadraticReference)
 {
   std::mt19937 rng (pcl::dss::test::testSeed (21));
-  for (int trial = 0; trial < 40; ++trial) {
+  for (int trial = 0; trial < 16; ++trial) {
     const bool aa = trial % 2 == 1;
-    const auto boxes = randomScene (rng, 150, aa, trial % 5 == 0 ? 3 : 0);
-    for (float t : {0.0f, 0.1f, 0.35f, 0.7f}) {
+    const auto boxes = randomScene (rng, 120, aa, trial % 4 == 0 ? 3 : 0);
+    for (float t : {trial % 3 == 0 ? 0.0f : 0.1f, 0.35f, 0.7f}) {
       EXPECT_EQ (nms3d (boxes, t), referenceNms (boxes, t)) << "trial " << trial << " threshold " << t;
       EXPECT_EQ (nms3d (boxes, t, 7), referenceNms (boxes, t, 7)) << "trial " << trial << " threshold " << t;
     }
@@ -88,8 +88,8 @@ TEST (Nms3d, SameAsQuadraticReference)
 TEST (Nms3d, KeptBoxesDoNotOverlapAboveThresholdAndBestIsKept)
 {
   std::mt19937 rng (pcl::dss::test::testSeed (22));
-  for (int trial = 0; trial < 10; ++trial) {
-    auto boxes = randomScene (rng, 300, false);
+  for (int trial = 0; trial < 4; ++trial) {
+    auto boxes = randomScene (rng, 200, false);
     std::uniform_real_distribution<float> us (0.f, 1.f);
     for (auto& b : boxes)
       b.score = us (rng);

@@ -77,7 +77,8 @@ struct OrientedBox3D
   OrientedBox3D
   transformed (const Eigen::Affine3f& t) const;
 
-  /** \brief True if the basis is orthonormal, right-handed... within \a tol, with its third row equal to +z. */
+  /** \brief True if the basis is orthonormal within \a tol with its third row equal to +z. Either handedness of the
+   * two horizontal axes is accepted (SUN RGB-D annotations give both); IoU, corners and footprint handle both. */
   bool
   isGravityAligned (float tol = 1e-4f) const;
 
