@@ -302,6 +302,8 @@ parsePCDHeader (const std::string& b, const std::string& source)
                                  std::to_string (h.sizes[i]));
   if (!have_width)
     throw IOError (source, "malformed PCD header: no WIDTH");
+  if (h.width > 100000000u || h.height > 100000000u)
+    throw IOError (source, "malformed PCD header: WIDTH or HEIGHT too large");
   if (!have_points)
     h.points = h.width * h.height;
   if (h.width * h.height != h.points)
