@@ -196,7 +196,7 @@ TEST(RayCaster, RenderDepthBackProjectsOntoSurfaces)
   CameraModel cam(120.f, 120.f, 80.f, 60.f, 160, 120, 1.f);
   const Eigen::Vector3f pos(0.4f, 0.5f, 1.4f);
   const Eigen::Matrix3f R = lookRotation(0.8f, 0.35f);
-  RenderOptions opt;
+  RayCastOptions opt;
   opt.shading = false;
   RenderBuffers rb;
   s.render(cam, R, pos, opt, rb);
@@ -244,7 +244,7 @@ TEST(RayCaster, FloorDepthMatchesPlaneIntersection)
   const Eigen::Matrix3f R = lookRotation(1.2f, 0.4f);
   CameraModel cam(200.f, 200.f, 100.f, 75.f, 200, 150, 1.f);
   RenderBuffers rb;
-  RenderOptions opt;
+  RayCastOptions opt;
   opt.shading = false;
   s.render(cam, R, pos, opt, rb);
   int floor = 0;
@@ -279,7 +279,7 @@ TEST(RayCaster, ProjectorShadowMatchesShadowRays)
   CameraModel cam(150.f, 150.f, 80.f, 60.f, 160, 120, 1.f);
   const Eigen::Vector3f pos(2.f, 0.2f, 1.f);
   const Eigen::Matrix3f R = lookRotation(1.5707963f, 0.2f);
-  RenderOptions opt;
+  RayCastOptions opt;
   opt.shading = false;
   opt.projector_baseline = 0.075f;
   RenderBuffers rb;
@@ -308,7 +308,7 @@ TEST(RayCaster, LambertShadingAndShadows)
   mat.albedo = Eigen::Vector3f(0.5f, 0.5f, 0.5f);
   const int m = s.addMaterial(mat);
   s.setRoom(Eigen::Vector3f(6.f, 6.f, 3.f), {m, m, m, m, m, m});
-  RenderOptions opt;
+  RayCastOptions opt;
   opt.ambient = 0.f;
   PointLight L;
   L.position = Eigen::Vector3f(3.f, 3.f, 2.5f);
@@ -365,6 +365,6 @@ TEST(RayCaster, RejectsBadInput)
   EXPECT_EQ(s.addEntity(e), 0);
   RenderBuffers rb;
   EXPECT_THROW(
-      s.render(CameraModel(), Eigen::Matrix3f::Identity(), Eigen::Vector3f::Zero(), RenderOptions(), rb),
+      s.render(CameraModel(), Eigen::Matrix3f::Identity(), Eigen::Vector3f::Zero(), RayCastOptions(), rb),
       InvalidInput);
 }

@@ -425,7 +425,7 @@ Eigen::Vector3f RayCastScene::textureColor(int m, const Eigen::Vector3f& p, cons
 }
 
 Eigen::Vector3f RayCastScene::shade(const RayHit& hit, const Eigen::Vector3f& P,
-                                    const Eigen::Vector3f& view_dir, const RenderOptions& options) const
+                                    const Eigen::Vector3f& view_dir, const RayCastOptions& options) const
 {
   const SurfaceMaterial& mat = materials_[hit.material];
   // the normal in the entity frame, for the texture lookup
@@ -464,7 +464,7 @@ Eigen::Vector3f RayCastScene::shade(const RayHit& hit, const Eigen::Vector3f& P,
 }
 
 void RayCastScene::render(const CameraModel& camera, const Eigen::Matrix3f& R,
-                          const Eigen::Vector3f& position, const RenderOptions& options,
+                          const Eigen::Vector3f& position, const RayCastOptions& options,
                           RenderBuffers& out) const
 {
   if (!camera.isValid())

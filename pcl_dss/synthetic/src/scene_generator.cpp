@@ -1032,7 +1032,7 @@ RGBDFrame SyntheticSceneGenerator::generate(std::uint64_t scene_index, Synthetic
 
   // ---- render
   const Eigen::Matrix3f Rc = roomFromCamera(best_pose);
-  RenderOptions ro;
+  RayCastOptions ro;
   ro.ambient = rng.uniform(0.18f, 0.32f);
   ro.projector_baseline = (P.sensor_effects && model.disparity_based) ? model.baseline : 0.f;
   const int tint = rng.uniformInt(0, 2);

@@ -122,7 +122,7 @@ struct RenderBuffers
 };
 
 /** \brief Options of \ref RayCastScene::render. */
-struct RenderOptions
+struct RayCastOptions
 {
   bool shading = true;        ///< compute colour (Lambert + Blinn-Phong, textures, shadows)
   bool count_coverage = true; ///< fill RenderBuffers::coverage (tests every entity on every ray)
@@ -199,12 +199,12 @@ public:
    * v, 1), so CameraModel::backProject (u, v, depth) gives back the hit point exactly
    */
   void render(const CameraModel& camera, const Eigen::Matrix3f& room_from_camera,
-              const Eigen::Vector3f& position, const RenderOptions& options, RenderBuffers& out) const;
+              const Eigen::Vector3f& position, const RayCastOptions& options, RenderBuffers& out) const;
 
   /** \brief Shaded linear radiance of a hit seen along \a view_dir (used by \ref render; exposed for tests).
    */
   Eigen::Vector3f shade(const RayHit& hit, const Eigen::Vector3f& point, const Eigen::Vector3f& view_dir,
-                        const RenderOptions& options) const;
+                        const RayCastOptions& options) const;
 
   /** \brief Texture colour (albedo after the procedural texture) of material \a m at \a local_point with
    * normal \a normal_local (entity frame). */
