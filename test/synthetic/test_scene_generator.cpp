@@ -20,7 +20,8 @@ using namespace pcl::dss;
 
 namespace {
 
-SyntheticSceneGenerator::Params smallParams(std::uint64_t seed, bool effects = true)
+SyntheticSceneGenerator::Params
+smallParams (std::uint64_t seed, bool effects = true)
 {
   SyntheticSceneGenerator::Params p;
   p.seed = seed;
@@ -36,150 +37,152 @@ struct Scene
 };
 
 /** scenes generated once for the tests that only read them */
-const std::vector<Scene>& sharedScenes(bool effects)
+const std::vector<Scene>&
+sharedScenes (bool effects)
 {
   static std::vector<Scene> with, without;
   std::vector<Scene>& v = effects ? with : without;
-  if (v.empty()) {
-    const SyntheticSceneGenerator gen(smallParams(pcl::dss::test::testSeed(2024), effects));
+  if (v.empty ()) {
+    const SyntheticSceneGenerator gen (smallParams (pcl::dss::test::testSeed (2024), effects));
     const int n = effects ? 50 : 12;
     for (int k = 0; k < n; ++k) {
       Scene s;
-      s.frame = gen.generate(static_cast<std::uint64_t>(k), &s.info);
-      v.push_back(std::move(s));
+      s.frame = gen.generate (static_cast<std::uint64_t> (k), &s.info);
+      v.push_back (std::move (s));
     }
   }
   return v;
 }
 
-void expectSameFrame(const RGBDFrame& a, const RGBDFrame& b)
+void
+expectSameFrame (const RGBDFrame& a, const RGBDFrame& b)
 {
-  EXPECT_EQ(a.name, b.name);
-  EXPECT_EQ(a.depth, b.depth);
-  EXPECT_EQ(a.rgb, b.rgb);
-  EXPECT_EQ(a.scene_type, b.scene_type);
-  EXPECT_TRUE(a.camera.Rtilt == b.camera.Rtilt);
-  ASSERT_EQ(a.boxes.size(), b.boxes.size());
-  for (std::size_t i = 0; i < a.boxes.size(); ++i) {
-    EXPECT_TRUE(a.boxes[i].centroid == b.boxes[i].centroid);
-    EXPECT_TRUE(a.boxes[i].basis == b.boxes[i].basis);
-    EXPECT_TRUE(a.boxes[i].half_size == b.boxes[i].half_size);
-    EXPECT_EQ(a.boxes[i].label, b.boxes[i].label);
+  EXPECT_EQ (a.name, b.name);
+  EXPECT_EQ (a.depth, b.depth);
+  EXPECT_EQ (a.rgb, b.rgb);
+  EXPECT_EQ (a.scene_type, b.scene_type);
+  EXPECT_TRUE (a.camera.Rtilt == b.camera.Rtilt);
+  ASSERT_EQ (a.boxes.size (), b.boxes.size ());
+  for (std::size_t i = 0; i < a.boxes.size (); ++i) {
+    EXPECT_TRUE (a.boxes[i].centroid == b.boxes[i].centroid);
+    EXPECT_TRUE (a.boxes[i].basis == b.boxes[i].basis);
+    EXPECT_TRUE (a.boxes[i].half_size == b.boxes[i].half_size);
+    EXPECT_EQ (a.boxes[i].label, b.boxes[i].label);
   }
 }
 
 } // namespace
 
-TEST(SyntheticSceneGenerator, SameSeedSameFrameBitForBit)
+TEST (SyntheticSceneGenerator, SameSeedSameFrameBitForBit)
 {
-  const SyntheticSceneGenerator g1(smallParams(99)), g2(smallParams(99)), g3(smallParams(100));
+  const SyntheticSceneGenerator g1 (smallParams (99)), g2 (smallParams (99)), g3 (smallParams (100));
   for (std::uint64_t k : {0ull, 5ull, 123456789ull}) {
     SyntheticSceneInfo i1, i2;
-    const RGBDFrame a = g1.generate(k, &i1), b = g2.generate(k, &i2);
-    expectSameFrame(a, b);
-    EXPECT_EQ(i1.instance_ids, i2.instance_ids);
+    const RGBDFrame a = g1.generate (k, &i1), b = g2.generate (k, &i2);
+    expectSameFrame (a, b);
+    EXPECT_EQ (i1.instance_ids, i2.instance_ids);
     // generating other scenes in between changes nothing (no hidden state)
-    g1.generate(k + 1);
-    expectSameFrame(a, g1.generate(k));
+    g1.generate (k + 1);
+    expectSameFrame (a, g1.generate (k));
     // another seed gives another scene
-    EXPECT_NE(a.depth, g3.generate(k).depth);
+    EXPECT_NE (a.depth, g3.generate (k).depth);
   }
 }
 
-TEST(SyntheticSceneGenerator, IndependentOfThreadsAndOrder)
+TEST (SyntheticSceneGenerator, IndependentOfThreadsAndOrder)
 {
-  const SyntheticSceneGenerator gen(smallParams(7));
+  const SyntheticSceneGenerator gen (smallParams (7));
   const int n = 8;
-  std::vector<RGBDFrame> seq(n), par(n);
+  std::vector<RGBDFrame> seq (n), par (n);
   for (int k = 0; k < n; ++k)
-    seq[k] = gen.generate(static_cast<std::uint64_t>(k));
+    seq[k] = gen.generate (static_cast<std::uint64_t> (k));
   // 3 threads, each taking every third scene, in reverse order
   std::vector<std::thread> pool;
   for (int t = 0; t < 3; ++t)
-    pool.emplace_back([&, t] {
+    pool.emplace_back ([&, t] {
       for (int k = n - 1 - t; k >= 0; k -= 3)
-        par[k] = gen.generate(static_cast<std::uint64_t>(k));
+        par[k] = gen.generate (static_cast<std::uint64_t> (k));
     });
   for (auto& th : pool)
-    th.join();
+    th.join ();
   for (int k = 0; k < n; ++k)
-    expectSameFrame(seq[k], par[k]);
+    expectSameFrame (seq[k], par[k]);
 }
 
-TEST(SyntheticSceneGenerator, FrameFollowsSunRgbdConventions)
+TEST (SyntheticSceneGenerator, FrameFollowsSunRgbdConventions)
 {
-  const auto& scenes = sharedScenes(true);
+  const auto& scenes = sharedScenes (true);
   std::map<SensorType, int> sensors;
   for (const Scene& s : scenes) {
     const RGBDFrame& f = s.frame;
     const CameraModel& c = f.camera;
     ++sensors[s.info.sensor];
-    const DepthSensorModel m = DepthSensorModel::preset(s.info.sensor).scaled(0.5f);
-    EXPECT_EQ(c.width, m.intrinsics.width);
-    EXPECT_EQ(c.height, m.intrinsics.height);
-    EXPECT_FLOAT_EQ(c.fx, m.intrinsics.fx);
-    EXPECT_EQ(c.pixel_offset, 1.f);
-    EXPECT_EQ(f.depth.size(), static_cast<std::size_t>(c.width) * c.height);
-    EXPECT_TRUE(f.colorRegistered());
-    EXPECT_EQ(f.name.rfind("synth_" + sensorName(s.info.sensor) + "_", 0), 0u) << f.name;
-    EXPECT_FALSE(f.scene_type.empty());
+    const DepthSensorModel m = DepthSensorModel::preset (s.info.sensor).scaled (0.5f);
+    EXPECT_EQ (c.width, m.intrinsics.width);
+    EXPECT_EQ (c.height, m.intrinsics.height);
+    EXPECT_FLOAT_EQ (c.fx, m.intrinsics.fx);
+    EXPECT_EQ (c.pixel_offset, 1.f);
+    EXPECT_EQ (f.depth.size (), static_cast<std::size_t> (c.width) * c.height);
+    EXPECT_TRUE (f.colorRegistered ());
+    EXPECT_EQ (f.name.rfind ("synth_" + sensorName (s.info.sensor) + "_", 0), 0u) << f.name;
+    EXPECT_FALSE (f.scene_type.empty ());
     // Rtilt: a rotation of pitch and roll only, the camera looking along +y of the upright frame
-    EXPECT_NEAR((c.Rtilt * c.Rtilt.transpose() - Eigen::Matrix3f::Identity()).norm(), 0.f, 1e-5f);
-    EXPECT_NEAR(c.Rtilt.determinant(), 1.f, 1e-5f);
-    const Eigen::Vector3f fwd = c.cameraToUpright() * Eigen::Vector3f::UnitZ();
-    EXPECT_NEAR(fwd.x(), 0.f, 1e-5f);
-    EXPECT_GT(fwd.y(), 0.f);
-    const float pitch = std::asin(-fwd.z()) * 180.f / 3.14159265f;
-    EXPECT_GE(pitch, -1e-3f);
-    EXPECT_LE(pitch, 30.f + 1e-3f);
-    const Eigen::Vector3f right = c.cameraToUpright() * Eigen::Vector3f::UnitX();
-    EXPECT_LE(std::abs(std::asin(right.z())) * 180.f / 3.14159265f, 5.f + 1e-3f);
-    EXPECT_GE(s.info.camera_height, 1.f);
-    EXPECT_LE(s.info.camera_height, 1.7f);
-    for (float side : {s.info.room_size.x(), s.info.room_size.y()}) {
-      EXPECT_GE(side, 3.f);
-      EXPECT_LE(side, 8.f);
+    EXPECT_NEAR ((c.Rtilt * c.Rtilt.transpose () - Eigen::Matrix3f::Identity ()).norm (), 0.f, 1e-5f);
+    EXPECT_NEAR (c.Rtilt.determinant (), 1.f, 1e-5f);
+    const Eigen::Vector3f fwd = c.cameraToUpright () * Eigen::Vector3f::UnitZ ();
+    EXPECT_NEAR (fwd.x (), 0.f, 1e-5f);
+    EXPECT_GT (fwd.y (), 0.f);
+    const float pitch = std::asin (-fwd.z ()) * 180.f / 3.14159265f;
+    EXPECT_GE (pitch, -1e-3f);
+    EXPECT_LE (pitch, 30.f + 1e-3f);
+    const Eigen::Vector3f right = c.cameraToUpright () * Eigen::Vector3f::UnitX ();
+    EXPECT_LE (std::abs (std::asin (right.z ())) * 180.f / 3.14159265f, 5.f + 1e-3f);
+    EXPECT_GE (s.info.camera_height, 1.f);
+    EXPECT_LE (s.info.camera_height, 1.7f);
+    for (float side : {s.info.room_size.x (), s.info.room_size.y ()}) {
+      EXPECT_GE (side, 3.f);
+      EXPECT_LE (side, 8.f);
     }
     // depth in metres, 0 = missing, within the sensor's range
     for (float z : f.depth)
-      ASSERT_TRUE(z == 0.f || (z >= 0.3f && z <= 8.f)) << z;
-    EXPECT_EQ(s.info.instance_ids.size(), f.depth.size());
+      ASSERT_TRUE (z == 0.f || (z >= 0.3f && z <= 8.f)) << z;
+    EXPECT_EQ (s.info.instance_ids.size (), f.depth.size ());
   }
-  EXPECT_EQ(sensors.size(), 4u); // the mixed default uses all four sensors
+  EXPECT_EQ (sensors.size (), 4u); // the mixed default uses all four sensors
 }
 
-TEST(SyntheticSceneGenerator, FloorLiesAtCameraHeight)
+TEST (SyntheticSceneGenerator, FloorLiesAtCameraHeight)
 {
   // with ideal depth, floor pixels back-projected into the upright frame lie at z = -camera_height
-  for (const Scene& s : sharedScenes(false)) {
+  for (const Scene& s : sharedScenes (false)) {
     const RGBDFrame& f = s.frame;
-    std::vector<float> xyz(3 * f.depth.size());
-    depthToPoints(f.depth.data(), f.camera, PointFrame::UPRIGHT, xyz.data());
+    std::vector<float> xyz (3 * f.depth.size ());
+    depthToPoints (f.depth.data (), f.camera, PointFrame::UPRIGHT, xyz.data ());
     int n = 0;
-    for (std::size_t i = 0; i < f.depth.size(); ++i)
+    for (std::size_t i = 0; i < f.depth.size (); ++i)
       if (s.info.instance_ids[i] == 1 && f.depth[i] > 0.f) {
-        ASSERT_EQ(s.info.objects[0].name, "floor");
-        EXPECT_NEAR(xyz[3 * i + 2], -s.info.camera_height, 2e-3f);
+        ASSERT_EQ (s.info.objects[0].name, "floor");
+        EXPECT_NEAR (xyz[3 * i + 2], -s.info.camera_height, 2e-3f);
         ++n;
       }
-    EXPECT_GT(n, 0) << f.name;
+    EXPECT_GT (n, 0) << f.name;
   }
 }
 
-TEST(SyntheticSceneGenerator, BoxesContainTheirVisiblePoints)
+TEST (SyntheticSceneGenerator, BoxesContainTheirVisiblePoints)
 {
   for (bool effects : {false, true}) {
-    const auto& scenes = sharedScenes(effects);
-    for (std::size_t si = 0; si < (effects ? 20u : scenes.size()); ++si) {
+    const auto& scenes = sharedScenes (effects);
+    for (std::size_t si = 0; si < (effects ? 20u : scenes.size ()); ++si) {
       const Scene& s = scenes[si];
       const RGBDFrame& f = s.frame;
-      const DepthSensorModel m = DepthSensorModel::preset(s.info.sensor).scaled(0.5f);
-      std::vector<float> xyz(3 * f.depth.size());
-      depthToPoints(f.depth.data(), f.camera, PointFrame::UPRIGHT, xyz.data());
-      std::vector<int> inside(f.boxes.size(), 0), total(f.boxes.size(), 0);
+      const DepthSensorModel m = DepthSensorModel::preset (s.info.sensor).scaled (0.5f);
+      std::vector<float> xyz (3 * f.depth.size ());
+      depthToPoints (f.depth.data (), f.camera, PointFrame::UPRIGHT, xyz.data ());
+      std::vector<int> inside (f.boxes.size (), 0), total (f.boxes.size (), 0);
       for (int v = 0; v < f.camera.height; ++v)
         for (int u = 0; u < f.camera.width; ++u) {
-          const std::size_t i = static_cast<std::size_t>(v) * f.camera.width + u;
+          const std::size_t i = static_cast<std::size_t> (v) * f.camera.width + u;
           const int id = s.info.instance_ids[i];
           if (id == 0 || f.depth[i] == 0.f)
             continue;
@@ -187,105 +190,105 @@ TEST(SyntheticSceneGenerator, BoxesContainTheirVisiblePoints)
           if (o.box_index < 0)
             continue;
           // the measured point moves along its ray by at most the sensor's depth error
-          const Eigen::Vector3f ray = f.camera.backProject(static_cast<float>(u), static_cast<float>(v), 1.f);
+          const Eigen::Vector3f ray = f.camera.backProject (static_cast<float> (u), static_cast<float> (v), 1.f);
           const float z = f.depth[i];
-          const float margin = effects ? m.maxDepthError(1.15f * z) * ray.norm() + 2e-3f : 2e-3f;
-          const Eigen::Vector3f p(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+          const float margin = effects ? m.maxDepthError (1.15f * z) * ray.norm () + 2e-3f : 2e-3f;
+          const Eigen::Vector3f p (xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
           ++total[o.box_index];
-          const bool in = f.boxes[o.box_index].contains(p, margin);
+          const bool in = f.boxes[o.box_index].contains (p, margin);
           inside[o.box_index] += in;
           if (!in && total[o.box_index] - inside[o.box_index] < 3)
-            ADD_FAILURE() << (effects ? "sensor " : "ideal ") << f.name << " " << o.name << " (" << u << ","
-                          << v << ") z " << z << " local " << f.boxes[o.box_index].toLocal(p).transpose()
-                          << " half " << f.boxes[o.box_index].half_size.transpose() << " margin " << margin;
+            ADD_FAILURE () << (effects ? "sensor " : "ideal ") << f.name << " " << o.name << " (" << u << "," << v
+                           << ") z " << z << " local " << f.boxes[o.box_index].toLocal (p).transpose () << " half "
+                           << f.boxes[o.box_index].half_size.transpose () << " margin " << margin;
         }
-      for (std::size_t b = 0; b < f.boxes.size(); ++b) {
-        EXPECT_EQ(inside[b], total[b]) << f.name << " box " << b << " " << f.boxes[b].name;
-        EXPECT_GT(total[b], 0); // every ground-truth box has visible points
+      for (std::size_t b = 0; b < f.boxes.size (); ++b) {
+        EXPECT_EQ (inside[b], total[b]) << f.name << " box " << b << " " << f.boxes[b].name;
+        EXPECT_GT (total[b], 0); // every ground-truth box has visible points
       }
     }
   }
 }
 
-TEST(SyntheticSceneGenerator, FiveToFifteenLabelledObjectsPerImage)
+TEST (SyntheticSceneGenerator, FiveToFifteenLabelledObjectsPerImage)
 {
-  const auto& scenes = sharedScenes(true);
+  const auto& scenes = sharedScenes (true);
   std::vector<int> counts;
   for (const Scene& s : scenes)
-    counts.push_back(static_cast<int>(s.frame.boxes.size()));
+    counts.push_back (static_cast<int> (s.frame.boxes.size ()));
   double mean = 0.0;
   for (int c : counts)
     mean += c;
-  mean /= counts.size();
-  std::sort(counts.begin(), counts.end());
-  const int median = counts[counts.size() / 2];
-  EXPECT_GE(mean, 5.0);
-  EXPECT_LE(mean, 15.0);
-  EXPECT_GE(median, 5);
-  EXPECT_LE(median, 15);
-  EXPECT_GE(counts.front(), 1); // no empty frame
+  mean /= counts.size ();
+  std::sort (counts.begin (), counts.end ());
+  const int median = counts[counts.size () / 2];
+  EXPECT_GE (mean, 5.0);
+  EXPECT_LE (mean, 15.0);
+  EXPECT_GE (median, 5);
+  EXPECT_LE (median, 15);
+  EXPECT_GE (counts.front (), 1); // no empty frame
 }
 
-TEST(SyntheticSceneGenerator, BoxesAreConsistentWithTheSideInfo)
+TEST (SyntheticSceneGenerator, BoxesAreConsistentWithTheSideInfo)
 {
-  for (const Scene& s : sharedScenes(true)) {
+  for (const Scene& s : sharedScenes (true)) {
     const RGBDFrame& f = s.frame;
-    const int min_points = static_cast<int>(std::lround(60 * 0.25));
-    std::vector<int> counted(s.info.objects.size() + 1, 0);
-    for (std::size_t i = 0; i < f.depth.size(); ++i)
+    const int min_points = static_cast<int> (std::lround (60 * 0.25));
+    std::vector<int> counted (s.info.objects.size () + 1, 0);
+    for (std::size_t i = 0; i < f.depth.size (); ++i)
       if (f.depth[i] > 0.f)
         ++counted[s.info.instance_ids[i]];
     int in_gt = 0;
-    for (std::size_t k = 0; k < s.info.objects.size(); ++k) {
+    for (std::size_t k = 0; k < s.info.objects.size (); ++k) {
       const SyntheticObjectInfo& o = s.info.objects[k];
-      EXPECT_EQ(o.instance_id, static_cast<int>(k) + 1);
-      EXPECT_EQ(o.visible_points, counted[k + 1]) << o.name;
-      EXPECT_LE(o.visible_points, o.visible_pixels);
+      EXPECT_EQ (o.instance_id, static_cast<int> (k) + 1);
+      EXPECT_EQ (o.visible_points, counted[k + 1]) << o.name;
+      EXPECT_LE (o.visible_points, o.visible_pixels);
       if (o.kind == SyntheticObjectInfo::STRUCTURE)
         continue;
-      EXPECT_LE(o.visible_pixels, o.unoccluded_pixels);
-      EXPECT_GE(o.occlusion, 0.f);
-      EXPECT_LE(o.occlusion, 1.f);
-      EXPECT_GE(o.truncation, 0.f);
-      EXPECT_LE(o.truncation, 1.f);
-      EXPECT_EQ(o.occluded, o.occlusion > 0.25f);
-      EXPECT_EQ(o.truncated, o.truncation > 0.10f);
-      EXPECT_TRUE(o.box.isGravityAligned(1e-4f));
+      EXPECT_LE (o.visible_pixels, o.unoccluded_pixels);
+      EXPECT_GE (o.occlusion, 0.f);
+      EXPECT_LE (o.occlusion, 1.f);
+      EXPECT_GE (o.truncation, 0.f);
+      EXPECT_LE (o.truncation, 1.f);
+      EXPECT_EQ (o.occluded, o.occlusion > 0.25f);
+      EXPECT_EQ (o.truncated, o.truncation > 0.10f);
+      EXPECT_TRUE (o.box.isGravityAligned (1e-4f));
       if (o.kind == SyntheticObjectInfo::OBJECT) {
-        EXPECT_GE(o.label, 1);
-        EXPECT_LE(o.label, kNumClasses);
-        EXPECT_EQ(o.name, className(o.label));
-        EXPECT_EQ(o.box_index >= 0, o.visible_points >= min_points) << o.name;
+        EXPECT_GE (o.label, 1);
+        EXPECT_LE (o.label, kNumClasses);
+        EXPECT_EQ (o.name, className (o.label));
+        EXPECT_EQ (o.box_index >= 0, o.visible_points >= min_points) << o.name;
       } else
-        EXPECT_EQ(o.box_index, -1);
+        EXPECT_EQ (o.box_index, -1);
       if (o.box_index >= 0) {
         ++in_gt;
         const OrientedBox3D& b = f.boxes[o.box_index];
-        EXPECT_EQ(b.label, o.label);
-        EXPECT_EQ(b.name, o.name);
-        EXPECT_TRUE(b.isValid());
-        EXPECT_TRUE(b.centroid == o.box.centroid);
+        EXPECT_EQ (b.label, o.label);
+        EXPECT_EQ (b.name, o.name);
+        EXPECT_TRUE (b.isValid ());
+        EXPECT_TRUE (b.centroid == o.box.centroid);
       }
       if (o.parent > 0) {
-        EXPECT_EQ(s.info.objects[o.parent - 1].kind, SyntheticObjectInfo::OBJECT);
+        EXPECT_EQ (s.info.objects[o.parent - 1].kind, SyntheticObjectInfo::OBJECT);
       }
     }
-    EXPECT_EQ(in_gt, static_cast<int>(f.boxes.size()));
-    EXPECT_GE(s.info.missing_depth, 0.f);
-    EXPECT_LE(s.info.missing_depth, 1.f);
+    EXPECT_EQ (in_gt, static_cast<int> (f.boxes.size ()));
+    EXPECT_GE (s.info.missing_depth, 0.f);
+    EXPECT_LE (s.info.missing_depth, 1.f);
   }
 }
 
-TEST(SyntheticSceneGenerator, ObjectsDoNotInterpenetrate)
+TEST (SyntheticSceneGenerator, ObjectsDoNotInterpenetrate)
 {
   // sample each object's box on a grid; no sample may lie inside another object's box (shrunk by 2 mm),
   // except for an object resting on its parent (a pillow on a bed lies inside the bed's amodal box)
-  for (const Scene& s : sharedScenes(true)) {
+  for (const Scene& s : sharedScenes (true)) {
     const auto& obj = s.info.objects;
-    for (std::size_t a = 0; a < obj.size(); ++a) {
+    for (std::size_t a = 0; a < obj.size (); ++a) {
       if (obj[a].kind == SyntheticObjectInfo::STRUCTURE)
         continue;
-      for (std::size_t b = 0; b < obj.size(); ++b) {
+      for (std::size_t b = 0; b < obj.size (); ++b) {
         if (a == b || obj[b].kind == SyntheticObjectInfo::STRUCTURE)
           continue;
         if (obj[a].parent == obj[b].instance_id || obj[b].parent == obj[a].instance_id)
@@ -294,78 +297,77 @@ TEST(SyntheticSceneGenerator, ObjectsDoNotInterpenetrate)
         for (int i = 0; i < 5; ++i)
           for (int j = 0; j < 5; ++j)
             for (int k = 0; k < 5; ++k) {
-              const Eigen::Vector3f l(i / 2.f - 1.f, j / 2.f - 1.f, k / 2.f - 1.f);
+              const Eigen::Vector3f l (i / 2.f - 1.f, j / 2.f - 1.f, k / 2.f - 1.f);
               const Eigen::Vector3f p
-                  = obj[a].box.centroid + obj[a].box.basis.transpose() * l.cwiseProduct(obj[a].box.half_size);
-              bad += obj[b].box.contains(p, -2e-3f);
+                  = obj[a].box.centroid + obj[a].box.basis.transpose () * l.cwiseProduct (obj[a].box.half_size);
+              bad += obj[b].box.contains (p, -2e-3f);
             }
-        EXPECT_EQ(bad, 0) << s.frame.name << ": " << obj[a].name << " in " << obj[b].name;
+        EXPECT_EQ (bad, 0) << s.frame.name << ": " << obj[a].name << " in " << obj[b].name;
       }
     }
   }
 }
 
-TEST(SyntheticSceneGenerator, AllClassesWithTypicalSizes)
+TEST (SyntheticSceneGenerator, AllClassesWithTypicalSizes)
 {
   // many small scenes: every class occurs, and the published mean sizes (DESIGN.md, SUN RGB-D training set)
   // are met
-  SyntheticSceneGenerator::Params p = smallParams(31);
+  SyntheticSceneGenerator::Params p = smallParams (31);
   p.image_scale = 0.2f;
   p.camera_candidates = 1;
-  const SyntheticSceneGenerator gen(p);
+  const SyntheticSceneGenerator gen (p);
   std::map<int, std::vector<Eigen::Vector3f>> sizes;
   for (int k = 0; k < 120; ++k) {
     SyntheticSceneInfo info;
-    gen.generate(static_cast<std::uint64_t>(k), &info);
+    gen.generate (static_cast<std::uint64_t> (k), &info);
     for (const auto& o : info.objects)
       if (o.kind == SyntheticObjectInfo::OBJECT)
-        sizes[o.label].push_back(o.box.size());
+        sizes[o.label].push_back (o.box.size ());
   }
   for (int l = 1; l <= kNumClasses; ++l)
-    EXPECT_FALSE(sizes[l].empty()) << className(l);
+    EXPECT_FALSE (sizes[l].empty ()) << className (l);
   // (depth along the facing direction, width, height); boxes store (width, depth, height)
   const std::map<std::string, Eigen::Vector3f> published
-      = {{"bathtub", {0.77f, 1.40f, 0.47f}},     {"bed", {2.11f, 1.62f, 0.93f}},
-         {"bookshelf", {0.40f, 1.07f, 1.69f}},   {"chair", {0.59f, 0.55f, 0.83f}},
-         {"desk", {0.70f, 1.35f, 0.74f}},        {"dresser", {0.53f, 1.00f, 1.17f}},
-         {"night_stand", {0.50f, 0.63f, 0.68f}}, {"sofa", {0.92f, 1.87f, 0.85f}},
-         {"table", {0.79f, 1.28f, 0.72f}},       {"toilet", {0.70f, 0.45f, 0.76f}}};
+      = {{"bathtub", {0.77f, 1.40f, 0.47f}},     {"bed", {2.11f, 1.62f, 0.93f}},  {"bookshelf", {0.40f, 1.07f, 1.69f}},
+         {"chair", {0.59f, 0.55f, 0.83f}},       {"desk", {0.70f, 1.35f, 0.74f}}, {"dresser", {0.53f, 1.00f, 1.17f}},
+         {"night_stand", {0.50f, 0.63f, 0.68f}}, {"sofa", {0.92f, 1.87f, 0.85f}}, {"table", {0.79f, 1.28f, 0.72f}},
+         {"toilet", {0.70f, 0.45f, 0.76f}}};
   for (const auto& kv : published) {
-    const auto& v = sizes[classLabel(kv.first)];
-    ASSERT_FALSE(v.empty());
-    Eigen::Vector3f mean = Eigen::Vector3f::Zero();
+    const auto& v = sizes[classLabel (kv.first)];
+    ASSERT_FALSE (v.empty ());
+    Eigen::Vector3f mean = Eigen::Vector3f::Zero ();
     for (const auto& s : v)
       mean += s;
-    mean /= static_cast<float>(v.size());
-    const Eigen::Vector3f ref(kv.second.y(), kv.second.x(), kv.second.z());
+    mean /= static_cast<float> (v.size ());
+    const Eigen::Vector3f ref (kv.second.y (), kv.second.x (), kv.second.z ());
     for (int a = 0; a < 3; ++a)
-      EXPECT_NEAR(mean[a], ref[a], 0.3f * ref[a]) << kv.first << " axis " << a;
+      EXPECT_NEAR (mean[a], ref[a], 0.3f * ref[a]) << kv.first << " axis " << a;
   }
 }
 
-TEST(SyntheticSceneGenerator, SplitAndNamesAndParams)
+TEST (SyntheticSceneGenerator, SplitAndNamesAndParams)
 {
-  const SyntheticSceneGenerator gen(smallParams(5));
+  const SyntheticSceneGenerator gen (smallParams (5));
   int test = 0;
   for (std::uint64_t k = 0; k < 2000; ++k)
-    test += gen.isTestScene(k, 0.3);
-  EXPECT_NEAR(test / 2000.0, 0.3, 0.04);
-  EXPECT_EQ(gen.isTestScene(17, 0.3), gen.isTestScene(17, 0.3));
-  EXPECT_EQ(gen.frameName(42).substr(gen.frameName(42).size() - 8), "_0000042");
+    test += gen.isTestScene (k, 0.3);
+  EXPECT_NEAR (test / 2000.0, 0.3, 0.04);
+  EXPECT_EQ (gen.isTestScene (17, 0.3), gen.isTestScene (17, 0.3));
+  EXPECT_EQ (gen.frameName (42).substr (gen.frameName (42).size () - 8), "_0000042");
   SyntheticSceneGenerator::Params p;
   p.sensor = SyntheticSceneGenerator::SensorMix::XTION;
-  EXPECT_EQ(SyntheticSceneGenerator(p).sensorOf(3), SensorType::XTION);
-  EXPECT_EQ(SyntheticSceneGenerator(p).frameName(3), "synth_xtion_0000003");
-  auto bad = [](auto change) {
+  EXPECT_EQ (SyntheticSceneGenerator (p).sensorOf (3), SensorType::XTION);
+  EXPECT_EQ (SyntheticSceneGenerator (p).frameName (3), "synth_xtion_0000003");
+  auto bad = [] (auto change) {
     SyntheticSceneGenerator::Params q;
-    change(q);
+    change (q);
     return q;
   };
-  EXPECT_THROW(SyntheticSceneGenerator(bad([](auto& q) { q.image_scale = 0.f; })), InvalidInput);
-  EXPECT_THROW(SyntheticSceneGenerator(bad([](auto& q) { q.min_room_side = 9.f; })), InvalidInput);
-  EXPECT_THROW(SyntheticSceneGenerator(bad([](auto& q) { q.max_camera_height = 0.1f; })), InvalidInput);
-  EXPECT_THROW(SyntheticSceneGenerator(bad([](auto& q) { q.max_pitch_deg = -1.f; })), InvalidInput);
-  EXPECT_THROW(SyntheticSceneGenerator(bad([](auto& q) { q.camera_candidates = 0; })), InvalidInput);
-  EXPECT_THROW(SyntheticSceneGenerator(bad([](auto& q) { q.occluded_threshold = 2.f; })), InvalidInput);
-  EXPECT_NO_THROW(SyntheticSceneGenerator(bad([](auto&) {})));
+  EXPECT_THROW (SyntheticSceneGenerator (bad ([] (auto& q) { q.image_scale = 0.f; })), InvalidInput);
+  EXPECT_THROW (SyntheticSceneGenerator (bad ([] (auto& q) { q.min_room_side = 9.f; })), InvalidInput);
+  EXPECT_THROW (SyntheticSceneGenerator (bad ([] (auto& q) { q.max_camera_height = 0.1f; })), InvalidInput);
+  EXPECT_THROW (SyntheticSceneGenerator (bad ([] (auto& q) { q.max_pitch_deg = -1.f; })), InvalidInput);
+  EXPECT_THROW (SyntheticSceneGenerator (bad ([] (auto& q) { q.camera_candidates = 0; })), InvalidInput);
+  EXPECT_THROW (SyntheticSceneGenerator (bad ([] (auto& q) { q.occluded_threshold = 2.f; })), InvalidInput);
+  EXPECT_NO_THROW (SyntheticSceneGenerator (bad ([] (auto&) {})));
 }

@@ -30,13 +30,13 @@ struct SyntheticObjectInfo
 
   int instance_id = 0; ///< value of this entity in \ref SyntheticSceneInfo::instance_ids (1-based)
   Kind kind = OBJECT;
-  int label = 0;      ///< class label 1..19 for OBJECT, 0 otherwise
-  std::string name;   ///< class name, or "floor" / "wall" / "ceiling" / "picture" / ...
-  int box_index = -1; ///< index into RGBDFrame::boxes, -1 if not part of the ground truth
-  int parent = -1;    ///< instance id of the object it stands on (monitor on desk, pillow on bed), -1 = floor
-  OrientedBox3D box;  ///< amodal box in the upright frame (also for entities not in the ground truth)
-  int visible_pixels = 0; ///< pixels where it is the first surface hit (before sensor effects)
-  int visible_points = 0; ///< of those, pixels with valid measured depth (points of the back-projected cloud)
+  int label = 0;             ///< class label 1..19 for OBJECT, 0 otherwise
+  std::string name;          ///< class name, or "floor" / "wall" / "ceiling" / "picture" / ...
+  int box_index = -1;        ///< index into RGBDFrame::boxes, -1 if not part of the ground truth
+  int parent = -1;           ///< instance id of the object it stands on (monitor on desk, pillow on bed), -1 = floor
+  OrientedBox3D box;         ///< amodal box in the upright frame (also for entities not in the ground truth)
+  int visible_pixels = 0;    ///< pixels where it is the first surface hit (before sensor effects)
+  int visible_points = 0;    ///< of those, pixels with valid measured depth (points of the back-projected cloud)
   int unoccluded_pixels = 0; ///< pixels whose ray meets it at all (its image footprint without occlusion)
   float occlusion = 0.f;     ///< 1 - visible_pixels / unoccluded_pixels (0 when not in view)
   float truncation = 0.f;    ///< share of its amodal box volume (sampled) that projects outside the image
@@ -50,16 +50,15 @@ struct SyntheticSceneInfo
 {
   std::uint64_t scene_index = 0;
   SensorType sensor = SensorType::KINECT_V1;
-  std::string scene_type;                              ///< bedroom, living_room, office, ...
-  Eigen::Vector3f room_size = Eigen::Vector3f::Zero(); ///< width (x), depth (y), height (z) of the room (m)
-  float room_yaw = 0.f;                     ///< angle of the room's x axis in the upright frame (radians)
-  float camera_height = 0.f;                ///< above the floor (m)
-  float camera_pitch = 0.f;                 ///< downwards (radians)
-  float camera_roll = 0.f;                  ///< radians
-  std::vector<SyntheticObjectInfo> objects; ///< every entity; objects[k].instance_id == k + 1
-  std::vector<std::uint16_t>
-      instance_ids;          ///< per depth pixel: instance id of the first surface hit, 0 = none
-  float missing_depth = 0.f; ///< share of pixels with no measured depth
+  std::string scene_type;                               ///< bedroom, living_room, office, ...
+  Eigen::Vector3f room_size = Eigen::Vector3f::Zero (); ///< width (x), depth (y), height (z) of the room (m)
+  float room_yaw = 0.f;                                 ///< angle of the room's x axis in the upright frame (radians)
+  float camera_height = 0.f;                            ///< above the floor (m)
+  float camera_pitch = 0.f;                             ///< downwards (radians)
+  float camera_roll = 0.f;                              ///< radians
+  std::vector<SyntheticObjectInfo> objects;             ///< every entity; objects[k].instance_id == k + 1
+  std::vector<std::uint16_t> instance_ids; ///< per depth pixel: instance id of the first surface hit, 0 = none
+  float missing_depth = 0.f;               ///< share of pixels with no measured depth
 
   EIGEN_MAKE_ALIGNED_OPERATOR_NEW
 };
@@ -109,35 +108,42 @@ public:
     float max_room_side = 8.f;
     float min_camera_height = 1.0f; ///< m above the floor
     float max_camera_height = 1.7f;
-    float max_pitch_deg = 30.f;  ///< camera pitched down by 0 .. max
-    float max_roll_deg = 5.f;    ///< rolled by -max .. max
-    int min_visible_points = 60; ///< an object enters the ground truth with at least this many valid depth
-                                 ///< pixels (at image_scale 1; scaled by image_scale^2)
-    int camera_candidates = 16;  ///< camera poses tried per scene; the one seeing the best number of objects
-                                 ///< (target 5 to 15) is kept
-    bool sensor_effects = true;  ///< apply the depth sensor model (false: ideal depth)
-    bool color_noise = true;     ///< shot noise and vignetting on the colour image
+    float max_pitch_deg = 30.f;        ///< camera pitched down by 0 .. max
+    float max_roll_deg = 5.f;          ///< rolled by -max .. max
+    int min_visible_points = 60;       ///< an object enters the ground truth with at least this many valid depth
+                                       ///< pixels (at image_scale 1; scaled by image_scale^2)
+    int camera_candidates = 16;        ///< camera poses tried per scene; the one seeing the best number of objects
+                                       ///< (target 5 to 15) is kept
+    bool sensor_effects = true;        ///< apply the depth sensor model (false: ideal depth)
+    bool color_noise = true;           ///< shot noise and vignetting on the colour image
     float occluded_threshold = 0.25f;  ///< occlusion above this sets SyntheticObjectInfo::occluded
     float truncated_threshold = 0.10f; ///< truncation above this sets SyntheticObjectInfo::truncated
   };
 
   /** \brief A generator with default parameters. */
-  SyntheticSceneGenerator() = default;
+  SyntheticSceneGenerator () = default;
 
   /** \brief A generator with \a params. \throws InvalidInput for inconsistent parameters. */
-  explicit SyntheticSceneGenerator(const Params& params);
+  explicit SyntheticSceneGenerator (const Params& params);
 
   /** \brief Set the parameters. \throws InvalidInput for inconsistent parameters (see \ref validate). */
-  void setParams(const Params& params);
+  void
+  setParams (const Params& params);
 
   /** \brief The parameters. */
-  const Params& getParams() const { return params_; }
+  const Params&
+  getParams () const
+  {
+    return params_;
+  }
 
   /** \brief Throw InvalidInput if \a params are inconsistent (ranges reversed, non-positive sizes ...). */
-  static void validate(const Params& params);
+  static void
+  validate (const Params& params);
 
   /** \brief The sensor scene \a scene_index uses. */
-  SensorType sensorOf(std::uint64_t scene_index) const;
+  SensorType
+  sensorOf (std::uint64_t scene_index) const;
 
   /** \brief Generate scene \a scene_index.
    * \return depth (m, 0 = missing), registered rgb, camera (SUN intrinsics, Rtilt with pitch and roll,
@@ -145,14 +151,17 @@ public:
    * and the name "synth_<sensor>_<7-digit index>" \param[out] info optional side output: per-entity
    * visibility, occlusion, truncation, the instance-id image
    */
-  RGBDFrame generate(std::uint64_t scene_index, SyntheticSceneInfo* info = nullptr) const;
+  RGBDFrame
+  generate (std::uint64_t scene_index, SyntheticSceneInfo* info = nullptr) const;
 
   /** \brief Folder name of scene \a scene_index ("synth_<sensor>_<index>"). */
-  std::string frameName(std::uint64_t scene_index) const;
+  std::string
+  frameName (std::uint64_t scene_index) const;
 
   /** \brief True if scene \a scene_index belongs to the test split (a hash of (seed, index) below
    * \a test_share), else to the training split. */
-  bool isTestScene(std::uint64_t scene_index, double test_share = 0.5) const;
+  bool
+  isTestScene (std::uint64_t scene_index, double test_share = 0.5) const;
 
 private:
   Params params_;

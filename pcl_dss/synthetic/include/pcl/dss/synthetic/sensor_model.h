@@ -23,10 +23,12 @@ enum class SensorType
 };
 
 /** \brief Short name of a sensor as SUN RGB-D's folders use it: kv1, kv2, xtion, realsense. */
-std::string sensorName(SensorType type);
+std::string
+sensorName (SensorType type);
 
 /** \brief Sensor from its short name (kv1 | kv2 | xtion | realsense). \return false for any other name */
-bool sensorFromName(const std::string& name, SensorType& type);
+bool
+sensorFromName (const std::string& name, SensorType& type);
 
 /** \brief A depth sensor's geometry and error model (what \ref simulateDepthSensor applies to ideal depth).
  *
@@ -54,24 +56,28 @@ struct DepthSensorModel
   float edge_threshold = 0.05f;    ///< a neighbour farther by this share of z marks a depth edge
   float edge_drop = 0.65f;         ///< probability that an edge pixel is missing
   int edge_band = 1;               ///< width (pixels) of the band around depth edges where pixels may drop
-  float dropout_rate = 0.015f;     ///< random missing pixels, near range
+  float dropout_rate = 0.015f;     ///< random missing share, near range (in ragged clumps of ~3 px at 640 px width)
   float far_dropout = 0.35f;       ///< extra missing share at max_range (grows as (z / max_range)^4)
   int dropout_blobs = 10;          ///< at most this many missing blobs per frame
   float blob_radius = 18.f;        ///< largest blob radius (pixels, at 640 px image width)
 
   /** \brief The preset of \a type: SUN RGB-D's intrinsics and image size, and a typical error model. */
-  static DepthSensorModel preset(SensorType type);
+  static DepthSensorModel
+  preset (SensorType type);
 
   /** \brief The model with intrinsics scaled by \a s (image size rounded; for fast tests). */
-  DepthSensorModel scaled(float s) const;
+  DepthSensorModel
+  scaled (float s) const;
 
   /** \brief Largest error |measured - true| that the noise and quantisation can give at true depth \a z (m),
    * including the 1 mm of the SUN RGB-D depth PNG. */
-  float maxDepthError(float z) const;
+  float
+  maxDepthError (float z) const;
 
   /** \brief The measured value of true depth \a z for disparity noise \a noise_px (pixels; ToF: in sigmas),
    * before the 1 mm rounding of the file. */
-  float measure(float z, float noise) const;
+  float
+  measure (float z, float noise) const;
 };
 
 /** \brief Ideal per-pixel quantities the sensor model needs (arrays of width x height, row-major). */
@@ -87,8 +93,9 @@ struct IdealDepthInput
 /** \brief Apply \a model to ideal depth: \a out gets the measured depth in metres, 0 where missing.
  * Deterministic in (\a seed, pixel) and independent of threads. \throws InvalidInput for a size mismatch or
  * null depth. */
-void simulateDepthSensor(const DepthSensorModel& model, const IdealDepthInput& in, std::uint64_t seed,
-                         std::vector<float>& out);
+void
+simulateDepthSensor (const DepthSensorModel& model, const IdealDepthInput& in, std::uint64_t seed,
+                     std::vector<float>& out);
 
 } // namespace dss
 } // namespace pcl

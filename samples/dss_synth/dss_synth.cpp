@@ -1,0 +1,476 @@
+/*
+ * pcl_dss: dss_synth -- synthetic indoor RGB-D frames with amodal 3D ground truth in the SUN RGB-D layout, and the
+ * statistics of generated (or real) frame folders. See docs/synthetic.md.
+ * SPDX-License-Identifier: BSD-3-Clause
+ *
+ * dss_synth --output DIR --count N [--seed S] [--start K] [--threads T] [--sensor mixed|kv1|kv2|xtion|realsense]
+ *           [--split SHARE] [--stats] [--real DIR] [--preview N] [--montage PNG] [--quiet]
+ * dss_synth --stats --input DIR [--real DIR]            statistics of a folder of frames
+ * dss_synth --stats --count N [--seed S] [--real DIR]   statistics of N scenes generated in memory
+ */
+#include "synth_dataset.h"
+
+#include <pcl/dss/common/error.h>
+#include <pcl/dss/io/atomic_file.h>
+#include <pcl/dss/io/sunrgbd.h>
+#include <pcl/dss/io/writers.h>
+#include <pcl/dss/synthetic/scene_generator.h>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <iostream>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+namespace fs = std::filesystem;
+using namespace pcl::dss;
+using namespace pcl::dss::synth_tool;
+
+namespace {
+
+bool quiet = false;
+
+void
+say (const std::string& s)
+{
+  if (!quiet)
+    std::cerr << "dss_synth: " << s << std::endl;
+}
+
+double
+now ()
+{
+  return std::chrono::duration<double> (std::chrono::steady_clock::now ().time_since_epoch ()).count ();
+}
+
+std::string
+hms (double s)
+{
+  if (!std::isfinite (s) || s < 0)
+    return "--";
+  const long t = std::lround (s);
+  char buf[32];
+  if (t >= 3600)
+    std::snprintf (buf, sizeof (buf), "%ldh%02ldm", t / 3600, (t / 60) % 60);
+  else if (t >= 60)
+    std::snprintf (buf, sizeof (buf), "%ldm%02lds", t / 60, t % 60);
+  else
+    std::snprintf (buf, sizeof (buf), "%lds", t);
+  return buf;
+}
+
+/** A progress bar with rate and ETA on stderr (redrawn in place on a terminal, every 10% otherwise). */
+class Progress
+{
+public:
+  Progress (std::size_t total, std::string what)
+      : total_ (total), what_ (std::move (what)), t0_ (now ()), tty_ (isatty (STDERR_FILENO) != 0)
+  {}
+
+  void
+  update (std::size_t done, bool final = false)
+  {
+    if (quiet || total_ == 0)
+      return;
+    const double t = now ();
+    const int decile = static_cast<int> (10 * done / total_);
+    if (!final && (done >= total_ || (tty_ ? t - last_ < 0.25 : decile == last_decile_)))
+      return;
+    last_ = t;
+    last_decile_ = decile;
+    const double el = t - t0_, rate = el > 0 ? done / el : 0.0;
+    const double eta = rate > 0 ? (total_ - done) / rate : std::numeric_limits<double>::infinity ();
+    const int width = 30, fill = static_cast<int> (width * done / total_);
+    char buf[256];
+    std::snprintf (buf, sizeof (buf), "dss_synth: [%s%s] %zu/%zu %3d%%  %.2f %s/s  elapsed %s  ETA %s",
+                   std::string (fill, '#').c_str (), std::string (width - fill, '.').c_str (), done, total_,
+                   static_cast<int> (100 * done / total_), rate, what_.c_str (), hms (el).c_str (),
+                   final ? "0s" : hms (eta).c_str ());
+    if (tty_)
+      std::cerr << "\r" << buf << (final ? "\n" : "") << std::flush;
+    else
+      std::cerr << buf << "\n";
+  }
+
+private:
+  std::size_t total_;
+  std::string what_;
+  double t0_, last_ = -1e9;
+  int last_decile_ = -1;
+  bool tty_;
+};
+
+/** colour with the ground-truth boxes | depth in false colour (missing black), side by side (BGR) */
+cv::Mat
+previewOf (const RGBDFrame& f, float max_depth)
+{
+  pcl::dss::RenderOptions ro;
+  ro.thickness = f.camera.width >= 500 ? 2 : 1;
+  ro.draw_labels = false; // renderOverlay writes "name score"; ground truth has no score: names drawn below
+  cv::Mat overlay = renderOverlay (f, f.boxes, nullptr, ro);
+  const double font = f.camera.width >= 500 ? 0.45 : 0.3;
+  for (const OrientedBox3D& b : f.boxes) { // class name above the highest projected corner in the image
+    cv::Point best (-1, -1);
+    for (const Eigen::Vector3f& c : b.corners ()) {
+      Eigen::Vector2f uv;
+      float z;
+      if (!f.camera.projectUpright (c, uv, z))
+        continue;
+      const cv::Point q (static_cast<int> (uv.x ()), static_cast<int> (uv.y ()));
+      if (q.x < 0 || q.y < 12 || q.x >= overlay.cols - 40 || q.y >= overlay.rows)
+        continue;
+      if (best.x < 0 || q.y < best.y)
+        best = q;
+    }
+    if (best.x < 0)
+      continue;
+    const auto col = classColor (b.label);
+    cv::putText (overlay, b.name, best + cv::Point (2, -4), cv::FONT_HERSHEY_SIMPLEX, font, cv::Scalar (0, 0, 0), 3,
+                 cv::LINE_AA);
+    cv::putText (overlay, b.name, best + cv::Point (2, -4), cv::FONT_HERSHEY_SIMPLEX, font,
+                 cv::Scalar (col[2], col[1], col[0]), 1, cv::LINE_AA);
+  }
+  cv::Mat d8 (f.camera.height, f.camera.width, CV_8UC1);
+  for (int v = 0; v < f.camera.height; ++v)
+    for (int u = 0; u < f.camera.width; ++u) {
+      const float z = f.depthAt (u, v);
+      d8.at<std::uint8_t> (v, u)
+          = z > 0.f ? static_cast<std::uint8_t> (std::lround (1.f + 254.f * std::min (z / max_depth, 1.f))) : 0;
+    }
+  cv::Mat depth;
+  cv::applyColorMap (d8, depth, cv::COLORMAP_TURBO);
+  depth.setTo (cv::Scalar (0, 0, 0), d8 == 0);
+  cv::Mat out;
+  cv::hconcat (overlay, depth, out);
+  return out;
+}
+
+/** panels stacked in a column, each scaled to \a width pixels */
+cv::Mat
+montageOf (const std::vector<cv::Mat>& panels, int width)
+{
+  std::vector<cv::Mat> rows;
+  for (const cv::Mat& p : panels) {
+    if (p.empty ())
+      continue;
+    cv::Mat s;
+    const double k = static_cast<double> (width) / p.cols;
+    cv::resize (p, s, cv::Size (width, std::max (1, static_cast<int> (std::lround (p.rows * k)))), 0, 0,
+                cv::INTER_AREA);
+    // 5 bits per channel: the picture stays small as a PNG (sensor noise compresses badly)
+    s.forEach<cv::Vec3b> ([] (cv::Vec3b& px, const int*) {
+      for (int c = 0; c < 3; ++c)
+        px[c] = static_cast<std::uint8_t> ((px[c] & 0xF8) | 0x04);
+    });
+    rows.push_back (s);
+    rows.push_back (cv::Mat (4, width, CV_8UC3, cv::Scalar (255, 255, 255)));
+  }
+  if (rows.empty ())
+    return cv::Mat ();
+  rows.pop_back ();
+  cv::Mat out;
+  cv::vconcat (rows, out);
+  return out;
+}
+
+SyntheticSceneGenerator::SensorMix
+parseSensor (const std::string& s)
+{
+  using M = SyntheticSceneGenerator::SensorMix;
+  if (s == "kv1")
+    return M::KINECT_V1;
+  if (s == "kv2")
+    return M::KINECT_V2;
+  if (s == "xtion")
+    return M::XTION;
+  if (s == "realsense")
+    return M::REALSENSE;
+  return M::MIXED;
+}
+
+std::vector<std::string>
+readLines (const fs::path& p)
+{
+  std::vector<std::string> out;
+  std::error_code ec;
+  if (!fs::exists (p, ec))
+    return out;
+  std::istringstream in (readFileToString (p.string ()));
+  std::string line;
+  while (std::getline (in, line))
+    if (!line.empty ())
+      out.push_back (line);
+  return out;
+}
+
+/** dataset.json of an output folder; refuses to mix frames of other parameters into it */
+nlohmann::ordered_json
+datasetDescription (const SyntheticSceneGenerator::Params& p, const std::string& sensor, double split, bool instances,
+                    bool jpg)
+{
+  nlohmann::ordered_json j;
+  j["generator"] = "pcl_dss SyntheticSceneGenerator";
+  j["layout"] = "SUN RGB-D (depth/, image/, intrinsics.txt, extrinsics/, scene.txt, annotation3Dfinal/index.json) "
+                "+ synth_info.json";
+  j["seed"] = p.seed;
+  j["sensor"] = sensor;
+  j["image_scale"] = p.image_scale;
+  j["sensor_effects"] = p.sensor_effects;
+  j["test_share"] = split;
+  j["color"] = jpg ? "jpg" : "png";
+  j["instances"] = instances;
+  return j;
+}
+
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  CLI::App app{"dss_synth: synthetic indoor RGB-D frames (19 SUN RGB-D classes, amodal 3D boxes, sensor noise) in "
+               "the SUN RGB-D folder layout, with a train/test split; --stats reports class counts, sizes against "
+               "the RPN anchors, occlusion, truncation and missing depth of generated or real frames"};
+  std::string output, input, sensor = "mixed", real, stats_json, montage;
+  std::uint64_t seed = 1, start = 0;
+  int count = 100, threads = 0, preview = 0, montage_width = 720;
+  double split = 0.5;
+  float image_scale = 1.f;
+  bool stats = false, jpg = false, instances = false, ideal = false;
+  app.add_option ("--output", output,
+                  "folder to write: one SUN RGB-D frame folder per scene (<output>/synth_<sensor>_<index>/), "
+                  "train.txt / test.txt (frame names), dataset.json");
+  app.add_option ("--input", input, "with --stats: a folder of frames to analyse (generated or real SUN RGB-D)");
+  app.add_option ("--count", count, "number of scenes to generate")
+      ->check (CLI::Range (1, 100000000))
+      ->capture_default_str ();
+  app.add_option ("--start", start, "index of the first scene (to generate a dataset in several runs)")
+      ->capture_default_str ();
+  app.add_option ("--seed", seed, "random seed: scene k is a pure function of (seed, k)")->capture_default_str ();
+  app.add_option ("--threads", threads, "worker threads (0 = all cores); the output does not depend on it")
+      ->check (CLI::Range (0, 1024))
+      ->capture_default_str ();
+  app.add_option ("--sensor", sensor,
+                  "depth sensor: kv1 | kv2 | xtion | realsense, or mixed (per scene, about SUN RGB-D's shares: kv2 "
+                  "35%, kv1 30%, xtion 20%, realsense 15%)")
+      ->check (CLI::IsMember ({"mixed", "kv1", "kv2", "xtion", "realsense"}))
+      ->capture_default_str ();
+  app.add_option ("--split", split, "share of scenes in the test split (hash of seed and index)")
+      ->check (CLI::Range (0.0, 1.0))
+      ->capture_default_str ();
+  app.add_flag ("--stats", stats,
+                "print statistics (per-class counts, sizes vs anchors, occluded / truncated shares, missing depth) "
+                "of the generated scenes, of --input, or of --count scenes generated in memory");
+  app.add_option ("--real", real,
+                  "with --stats: a folder of real SUN RGB-D frames whose missing depth (and boxes) "
+                  "are printed for comparison");
+  app.add_option ("--stats-json", stats_json, "with --stats: also write the statistics as JSON to this file");
+  app.add_option ("--preview", preview,
+                  "write <output>/preview/<name>.png (colour with ground-truth boxes | depth) for the first N scenes")
+      ->check (CLI::NonNegativeNumber);
+  app.add_option ("--montage", montage, "write the previews of the first (up to 4) scenes stacked into one PNG");
+  app.add_option ("--montage-width", montage_width, "width of the --montage picture (pixels)")
+      ->check (CLI::Range (64, 4096))
+      ->capture_default_str ();
+  app.add_flag ("--jpg", jpg, "colour as image/<name>.jpg (quality 95) like real SUN RGB-D frames; default PNG");
+  app.add_flag ("--instances", instances, "also write instances/<name>.png (uint16 instance ids of synth_info.json)");
+  app.add_option ("--image-scale", image_scale, "scale of the sensors' image size and intrinsics (for quick tests)")
+      ->check (CLI::Range (0.1, 2.0))
+      ->capture_default_str ();
+  app.add_flag ("--ideal-depth", ideal, "no depth sensor model (exact depth, no holes)");
+  app.add_flag ("--quiet", quiet, "no progress or messages on stderr (statistics still go to stdout)");
+  CLI11_PARSE (app, argc, argv);
+
+  try {
+    if (!input.empty () && !output.empty ())
+      throw InvalidInput ("--input is for --stats over an existing folder; it cannot be combined with --output");
+    if (!input.empty () && !stats)
+      throw InvalidInput ("--input needs --stats");
+    if (output.empty () && !stats)
+      throw InvalidInput ("nothing to do: give --output DIR (generate) and/or --stats");
+    if (!montage.empty () && !input.empty ())
+      throw InvalidInput ("--montage pictures generated scenes; it cannot be combined with --input");
+    if (preview > 0 && output.empty ())
+      throw InvalidInput ("--preview writes into --output; give --output");
+    if ((!real.empty () || !stats_json.empty ()) && !stats)
+      throw InvalidInput ("--real and --stats-json need --stats");
+
+    std::vector<SceneRecord> real_records;
+    if (!real.empty ()) {
+      for (const std::string& f : listSUNRGBDFrames (real))
+        real_records.push_back (readSceneRecord (f));
+      if (real_records.empty ())
+        throw IOError (real, "no SUN RGB-D frame folders (intrinsics.txt + depth/) below it");
+      say ("read " + std::to_string (real_records.size ()) + " real frames from " + real);
+    }
+
+    std::vector<SceneRecord> records;
+    std::string title;
+    if (!input.empty ()) { // ---- statistics of a folder
+      const std::vector<std::string> frames = listSUNRGBDFrames (input);
+      if (frames.empty ())
+        throw IOError (input, "no SUN RGB-D frame folders (intrinsics.txt + depth/) below it");
+      say ("reading " + std::to_string (frames.size ()) + " frames from " + input);
+      Progress bar (frames.size (), "frames");
+      for (std::size_t k = 0; k < frames.size (); ++k) {
+        records.push_back (readSceneRecord (frames[k]));
+        bar.update (k + 1, k + 1 == frames.size ());
+      }
+      title = input;
+    } else { // ---- generate
+      SyntheticSceneGenerator::Params p;
+      p.seed = seed;
+      p.sensor = parseSensor (sensor);
+      p.image_scale = image_scale;
+      p.sensor_effects = !ideal;
+      const SyntheticSceneGenerator gen (p);
+      const bool write = !output.empty ();
+      FrameWriteOptions wo;
+      wo.color_png = !jpg;
+      wo.instances = instances;
+      const nlohmann::ordered_json desc = datasetDescription (p, sensor, split, instances, jpg);
+      if (write) {
+        fs::create_directories (output);
+        const fs::path dj = fs::path (output) / "dataset.json";
+        std::error_code ec;
+        if (fs::exists (dj, ec)) {
+          nlohmann::ordered_json old;
+          try {
+            old = nlohmann::ordered_json::parse (readFileToString (dj.string ()));
+          } catch (const nlohmann::json::exception& e) {
+            throw IOError (dj.string (), std::string ("malformed: ") + e.what ());
+          }
+          old.erase ("frames");
+          old.erase ("train");
+          old.erase ("test");
+          if (old != desc)
+            throw InvalidInput (dj.string ()
+                                + " describes frames of other parameters (seed, sensor, split, "
+                                  "scale, format); write into another folder");
+        }
+      }
+      const int nthreads = std::max (
+          1, std::min (count, threads > 0 ? threads : static_cast<int> (std::thread::hardware_concurrency ())));
+      say (std::string (write ? "generating " : "generating in memory ") + std::to_string (count)
+           + " scenes from index " + std::to_string (start) + ", seed " + std::to_string (seed) + ", sensor " + sensor
+           + ", " + std::to_string (nthreads) + " threads" + (write ? " -> " + output : ""));
+      records.resize (count);
+      const int n_montage = montage.empty () ? 0 : std::min (count, 4);
+      std::vector<cv::Mat> panels (n_montage);
+      std::atomic<int> next{0}, done{0};
+      std::atomic<bool> failed{false};
+      std::exception_ptr error;
+      std::mutex error_mutex;
+      const float max_depth = 6.f;
+      auto work = [&] () {
+        for (;;) {
+          const int k = next++;
+          if (k >= count || failed)
+            return;
+          try {
+            const std::uint64_t index = start + static_cast<std::uint64_t> (k);
+            SyntheticSceneInfo info;
+            const RGBDFrame f = gen.generate (index, &info);
+            if (write) {
+              writeSyntheticFrame (f, info, (fs::path (output) / f.name).string (), wo);
+              if (k < preview) {
+                const fs::path pdir = fs::path (output) / "preview";
+                fs::create_directories (pdir);
+                writePNG ((pdir / (f.name + ".png")).string (), previewOf (f, max_depth));
+              }
+            }
+            if (k < n_montage)
+              panels[k] = previewOf (f, max_depth);
+            records[k] = recordOf (f, info);
+          } catch (...) {
+            std::lock_guard<std::mutex> lock (error_mutex);
+            if (!error)
+              error = std::current_exception ();
+            failed = true;
+            return;
+          }
+          ++done;
+        }
+      };
+      Progress bar (count, "scenes");
+      const double t0 = now ();
+      std::vector<std::thread> pool;
+      for (int t = 0; t < nthreads; ++t)
+        pool.emplace_back (work);
+      while (done < count && !failed) {
+        std::this_thread::sleep_for (std::chrono::milliseconds (100));
+        bar.update (done);
+      }
+      for (auto& th : pool)
+        th.join ();
+      if (error)
+        std::rethrow_exception (error);
+      bar.update (done, true);
+      const double dt = now () - t0;
+      say (std::to_string (count) + " scenes in " + hms (dt) + " (" + std::to_string (dt / count).substr (0, 5)
+           + " s per scene, " + std::to_string (nthreads) + " threads)");
+
+      if (write) { // ---- split files (merged with those of earlier runs into the same folder) and dataset.json
+        std::set<std::string> train, test;
+        for (const std::string& s : readLines (fs::path (output) / "train.txt"))
+          train.insert (s);
+        for (const std::string& s : readLines (fs::path (output) / "test.txt"))
+          test.insert (s);
+        for (int k = 0; k < count; ++k) {
+          const std::uint64_t index = start + static_cast<std::uint64_t> (k);
+          (gen.isTestScene (index, split) ? test : train).insert (gen.frameName (index));
+        }
+        std::string tr, te;
+        for (const auto& s : train)
+          tr += s + "\n";
+        for (const auto& s : test)
+          te += s + "\n";
+        atomicWriteString ((fs::path (output) / "train.txt").string (), tr);
+        atomicWriteString ((fs::path (output) / "test.txt").string (), te);
+        nlohmann::ordered_json d = desc;
+        d["frames"] = train.size () + test.size ();
+        d["train"] = train.size ();
+        d["test"] = test.size ();
+        atomicWriteString ((fs::path (output) / "dataset.json").string (), d.dump (1) + "\n");
+        say ("split: " + std::to_string (train.size ()) + " train, " + std::to_string (test.size ())
+             + " test frames listed in train.txt / test.txt");
+      }
+      if (n_montage > 0) {
+        const fs::path mp (montage);
+        if (mp.has_parent_path ())
+          fs::create_directories (mp.parent_path ());
+        writePNG (montage, montageOf (panels, montage_width));
+        say ("montage of " + std::to_string (n_montage) + " scenes -> " + montage);
+      }
+      title = "synthetic (seed " + std::to_string (seed) + ", scenes " + std::to_string (start) + ".."
+              + std::to_string (start + count - 1) + ")";
+    }
+
+    if (stats) {
+      const DatasetStats s = computeStats (records);
+      std::cout << formatStats (s, title, real_records) << std::flush;
+      if (!stats_json.empty ())
+        atomicWriteString (stats_json, statsJSON (s, real_records));
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::string msg = e.what ();
+    for (char& c : msg)
+      if (c == '\n')
+        c = ' ';
+    std::cerr << "dss_synth: error: " << msg << std::endl;
+    return 1;
+  }
+}

@@ -1,0 +1,510 @@
+/*
+ * pcl_dss: dss_synth's dataset layer (see synth_dataset.h).
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#include "synth_dataset.h"
+
+#include <pcl/dss/common/anchors.h>
+#include <pcl/dss/common/classes.h>
+#include <pcl/dss/common/error.h>
+#include <pcl/dss/io/atomic_file.h>
+#include <pcl/dss/io/sunrgbd.h>
+#include <pcl/dss/io/writers.h>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace pcl {
+namespace dss {
+namespace synth_tool {
+
+namespace {
+
+using ojson = nlohmann::ordered_json;
+
+/** \a v rounded to 6 significant digits (short, stable JSON numbers) */
+double
+r6 (double v)
+{
+  if (!std::isfinite (v))
+    return 0.0;
+  char buf[32];
+  std::snprintf (buf, sizeof (buf), "%.6g", v);
+  return std::strtod (buf, nullptr);
+}
+
+const char*
+kindName (SyntheticObjectInfo::Kind k)
+{
+  switch (k) {
+  case SyntheticObjectInfo::STRUCTURE:
+    return "structure";
+  case SyntheticObjectInfo::OBJECT:
+    return "object";
+  default:
+    return "clutter";
+  }
+}
+
+ojson
+vec3 (const Eigen::Vector3f& v)
+{
+  return ojson::array ({r6 (v.x ()), r6 (v.y ()), r6 (v.z ())});
+}
+
+DatasetStats::Summary
+summarise (std::vector<double> v)
+{
+  DatasetStats::Summary s;
+  s.n = static_cast<int> (v.size ());
+  if (v.empty ())
+    return s;
+  std::sort (v.begin (), v.end ());
+  double sum = 0;
+  for (double x : v)
+    sum += x;
+  auto q = [&] (double f) { return v[static_cast<std::size_t> (std::floor (f * (v.size () - 1) + 0.5))]; };
+  s.mean = sum / v.size ();
+  s.min = v.front ();
+  s.max = v.back ();
+  s.p10 = q (0.1);
+  s.median = q (0.5);
+  s.p90 = q (0.9);
+  return s;
+}
+
+/** footprint long side, short side, height */
+Eigen::Vector3f
+canonicalSize (const Eigen::Vector3f& s)
+{
+  return Eigen::Vector3f (std::max (s.x (), s.y ()), std::min (s.x (), s.y ()), s.z ());
+}
+
+std::string
+fmt (const char* f, double a)
+{
+  char buf[64];
+  std::snprintf (buf, sizeof (buf), f, a);
+  return buf;
+}
+
+std::string
+pct (double share)
+{
+  return share < 0 ? std::string ("  n/a") : fmt ("%4.1f%%", 100.0 * share);
+}
+
+std::string
+sizeStr (const Eigen::Vector3f& s)
+{
+  char buf[64];
+  std::snprintf (buf, sizeof (buf), "%.2f x %.2f x %.2f", s.x (), s.y (), s.z ());
+  return buf;
+}
+
+std::string
+summaryStr (const DatasetStats::Summary& s, bool percent)
+{
+  const double k = percent ? 100.0 : 1.0;
+  const char* f = percent ? "%.1f%%" : "%.1f";
+  return "mean " + fmt (f, k * s.mean) + ", min " + fmt (f, k * s.min) + ", p10 " + fmt (f, k * s.p10) + ", median "
+         + fmt (f, k * s.median) + ", p90 " + fmt (f, k * s.p90) + ", max " + fmt (f, k * s.max);
+}
+
+} // namespace
+
+// ---------------------------------------------------------------------------------------------------------------
+std::string
+formatSceneInfoJSON (const RGBDFrame& frame, const SyntheticSceneInfo& info)
+{
+  ojson j;
+  j["frame"] = frame.name;
+  j["generator"] = "pcl_dss SyntheticSceneGenerator";
+  j["scene_index"] = info.scene_index;
+  j["sensor"] = sensorName (info.sensor);
+  j["scene_type"] = info.scene_type;
+  j["room_size"] = vec3 (info.room_size);
+  j["room_yaw"] = r6 (info.room_yaw);
+  j["camera_height"] = r6 (info.camera_height);
+  j["camera_pitch"] = r6 (info.camera_pitch);
+  j["camera_roll"] = r6 (info.camera_roll);
+  j["missing_depth"] = r6 (info.missing_depth);
+  j["boxes"] = frame.boxes.size ();
+  ojson objs = ojson::array ();
+  for (const SyntheticObjectInfo& o : info.objects) {
+    ojson e;
+    e["instance_id"] = o.instance_id;
+    e["kind"] = kindName (o.kind);
+    e["name"] = o.name;
+    e["label"] = o.label;
+    e["box_index"] = o.box_index;
+    e["parent"] = o.parent;
+    e["centroid"] = vec3 (o.box.centroid);
+    e["yaw"] = r6 (o.box.yaw ());
+    e["size"] = vec3 (o.box.size ());
+    e["visible_pixels"] = o.visible_pixels;
+    e["visible_points"] = o.visible_points;
+    e["unoccluded_pixels"] = o.unoccluded_pixels;
+    e["occlusion"] = r6 (o.occlusion);
+    e["truncation"] = r6 (o.truncation);
+    e["occluded"] = o.occluded;
+    e["truncated"] = o.truncated;
+    objs.push_back (std::move (e));
+  }
+  j["objects"] = std::move (objs);
+  return j.dump (1) + "\n";
+}
+
+void
+writeSyntheticFrame (const RGBDFrame& frame, const SyntheticSceneInfo& info, const std::string& folder,
+                     const FrameWriteOptions& options)
+{
+  const std::string info_text = formatSceneInfoJSON (frame, info);
+  if (options.instances && info.instance_ids.size () != frame.depth.size ())
+    throw InvalidInput ("[dss_synth] " + folder + ": instance image and depth differ in size");
+  atomicWriteFolder (folder, [&] (const std::string& tmp) {
+    SUNRGBDWriteOptions wo;
+    wo.color_png = options.color_png;
+    saveSUNRGBDFrame (frame, tmp, wo); // replaces the (empty) temporary folder atomically
+    atomicWriteString ((fs::path (tmp) / kInfoFile).string (), info_text);
+    if (options.instances) {
+      const fs::path dir = fs::path (tmp) / "instances";
+      std::error_code ec;
+      fs::create_directories (dir, ec);
+      if (ec)
+        throw IOError (dir.string (), "cannot create folder: " + ec.message ());
+      const cv::Mat ids (frame.camera.height, frame.camera.width, CV_16UC1,
+                         const_cast<std::uint16_t*> (info.instance_ids.data ()));
+      writePNG ((dir / (frame.name + ".png")).string (), ids);
+    }
+  });
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+float
+missingShare (const std::vector<float>& depth)
+{
+  if (depth.empty ())
+    return 1.f;
+  std::size_t missing = 0;
+  for (float z : depth)
+    missing += !(z > 0.f);
+  return static_cast<float> (static_cast<double> (missing) / depth.size ());
+}
+
+SceneRecord
+recordOf (const RGBDFrame& frame, const SyntheticSceneInfo& info)
+{
+  SceneRecord r;
+  r.name = frame.name;
+  r.scene_type = frame.scene_type;
+  r.sensor = sensorName (info.sensor);
+  r.synthetic = true;
+  r.missing_depth = missingShare (frame.depth);
+  r.objects.resize (frame.boxes.size ());
+  for (std::size_t b = 0; b < frame.boxes.size (); ++b) {
+    r.objects[b].label = frame.boxes[b].label;
+    r.objects[b].size = frame.boxes[b].size ();
+  }
+  for (const SyntheticObjectInfo& o : info.objects)
+    if (o.box_index >= 0 && o.box_index < static_cast<int> (r.objects.size ())) {
+      ObjectRecord& ob = r.objects[o.box_index];
+      ob.visible_points = o.visible_points;
+      ob.occlusion = o.occlusion;
+      ob.truncation = o.truncation;
+      ob.occluded = o.occluded;
+      ob.truncated = o.truncated;
+    }
+  return r;
+}
+
+SceneRecord
+readSceneRecord (const std::string& folder)
+{
+  SUNRGBDReadOptions ro;
+  ro.load_color = false;
+  const RGBDFrame f = loadSUNRGBDFrame (folder, ro);
+  SceneRecord r;
+  r.name = f.name;
+  r.scene_type = f.scene_type;
+  r.missing_depth = missingShare (f.depth);
+  const fs::path info_path = fs::path (folder) / kInfoFile;
+  std::error_code ec;
+  r.synthetic = fs::is_regular_file (info_path, ec);
+  if (!r.synthetic) {
+    r.sensor = "real";
+    for (const OrientedBox3D& b : f.boxes)
+      if (b.label >= 1 && b.label <= kNumClasses) {
+        ObjectRecord o;
+        o.label = b.label;
+        o.size = b.size ();
+        r.objects.push_back (o);
+      }
+    return r;
+  }
+  r.objects.resize (f.boxes.size ());
+  for (std::size_t b = 0; b < f.boxes.size (); ++b) {
+    r.objects[b].label = f.boxes[b].label;
+    r.objects[b].size = f.boxes[b].size ();
+  }
+  const std::string text = readFileToString (info_path.string ());
+  try {
+    const nlohmann::json j = nlohmann::json::parse (text);
+    r.sensor = j.at ("sensor").get<std::string> ();
+    const auto& objs = j.at ("objects");
+    if (!objs.is_array ())
+      throw IOError (info_path.string (), "\"objects\" is not an array");
+    int in_gt = 0;
+    for (const auto& o : objs) {
+      const int bi = o.at ("box_index").get<int> ();
+      if (bi < 0)
+        continue;
+      if (bi >= static_cast<int> (r.objects.size ()))
+        throw IOError (info_path.string (), "box_index " + std::to_string (bi) + " but the annotation has "
+                                                + std::to_string (r.objects.size ()) + " boxes");
+      ++in_gt;
+      ObjectRecord& ob = r.objects[bi];
+      if (o.at ("label").get<int> () != ob.label)
+        throw IOError (info_path.string (), "label of box " + std::to_string (bi) + " disagrees with the annotation");
+      ob.visible_points = o.at ("visible_points").get<int> ();
+      ob.occlusion = o.at ("occlusion").get<float> ();
+      ob.truncation = o.at ("truncation").get<float> ();
+      ob.occluded = o.at ("occluded").get<bool> ();
+      ob.truncated = o.at ("truncated").get<bool> ();
+    }
+    if (in_gt != static_cast<int> (r.objects.size ()))
+      throw IOError (info_path.string (), std::to_string (in_gt) + " objects with a box_index, the annotation has "
+                                              + std::to_string (r.objects.size ()) + " boxes");
+  } catch (const nlohmann::json::exception& e) {
+    throw IOError (info_path.string (), std::string ("malformed side information: ") + e.what ());
+  }
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+float
+bestAnchorIoU (const Eigen::Vector3f& size, int& type)
+{
+  static const std::vector<AnchorType> anchors = paperAnchorTypes ();
+  const Eigen::Vector3f a = canonicalSize (size);
+  float best = -1.f;
+  type = -1;
+  for (std::size_t t = 0; t < anchors.size (); ++t) {
+    const Eigen::Vector3f b = canonicalSize (anchors[t].size);
+    const float inter = std::min (a.x (), b.x ()) * std::min (a.y (), b.y ()) * std::min (a.z (), b.z ());
+    const float iou = inter / (a.prod () + b.prod () - inter);
+    if (iou > best) {
+      best = iou;
+      type = static_cast<int> (t);
+    }
+  }
+  return best;
+}
+
+DatasetStats
+computeStats (const std::vector<SceneRecord>& records)
+{
+  DatasetStats s;
+  s.frames = static_cast<int> (records.size ());
+  std::vector<double> per_frame, missing;
+  std::map<std::string, int> types, sensors;
+  std::array<std::vector<Eigen::Vector3f>, 20> sizes;
+  std::array<std::vector<double>, 20> ious, points;
+  std::array<std::array<int, 19>, 20> anchor_votes{};
+  std::array<int, 20> occl{}, trunc{}, known{}, matched{};
+  int all_occl = 0, all_trunc = 0, all_matched = 0;
+  double all_iou = 0;
+  int in_range = 0;
+  for (const SceneRecord& r : records) {
+    per_frame.push_back (static_cast<double> (r.objects.size ()));
+    missing.push_back (r.missing_depth);
+    in_range += r.objects.size () >= 5 && r.objects.size () <= 15;
+    ++types[r.scene_type.empty () ? std::string ("(none)") : r.scene_type];
+    ++sensors[r.sensor];
+    for (const ObjectRecord& o : r.objects) {
+      if (o.label < 1 || o.label > kNumClasses)
+        continue;
+      ++s.boxes;
+      sizes[o.label].push_back (canonicalSize (o.size));
+      int t = -1;
+      const float iou = bestAnchorIoU (o.size, t);
+      ious[o.label].push_back (iou);
+      all_iou += iou;
+      if (t >= 0)
+        ++anchor_votes[o.label][t];
+      if (iou >= 0.35f) {
+        ++matched[o.label];
+        ++all_matched;
+      }
+      if (o.occlusion >= 0.f) {
+        ++known[o.label];
+        ++s.known_visibility;
+        occl[o.label] += o.occluded;
+        trunc[o.label] += o.truncated;
+        all_occl += o.occluded;
+        all_trunc += o.truncated;
+      }
+      if (o.visible_points >= 0)
+        points[o.label].push_back (o.visible_points);
+    }
+  }
+  s.objects_per_frame = summarise (per_frame);
+  s.missing_depth = summarise (missing);
+  s.share_5_to_15 = s.frames ? static_cast<float> (in_range) / s.frames : 0.f;
+  s.occluded = s.known_visibility ? static_cast<float> (all_occl) / s.known_visibility : -1.f;
+  s.truncated = s.known_visibility ? static_cast<float> (all_trunc) / s.known_visibility : -1.f;
+  s.anchor_match = s.boxes ? static_cast<float> (all_matched) / s.boxes : 0.f;
+  s.mean_anchor_iou = s.boxes ? static_cast<float> (all_iou / s.boxes) : 0.f;
+  for (int l = 1; l <= kNumClasses; ++l) {
+    DatasetStats::ClassStats& c = s.classes[l];
+    const auto& v = sizes[l];
+    c.count = static_cast<int> (v.size ());
+    if (v.empty ())
+      continue;
+    for (int a = 0; a < 3; ++a) {
+      std::vector<double> x;
+      for (const auto& e : v)
+        x.push_back (e[a]);
+      const DatasetStats::Summary sm = summarise (x);
+      c.mean_size[a] = static_cast<float> (sm.mean);
+      c.p10_size[a] = static_cast<float> (sm.p10);
+      c.p90_size[a] = static_cast<float> (sm.p90);
+    }
+    c.best_anchor = static_cast<int> (std::max_element (anchor_votes[l].begin (), anchor_votes[l].end ())
+                                      - anchor_votes[l].begin ());
+    c.mean_anchor_iou = static_cast<float> (summarise (ious[l]).mean);
+    c.anchor_match = static_cast<float> (matched[l]) / c.count;
+    c.occluded = known[l] ? static_cast<float> (occl[l]) / known[l] : -1.f;
+    c.truncated = known[l] ? static_cast<float> (trunc[l]) / known[l] : -1.f;
+    c.median_points = points[l].empty () ? -1 : static_cast<int> (summarise (points[l]).median);
+  }
+  for (const auto& kv : types)
+    s.scene_types.emplace_back (kv.first, kv.second);
+  for (const auto& kv : sensors)
+    s.sensors.emplace_back (kv.first, kv.second);
+  return s;
+}
+
+std::string
+formatStats (const DatasetStats& s, const std::string& title, const std::vector<SceneRecord>& real)
+{
+  static const std::vector<AnchorType> anchors = paperAnchorTypes ();
+  std::ostringstream o;
+  o << title << ": " << s.frames << " frames, " << s.boxes << " ground-truth boxes\n";
+  o << "  labelled objects per frame: " << summaryStr (s.objects_per_frame, false)
+    << "; frames with 5-15: " << pct (s.share_5_to_15) << "\n";
+  o << "  occluded (occlusion > 0.25): " << pct (s.occluded)
+    << "   truncated (truncation > 0.10): " << pct (s.truncated) << "   (" << s.known_visibility
+    << " boxes with known visibility)\n";
+  o << "  missing depth per frame: " << summaryStr (s.missing_depth, true) << "\n";
+  if (!real.empty ()) {
+    std::vector<SceneRecord> rr = real;
+    const DatasetStats rs = computeStats (rr);
+    o << "  real frames (" << real.size () << "): missing depth " << summaryStr (rs.missing_depth, true) << "\n";
+    for (const SceneRecord& r : real)
+      o << "    " << r.name << ": " << fmt ("%.1f%%", 100.0 * r.missing_depth) << " missing, " << r.objects.size ()
+        << " boxes of the 19 classes\n";
+  }
+  o << "  scene types:";
+  for (const auto& kv : s.scene_types)
+    o << " " << kv.first << " " << kv.second;
+  o << "\n  sensors:";
+  for (const auto& kv : s.sensors)
+    o << " " << kv.first << " " << kv.second;
+  o << "\n  boxes whose best anchor (centred, aligned) reaches IoU 0.35: " << pct (s.anchor_match) << ", mean best IoU "
+    << fmt ("%.2f", s.mean_anchor_iou) << "\n";
+  o << "  class         count  share  size long x short x h, mean  [p10 .. p90]                  best anchor"
+       "          IoU  >=.35  occl.  trunc.  pts\n";
+  for (int l = 1; l <= kNumClasses; ++l) {
+    const DatasetStats::ClassStats& c = s.classes[l];
+    char line[512];
+    if (c.count == 0) {
+      std::snprintf (line, sizeof (line), "  %-12s %6d\n", className (l).c_str (), 0);
+      o << line;
+      continue;
+    }
+    const Eigen::Vector3f a = canonicalSize (anchors[c.best_anchor].size);
+    std::snprintf (line, sizeof (line), "  %-12s %6d %5.1f%%  %-18s [%s .. %s]  #%-2d %-16s %.2f  %s  %s  %s  %d\n",
+                   className (l).c_str (), c.count, 100.0 * c.count / std::max (1, s.boxes),
+                   sizeStr (c.mean_size).c_str (), sizeStr (c.p10_size).c_str (), sizeStr (c.p90_size).c_str (),
+                   c.best_anchor, sizeStr (a).c_str (), c.mean_anchor_iou, pct (c.anchor_match).c_str (),
+                   pct (c.occluded).c_str (), pct (c.truncated).c_str (), c.median_points);
+    o << line;
+  }
+  return o.str ();
+}
+
+std::string
+statsJSON (const DatasetStats& s, const std::vector<SceneRecord>& real)
+{
+  auto summ = [] (const DatasetStats::Summary& m) {
+    ojson j;
+    j["n"] = m.n;
+    j["mean"] = r6 (m.mean);
+    j["min"] = r6 (m.min);
+    j["p10"] = r6 (m.p10);
+    j["median"] = r6 (m.median);
+    j["p90"] = r6 (m.p90);
+    j["max"] = r6 (m.max);
+    return j;
+  };
+  ojson j;
+  j["frames"] = s.frames;
+  j["boxes"] = s.boxes;
+  j["objects_per_frame"] = summ (s.objects_per_frame);
+  j["share_5_to_15"] = r6 (s.share_5_to_15);
+  j["occluded"] = r6 (s.occluded);
+  j["truncated"] = r6 (s.truncated);
+  j["missing_depth"] = summ (s.missing_depth);
+  j["anchor_match_035"] = r6 (s.anchor_match);
+  j["mean_best_anchor_iou"] = r6 (s.mean_anchor_iou);
+  ojson cls = ojson::object ();
+  for (int l = 1; l <= kNumClasses; ++l) {
+    const DatasetStats::ClassStats& c = s.classes[l];
+    ojson e;
+    e["count"] = c.count;
+    if (c.count > 0) {
+      e["mean_size_long_short_h"] = vec3 (c.mean_size);
+      e["p10_size"] = vec3 (c.p10_size);
+      e["p90_size"] = vec3 (c.p90_size);
+      e["best_anchor"] = c.best_anchor;
+      e["mean_best_anchor_iou"] = r6 (c.mean_anchor_iou);
+      e["anchor_match_035"] = r6 (c.anchor_match);
+      e["occluded"] = r6 (c.occluded);
+      e["truncated"] = r6 (c.truncated);
+      e["median_visible_points"] = c.median_points;
+    }
+    cls[className (l)] = std::move (e);
+  }
+  j["classes"] = std::move (cls);
+  ojson st = ojson::object (), se = ojson::object ();
+  for (const auto& kv : s.scene_types)
+    st[kv.first] = kv.second;
+  for (const auto& kv : s.sensors)
+    se[kv.first] = kv.second;
+  j["scene_types"] = std::move (st);
+  j["sensors"] = std::move (se);
+  ojson rj = ojson::array ();
+  for (const SceneRecord& r : real) {
+    ojson e;
+    e["frame"] = r.name;
+    e["missing_depth"] = r6 (r.missing_depth);
+    e["boxes"] = r.objects.size ();
+    rj.push_back (std::move (e));
+  }
+  j["real_frames"] = std::move (rj);
+  return j.dump (1) + "\n";
+}
+
+} // namespace synth_tool
+} // namespace dss
+} // namespace pcl
