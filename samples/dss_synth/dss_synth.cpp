@@ -298,8 +298,8 @@ main (int argc, char** argv)
       throw InvalidInput ("--input is for --stats over an existing folder; it cannot be combined with --output");
     if (!input.empty () && !stats)
       throw InvalidInput ("--input needs --stats");
-    if (output.empty () && !stats)
-      throw InvalidInput ("nothing to do: give --output DIR (generate) and/or --stats");
+    if (output.empty () && !stats && montage.empty ())
+      throw InvalidInput ("nothing to do: give --output DIR (generate), --stats or --montage PNG");
     if (!montage.empty () && !input.empty ())
       throw InvalidInput ("--montage pictures generated scenes; it cannot be combined with --input");
     if (preview > 0 && output.empty ())

@@ -230,7 +230,8 @@ FurnitureBuilder::screen ()
   m.albedo = Eigen::Vector3f (0.015f, 0.017f, 0.02f);
   m.texture = TextureType::PLAIN;
   m.specular = 1.2f;
-  m.ir_absorption = 0.97f;    // glossy black screens return no depth
+  // glossy screens return next to no depth, matte (anti-glare) ones do, as in SUN RGB-D's frames
+  m.ir_absorption = rng_.bernoulli (0.4) ? 0.95f : 0.1f;
   if (rng_.bernoulli (0.3)) { // switched on
     m.albedo = hsv (rng_.uniform (0.5f, 0.7f), rng_.uniform (0.2f, 0.6f), rng_.uniform (0.5f, 0.9f));
     m.albedo2 = Eigen::Vector3f::Constant (0.9f);

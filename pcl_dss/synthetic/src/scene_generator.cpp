@@ -68,6 +68,21 @@ rotZ (float a)
   return r;
 }
 
+/** Scale an unplaced item uniformly about its frame origin (the centre of its footprint on its bottom). */
+void
+scaleItem (Item& it, float k)
+{
+  for (auto& p : it.ent.primitives) {
+    p.center *= k;
+    p.half_size *= k;
+  }
+  it.lo *= k;
+  it.hi *= k;
+  it.sup_lo *= k;
+  it.sup_hi *= k;
+  it.sup_z *= k;
+}
+
 // ---------------------------------------------------------------------------------------------------------------
 /** Room layout: items placed without overlap (amodal boxes, 1 cm apart) inside [0, W] x [0, D]. */
 class Layout
@@ -427,6 +442,19 @@ furnish (const std::string& type, Layout& L, FurnitureBuilder& fb, Rng& rng)
       L.chairAt (fb.make (CHAIR), table, lat, dir, long_side ? hy : hx);
     }
   };
+  auto tvOn = [&] (int stand, float fy, float jitter) { // a TV on a stand, shrunk to the stand's width if need be
+    if (stand < 0 || !L.items[stand].has_support)
+      return -1;
+    Item tv = fb.make (TV);
+    const float room_w = L.items[stand].sup_hi.x () - L.items[stand].sup_lo.x () - 0.04f;
+    const float w = tv.hi.x () - tv.lo.x ();
+    if (w > room_w) {
+      if (room_w < 0.6f * w)
+        return -1;
+      scaleItem (tv, room_w / w);
+    }
+    return L.onTop (tv, stand, 0.5f, fy, jitter);
+  };
   const Eigen::Vector2f mid_lo (0.25f * R.x (), 0.25f * R.y ()), mid_hi (0.75f * R.x (), 0.75f * R.y ());
 
   if (type == "bedroom") {
@@ -451,7 +479,7 @@ furnish (const std::string& type, Layout& L, FurnitureBuilder& fb, Rng& rng)
       if (dr >= 0) {
         const double r = rng.uniform ();
         if (r < 0.3)
-          L.onTop (fb.make (TV), dr, 0.5f, 0.3f, 0.1f);
+          tvOn (dr, 0.3f, 0.1f);
         else if (r < 0.6)
           L.onTop (fb.make (LAMP), dr, -1.f, 0.2f, 0.3f);
         else if (r < 0.85)
@@ -471,7 +499,7 @@ furnish (const std::string& type, Layout& L, FurnitureBuilder& fb, Rng& rng)
     if (p (0.12))
       anyWall (SOFA);
     if (p (0.1))
-      L.onWall (fb.make (TV, 1.f), randWall (), -1.f, 0.01f, rng.uniform (1.0f, 1.4f));
+      L.onWall (fb.make (TV, 1.f), randWall (), -1.f, 0.02f, rng.uniform (1.0f, 1.4f));
     if (p (0.15))
       free (LAMP, 1.f);
   } else if (type == "living_room") {
@@ -506,9 +534,9 @@ furnish (const std::string& type, Layout& L, FurnitureBuilder& fb, Rng& rng)
       if (p (0.45)) {
         const int stand = L.onWall (fb.make (DRESSER), ow, -1.f, 0.02f, 0.f);
         if (stand >= 0)
-          L.onTop (fb.make (TV), stand, 0.5f, 0.3f, 0.05f);
+          tvOn (stand, 0.3f, 0.05f);
       } else if (p (0.5))
-        L.onWall (fb.make (TV, 1.f), ow, -1.f, 0.01f, rng.uniform (0.9f, 1.3f));
+        L.onWall (fb.make (TV, 1.f), ow, -1.f, 0.02f, rng.uniform (0.9f, 1.3f));
     } else
       free (SOFA);
     if (p (0.4))
@@ -610,7 +638,7 @@ furnish (const std::string& type, Layout& L, FurnitureBuilder& fb, Rng& rng)
     if (p (0.2))
       anyWall (BOOKSHELF);
     if (p (0.15))
-      L.onWall (fb.make (TV, 1.f), randWall (), -1.f, 0.01f, rng.uniform (1.0f, 1.4f));
+      L.onWall (fb.make (TV, 1.f), randWall (), -1.f, 0.02f, rng.uniform (1.0f, 1.4f));
     if (p (0.3))
       free (CHAIR);
   } else if (type == "conference_room") {
@@ -619,7 +647,7 @@ furnish (const std::string& type, Layout& L, FurnitureBuilder& fb, Rng& rng)
     if (t >= 0 && p (0.3))
       L.onTop (fb.make (MONITOR), t, -1.f, -1.f, 0.5f);
     if (p (0.5))
-      L.onWall (fb.make (TV, 1.f), randWall (), -1.f, 0.01f, rng.uniform (1.0f, 1.4f));
+      L.onWall (fb.make (TV, 1.f), randWall (), -1.f, 0.02f, rng.uniform (1.0f, 1.4f));
     if (p (0.5))
       free (GARBAGE_BIN);
     if (p (0.2))
@@ -652,7 +680,7 @@ furnish (const std::string& type, Layout& L, FurnitureBuilder& fb, Rng& rng)
     if (p (0.5))
       free (GARBAGE_BIN);
     if (p (0.2))
-      L.onWall (fb.make (TV, 1.f), front, -1.f, 0.01f, 1.2f);
+      L.onWall (fb.make (TV, 1.f), front, -1.f, 0.02f, 1.2f);
   }
 
   // extra pieces, more in larger rooms: what accumulates in real rooms
