@@ -32,6 +32,10 @@ void
 resetCudaPeakMemory ()
 {}
 
+void
+releaseCudaWorkspaces ()
+{}
+
 } // namespace dss
 } // namespace pcl
 

@@ -1,14 +1,17 @@
 /*
- * pcl_dss: benchmarks of the CUDA backend of pcl_dss_nets (compiled into dss_bench when pcl_dss_nets_cuda exists).
+ * pcl_dss: benchmarks of the CUDA backend of pcl_dss_nets (compiled into dss_bench when pcl_dss_nets_cuda
+ * exists).
  *
- * BM_RpnForward/<dtype>: the paper's RPN (models/rpn_paper.json) on a 3 x 208 x 208 x 100 volume, test phase.
- * BM_RpnTrainStep/<dtype>: the same net with the two-level softmax + smooth-L1 losses, one forward + backward.
- * BM_Conv3d/<layer>: the RPN's convolutions alone (bf16), for the per-layer breakdown.
- * Times come from CUDA events around each pass (after two warm-up passes); the counters report the median over the
- * iterations ("ms_median"), the achieved TFLOP/s at the median, and GPU memory: the backend allocator's high-water
- * mark ("alloc_peak_GiB") and the device's used memory from cudaMemGetInfo ("dev_used_GiB", everything the process
- * holds, cuDNN / cuBLAS included). Without a GPU every benchmark skips with a message.
- * SPDX-License-Identifier: BSD-3-Clause
+ * BM_NetsCudaRpnForward/<dtype>: the paper's RPN (models/rpn_paper.json) on a 3 x 208 x 208 x 100 volume,
+ * test phase. BM_NetsCudaRpnTrainStep/<dtype>: the same net with the two-level softmax + smooth-L1 losses,
+ * one forward + backward. BM_NetsCudaConv3d/<layer>/<dtype>/<pad>: the RPN's convolutions alone, for the
+ * per-layer breakdown. $DSS_CUDA_CONV_LAYOUT and $DSS_CUDNN_AUTOTUNE (see nets/src/cuda) select the
+ * convolution path; labels name them. models/ is read from $DSS_SOURCE_DIR, else from the source folder the
+ * benchmark was configured in. Times come from CUDA events around each pass (after two warm-up passes); the
+ * counters report the median over the iterations ("ms_median"), the achieved TFLOP/s at the median, and GPU
+ * memory: the backend allocator's high-water mark ("alloc_peak_GiB") and the device's used memory from
+ * cudaMemGetInfo ("dev_used_GiB", everything the process holds, cuDNN / cuBLAS included). Without a GPU every
+ * benchmark skips with a message. SPDX-License-Identifier: BSD-3-Clause
  */
 #include <pcl/dss/common/error.h>
 #include <pcl/dss/nets/cuda_backend.h>
@@ -19,6 +22,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <random>
 #include <string>
@@ -43,16 +47,17 @@ haveGpu (benchmark::State& state)
 nlohmann::json
 loadSpec (const std::string& name)
 {
-  const std::string path = std::string (DSS_SOURCE_DIR) + "/models/" + name;
+  const char* src = std::getenv ("DSS_SOURCE_DIR");
+  const std::string path = std::string (src && *src ? src : DSS_SOURCE_DIR) + "/models/" + name;
   std::ifstream in (path);
   if (!in)
     throw IOError (path, "cannot open the net spec");
   return nlohmann::json::parse (in);
 }
 
-/** The paper RPN plus its training losses: per level a softmax over 2 classes (score channel = class * A + anchor,
- * reshaped to [N, 2, A * S]) and a weighted smooth L1 over the 6 * A offsets. Labels sample 256 anchors per level
- * (128 positive) like the paper; the rest are ignored (-1). */
+/** The paper RPN plus its training losses: per level a softmax over 2 classes (score channel = class * A +
+ * anchor, reshaped to [N, 2, A * S]) and a weighted smooth L1 over the 6 * A offsets. Labels sample 256
+ * anchors per level (128 positive) like the paper; the rest are ignored (-1). */
 nlohmann::json
 rpnTrainSpec (std::int64_t d = 208, std::int64_t h = 208, std::int64_t w = 100)
 {
@@ -65,16 +70,32 @@ rpnTrainSpec (std::int64_t d = 208, std::int64_t h = 208, std::int64_t w = 100)
   for (int lvl = 1; lvl <= 2; ++lvl) {
     const std::int64_t A = lvl == 1 ? 4 : 15;
     const std::string l = "_l" + std::to_string (lvl);
-    L.push_back ({{"name", "label" + l}, {"type", "Input"}, {"tops", {"label" + l}}, {"params", {{"shape", {1, A * S}}}}});
-    L.push_back ({{"name", "target" + l}, {"type", "Input"}, {"tops", {"target" + l}},
+    L.push_back ({{"name", "label" + l},
+                  {"type", "Input"},
+                  {"tops", {"label" + l}},
+                  {"params", {{"shape", {1, A * S}}}}});
+    L.push_back ({{"name", "target" + l},
+                  {"type", "Input"},
+                  {"tops", {"target" + l}},
                   {"params", {{"shape", {1, 6 * A, gd, gh, gw}}}}});
-    L.push_back ({{"name", "bw" + l}, {"type", "Input"}, {"tops", {"bw" + l}}, {"params", {{"shape", {1, 6 * A, gd, gh, gw}}}}});
-    L.push_back ({{"name", "score_flat" + l}, {"type", "Reshape"}, {"bottoms", {"score" + l}},
-                  {"tops", {"score_flat" + l}}, {"params", {{"shape", {0, 2, -1}}}}});
-    L.push_back ({{"name", "cls_loss" + l}, {"type", "SoftmaxWithLoss"}, {"bottoms", {"score_flat" + l, "label" + l}},
+    L.push_back ({{"name", "bw" + l},
+                  {"type", "Input"},
+                  {"tops", {"bw" + l}},
+                  {"params", {{"shape", {1, 6 * A, gd, gh, gw}}}}});
+    L.push_back ({{"name", "score_flat" + l},
+                  {"type", "Reshape"},
+                  {"bottoms", {"score" + l}},
+                  {"tops", {"score_flat" + l}},
+                  {"params", {{"shape", {0, 2, -1}}}}});
+    L.push_back ({{"name", "cls_loss" + l},
+                  {"type", "SoftmaxWithLoss"},
+                  {"bottoms", {"score_flat" + l, "label" + l}},
                   {"tops", {"cls_loss" + l}}});
-    L.push_back ({{"name", "reg_loss" + l}, {"type", "SmoothL1Loss"}, {"bottoms", {"bbox" + l, "target" + l, "bw" + l}},
-                  {"tops", {"reg_loss" + l}}, {"params", {{"normalization", "weights"}}}});
+    L.push_back ({{"name", "reg_loss" + l},
+                  {"type", "SmoothL1Loss"},
+                  {"bottoms", {"bbox" + l, "target" + l, "bw" + l}},
+                  {"tops", {"reg_loss" + l}},
+                  {"params", {{"normalization", "weights"}}}});
   }
   return s;
 }
@@ -113,7 +134,8 @@ fillLabels (Net& net, const std::string& blob, unsigned seed)
 /** Time \a pass with CUDA events; counters as described at the top. */
 template <typename F>
 void
-timePasses (benchmark::State& state, const char* what, Net& net, double flops, std::size_t free_before, F&& pass)
+timePasses (benchmark::State& state, const char* what, Net& net, double flops, std::size_t free_before,
+            F&& pass)
 {
   cudaEvent_t a, b;
   cudaEventCreate (&a);
@@ -143,13 +165,24 @@ timePasses (benchmark::State& state, const char* what, Net& net, double flops, s
   state.counters["TFLOPs"] = flops * 1e-12;
   state.counters["TFLOP/s"] = med > 0 ? flops / (med * 1e-3) * 1e-12 : 0.0;
   state.counters["alloc_peak_GiB"] = static_cast<double> (st.peak) / (1024.0 * 1024.0 * 1024.0);
-  state.counters["dev_used_GiB"] =
-      static_cast<double> (free_before > free_after ? free_before - free_after : 0) / (1024.0 * 1024.0 * 1024.0);
+  state.counters["dev_used_GiB"]
+      = static_cast<double> (free_before > free_after ? free_before - free_after : 0)
+        / (1024.0 * 1024.0 * 1024.0);
   state.counters["net_MiB"] = static_cast<double> (net.memory ().total ()) / (1024.0 * 1024.0);
-  std::fprintf (stderr, "[%s] %s median %.3f ms, %.2f TFLOP/s, allocator peak %.3f GiB, device used %.3f GiB; %s\n",
+  std::fprintf (stderr,
+                "[%s] %s median %.3f ms, %.2f TFLOP/s, allocator peak %.3f GiB, device used %.3f GiB; %s\n",
                 what, net.backend ().name ().c_str (), med, state.counters["TFLOP/s"].value,
                 state.counters["alloc_peak_GiB"].value, state.counters["dev_used_GiB"].value,
                 net.memory ().toString ().c_str ());
+}
+
+/** The backend's convolution layout and autotuning as set in the environment, for labels. */
+std::string
+convMode ()
+{
+  const char* l = std::getenv ("DSS_CUDA_CONV_LAYOUT");
+  const char* a = std::getenv ("DSS_CUDNN_AUTOTUNE");
+  return std::string (l && *l ? l : "default-layout") + (a && *a ? std::string (" autotune ") + a : "");
 }
 
 DType
@@ -159,36 +192,44 @@ dtypeArg (std::int64_t a)
 }
 
 void
-BM_RpnForward (benchmark::State& state)
+BM_NetsCudaRpnForward (benchmark::State& state)
 {
   if (!haveGpu (state))
     return;
   try {
     const DType st = dtypeArg (state.range (0));
-    state.SetLabel (toString (st));
+    state.SetLabel (std::string (toString (st)) + " " + convMode ());
     cudaDeviceSynchronize ();
+    releaseCudaWorkspaces ();
     resetCudaPeakMemory ();
     std::size_t free_before = 0, total = 0;
     cudaMemGetInfo (&free_before, &total);
     Net net (loadSpec ("rpn_paper.json"), makeCUDABackend (st), Phase::Test, 1);
     fillRandom (net, "data", 11, -1.f, 1.f);
-    timePasses (state, "RpnForward", net, net.flops (), free_before, [&] { net.forward (); });
-  }
-  catch (const Exception& e) {
+    timePasses (state, ("RpnForward " + convMode ()).c_str (), net, net.flops (), free_before,
+                [&] { net.forward (); });
+  } catch (const Exception& e) {
     state.SkipWithError (e.what ());
   }
 }
-BENCHMARK (BM_RpnForward)->Arg (1)->Arg (2)->Arg (0)->UseManualTime ()->Unit (benchmark::kMillisecond)->Iterations (10);
+BENCHMARK (BM_NetsCudaRpnForward)
+    ->Arg (1)
+    ->Arg (2)
+    ->Arg (0)
+    ->UseManualTime ()
+    ->Unit (benchmark::kMillisecond)
+    ->Iterations (10);
 
 void
-BM_RpnTrainStep (benchmark::State& state)
+BM_NetsCudaRpnTrainStep (benchmark::State& state)
 {
   if (!haveGpu (state))
     return;
   try {
     const DType st = dtypeArg (state.range (0));
-    state.SetLabel (toString (st));
+    state.SetLabel (std::string (toString (st)) + " " + convMode ());
     cudaDeviceSynchronize ();
+    releaseCudaWorkspaces ();
     resetCudaPeakMemory ();
     std::size_t free_before = 0, total = 0;
     cudaMemGetInfo (&free_before, &total);
@@ -201,21 +242,26 @@ BM_RpnTrainStep (benchmark::State& state)
       fillRandom (net, "bw" + l, 40 + lvl, 0.f, 1.f);
     }
     // forward + backward: about 3x the forward FLOPs
-    timePasses (state, "RpnTrainStep", net, 3.0 * net.flops (), free_before, [&] {
+    timePasses (state, ("RpnTrainStep " + convMode ()).c_str (), net, 3.0 * net.flops (), free_before, [&] {
       net.zeroParamDiffs ();
       net.forward ();
       net.backward ();
     });
-  }
-  catch (const Exception& e) {
+  } catch (const Exception& e) {
     state.SkipWithError (e.what ());
   }
 }
-BENCHMARK (BM_RpnTrainStep)->Arg (2)->Arg (1)->UseManualTime ()->Unit (benchmark::kMillisecond)->Iterations (5);
+BENCHMARK (BM_NetsCudaRpnTrainStep)
+    ->Arg (2)
+    ->Arg (1)
+    ->UseManualTime ()
+    ->Unit (benchmark::kMillisecond)
+    ->Iterations (5);
 
-/** One RPN convolution alone (bf16): 0 conv1, 1 conv2, 2 conv3, 3 bbox_l2 head. */
+/** One RPN convolution alone: range(0) = 0 conv1, 1 conv2, 2 conv3, 3 bbox_l2 head; range(1) = storage dtype
+ * (0 fp32, 1 fp16, 2 bf16); range(2) = input-channel padding multiple ($DSS_CUDA_CONV_PAD, 1 = none). */
 void
-BM_Conv3d (benchmark::State& state)
+BM_NetsCudaConv3d (benchmark::State& state)
 {
   if (!haveGpu (state))
     return;
@@ -229,28 +275,42 @@ BM_Conv3d (benchmark::State& state)
                   {"conv3", 192, 52, 52, 25, 384, 3, 1},
                   {"bbox_l2", 384, 53, 53, 26, 90, 5, 2}};
   const L& l = ls[state.range (0)];
+  const DType st = dtypeArg (state.range (1));
+  const std::string pad = std::to_string (state.range (2));
+  setenv ("DSS_CUDA_CONV_PAD", pad.c_str (), 1);
   try {
-    state.SetLabel (l.name);
-    nlohmann::json spec = {{"name", l.name},
-                           {"layers",
-                            {{{"name", "data"}, {"type", "Input"}, {"tops", {"data"}}, {"params", {{"shape", {1, l.c, l.d, l.h, l.w}}}}},
-                             {{"name", "conv"},
-                              {"type", "Conv"},
-                              {"bottoms", {"data"}},
-                              {"tops", {"conv"}},
-                              {"params", {{"num_output", l.k}, {"kernel", l.ks}, {"pad", l.pad}, {"relu", true}}}}}}};
+    state.SetLabel (std::string (l.name) + " " + toString (st) + " pad" + pad + " " + convMode ());
+    nlohmann::json spec
+        = {{"name", l.name},
+           {"layers",
+            {{{"name", "data"},
+              {"type", "Input"},
+              {"tops", {"data"}},
+              {"params", {{"shape", {1, l.c, l.d, l.h, l.w}}}}},
+             {{"name", "conv"},
+              {"type", "Conv"},
+              {"bottoms", {"data"}},
+              {"tops", {"conv"}},
+              {"params", {{"num_output", l.k}, {"kernel", l.ks}, {"pad", l.pad}, {"relu", true}}}}}}};
     cudaDeviceSynchronize ();
+    releaseCudaWorkspaces ();
     resetCudaPeakMemory ();
     std::size_t free_before = 0, total = 0;
     cudaMemGetInfo (&free_before, &total);
-    Net net (spec, makeCUDABackend (DType::BFloat16), Phase::Test, 1);
+    Net net (spec, makeCUDABackend (st), Phase::Test, 1);
     fillRandom (net, "data", 5, -1.f, 1.f);
-    timePasses (state, l.name, net, net.flops (), free_before, [&] { net.forward (); });
-  }
-  catch (const Exception& e) {
+    const std::string what = std::string (l.name) + " " + toString (st) + " pad" + pad + " " + convMode ();
+    timePasses (state, what.c_str (), net, net.flops (), free_before, [&] { net.forward (); });
+  } catch (const Exception& e) {
     state.SkipWithError (e.what ());
   }
+  unsetenv ("DSS_CUDA_CONV_PAD");
 }
-BENCHMARK (BM_Conv3d)->DenseRange (0, 3)->UseManualTime ()->Unit (benchmark::kMillisecond)->Iterations (10);
+BENCHMARK (BM_NetsCudaConv3d)
+    ->ArgsProduct ({{0}, {1, 2}, {1, 8, 16}})
+    ->ArgsProduct ({{1, 2, 3}, {1, 2}, {8}})
+    ->UseManualTime ()
+    ->Unit (benchmark::kMillisecond)
+    ->Iterations (10);
 
 } // namespace

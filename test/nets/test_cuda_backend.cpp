@@ -1,6 +1,6 @@
 /*
- * pcl_dss: the CUDA backend (pcl/dss/nets/cuda_backend.h) against the CPU backend, layer by layer, forward and
- * backward, in float32 (relative error < 1e-5), float16 and bfloat16 (< 1e-2), plus whole nets (a small
+ * pcl_dss: the CUDA backend (pcl/dss/nets/cuda_backend.h) against the CPU backend, layer by layer, forward
+ * and backward, in float32 (relative error < 1e-5), float16 and bfloat16 (< 1e-2), plus whole nets (a small
  * classifier and the paper's RPN on a small volume). Every GPU test skips cleanly without a GPU.
  * SPDX-License-Identifier: BSD-3-Clause
  */
@@ -15,6 +15,7 @@
 #include "dss_test_utils.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <random>
@@ -58,7 +59,10 @@ quantize (const Vecf& v, DType t)
 {
   if (t == DType::Float32)
     return v;
-  return Tensor::fromVector ({static_cast<std::int64_t> (v.size ())}, v).cast (t).cast (DType::Float32).toVector ();
+  return Tensor::fromVector ({static_cast<std::int64_t> (v.size ())}, v)
+      .cast (t)
+      .cast (DType::Float32)
+      .toVector ();
 }
 
 Vecf
@@ -94,8 +98,8 @@ struct Result
 };
 
 /** Run one layer of \a c on \a be: forward, then backward with \a top_diffs (loss tops get 0.75). Inputs are
- * converted to the backend's storage dtype and device; on the GPU the outputs are poisoned with NaN first so an
- * unwritten element fails the comparison. */
+ * converted to the backend's storage dtype and device; on the GPU the outputs are poisoned with NaN first so
+ * an unwritten element fails the comparison. */
 Result
 runLayer (Backend& be, const Case& c, const std::vector<Vecf>& params, const std::vector<Vecf>& top_diffs,
           Phase phase = Phase::Train)
@@ -187,7 +191,8 @@ protected:
         t.push_back (&x);
       l->reshape (b, t);
       for (auto& p : l->params ())
-        params.push_back (quantize (randn (rng_, static_cast<std::size_t> (p.blob->data.numel ()), 0.3f), st));
+        params.push_back (
+            quantize (randn (rng_, static_cast<std::size_t> (p.blob->data.numel ()), 0.3f), st));
       top_shapes_.clear ();
       for (auto* x : t)
         top_shapes_.push_back (x->data.shape ());
@@ -235,38 +240,98 @@ protected:
 TEST_P (CudaLayers, Conv3dBiasReluPad1)
 {
   check ({spec ("c", "Conv", 1, 1, {{"num_output", 8}, {"kernel", {3, 3, 3}}, {"pad", 1}, {"relu", true}}),
-          {{2, 3, 9, 8, 7}}, {}, {}});
+          {{2, 3, 9, 8, 7}},
+          {},
+          {}});
 }
 
 TEST_P (CudaLayers, Conv3dStride2Kernel5NoRelu)
 {
   check ({spec ("c", "Conv", 1, 1, {{"num_output", 6}, {"kernel", {5, 5, 5}}, {"pad", 2}, {"stride", 2}}),
-          {{1, 4, 11, 10, 9}}, {}, {}});
+          {{1, 4, 11, 10, 9}},
+          {},
+          {}});
 }
 
 TEST_P (CudaLayers, Conv3dNoBiasAnisotropic)
 {
   check ({spec ("c", "Conv", 1, 1,
-                {{"num_output", 5}, {"kernel", {2, 3, 1}}, {"pad", {1, 0, 0}}, {"stride", {1, 2, 1}}, {"bias", false}}),
-          {{2, 3, 6, 7, 5}}, {}, {}});
+                {{"num_output", 5},
+                 {"kernel", {2, 3, 1}},
+                 {"pad", {1, 0, 0}},
+                 {"stride", {1, 2, 1}},
+                 {"bias", false}}),
+          {{2, 3, 6, 7, 5}},
+          {},
+          {}});
 }
 
 TEST_P (CudaLayers, Conv3dPointwise)
 {
-  check ({spec ("c", "Conv", 1, 1, {{"num_output", 16}, {"kernel", {1, 1, 1}}, {"relu", true}}), {{1, 8, 6, 6, 6}}, {},
+  check ({spec ("c", "Conv", 1, 1, {{"num_output", 16}, {"kernel", {1, 1, 1}}, {"relu", true}}),
+          {{1, 8, 6, 6, 6}},
+          {},
           {}});
 }
 
 TEST_P (CudaLayers, Conv2dRelu)
 {
   check ({spec ("c", "Conv", 1, 1, {{"num_output", 8}, {"kernel", {3, 3}}, {"pad", 1}, {"relu", true}}),
-          {{2, 3, 12, 10}}, {}, {}});
+          {{2, 3, 12, 10}},
+          {},
+          {}});
 }
 
 TEST_P (CudaLayers, Conv2dFirstLayerNoBottomGrad)
 {
-  Case c{spec ("c", "Conv", 1, 1, {{"num_output", 4}, {"kernel", {5, 5}}, {"stride", 2}}), {{1, 2, 13, 11}}, {}, {false}};
+  Case c{spec ("c", "Conv", 1, 1, {{"num_output", 4}, {"kernel", {5, 5}}, {"stride", 2}}),
+         {{1, 2, 13, 11}},
+         {},
+         {false}};
   check (c);
+}
+
+TEST_P (CudaLayers, ConvBothLayouts)
+{
+  // the NCDHW path and the channels-last path (transposes, channel padding of C and K) each against the CPU
+  for (const char* layout : {"ncdhw", "ndhwc"}) {
+    SCOPED_TRACE (layout);
+    setenv ("DSS_CUDA_CONV_LAYOUT", layout, 1);
+    check ({spec ("c", "Conv", 1, 1, {{"num_output", 10}, {"kernel", {3, 2, 3}}, {"pad", 1}, {"relu", true}}),
+            {{2, 5, 7, 6, 5}},
+            {},
+            {}});
+    check ({spec ("c", "Conv", 1, 1, {{"num_output", 3}, {"kernel", {3, 3}}, {"stride", 2}, {"pad", {0, 1}}}),
+            {{3, 9, 9, 8}},
+            {},
+            {}});
+  }
+  unsetenv ("DSS_CUDA_CONV_LAYOUT");
+}
+
+TEST_P (CudaLayers, ConvTapFolding)
+{
+  // few input channels on the channels-last path: the last one or two kernel axes folded into the channels
+  setenv ("DSS_CUDA_CONV_LAYOUT", "ndhwc", 1);
+  for (const char* level : {"1", "2"}) {
+    SCOPED_TRACE (std::string ("fold level ") + level);
+    setenv ("DSS_CUDA_CONV_FOLD", level, 1);
+    check ({spec ("c", "Conv", 1, 1,
+                  {{"num_output", 7},
+                   {"kernel", {3, 4, 5}},
+                   {"pad", {1, 2, 2}},
+                   {"stride", {2, 1, 1}},
+                   {"relu", true}}),
+            {{2, 3, 7, 9, 8}},
+            {},
+            {}});
+    check ({spec ("c", "Conv", 1, 1, {{"num_output", 16}, {"kernel", 5}, {"pad", 2}}),
+            {{1, 1, 6, 7, 9}},
+            {},
+            {}});
+  }
+  unsetenv ("DSS_CUDA_CONV_FOLD");
+  unsetenv ("DSS_CUDA_CONV_LAYOUT");
 }
 
 TEST_P (CudaLayers, Pool3dKernel2Stride2)
@@ -282,7 +347,8 @@ TEST_P (CudaLayers, Pool3dOverlappingPadded)
 
 TEST_P (CudaLayers, Pool2dKernel3Stride2Pad1)
 {
-  check ({spec ("p", "Pool", 1, 1, {{"kernel", {3, 3}}, {"stride", 2}, {"pad", 1}}), {{2, 3, 11, 9}}, {}, {}});
+  check (
+      {spec ("p", "Pool", 1, 1, {{"kernel", {3, 3}}, {"stride", 2}, {"pad", 1}}), {{2, 3, 11, 9}}, {}, {}});
 }
 
 TEST_P (CudaLayers, ReLU)
@@ -307,7 +373,10 @@ TEST_P (CudaLayers, InnerProductNoBias)
 
 TEST_P (CudaLayers, ConcatChannels)
 {
-  check ({spec ("c", "Concat", 3, 1, {{"axis", 1}}), {{2, 3, 4, 5}, {2, 1, 4, 5}, {2, 6, 4, 5}}, {}, {true, false, true}});
+  check ({spec ("c", "Concat", 3, 1, {{"axis", 1}}),
+          {{2, 3, 4, 5}, {2, 1, 4, 5}, {2, 6, 4, 5}},
+          {},
+          {true, false, true}});
 }
 
 TEST_P (CudaLayers, ConcatInnerAxis)
@@ -378,7 +447,9 @@ TEST_P (CudaLayers, SoftmaxWithLossClassesLast)
     if (l == 6.f)
       l = 255.f;
   }
-  check ({spec ("l", "SoftmaxWithLoss", 2, 1, {{"axis", 2}, {"ignore_label", 255}}), {{3, 4, 6}, {3, 4}}, {{}, labels},
+  check ({spec ("l", "SoftmaxWithLoss", 2, 1, {{"axis", 2}, {"ignore_label", 255}}),
+          {{3, 4, 6}, {3, 4}},
+          {{}, labels},
           {true, false}});
 }
 
@@ -390,12 +461,17 @@ TEST_P (CudaLayers, SmoothL1LossWeighted)
   for (auto& x : weights)
     x = w (rng_) < 0.4f ? 0.f : std::round (w (rng_) * 4.f) / 4.f;
   for (const char* norm : {"batch", "valid", "weights", "none"})
-    check ({spec ("l", "SmoothL1Loss", 3, 1, {{"sigma", 3.0}, {"normalization", norm}}), {s, s, s}, {{}, {}, weights},
+    check ({spec ("l", "SmoothL1Loss", 3, 1, {{"sigma", 3.0}, {"normalization", norm}}),
+            {s, s, s},
+            {{}, {}, weights},
             {true, true, false}});
 }
 
-INSTANTIATE_TEST_SUITE_P (Storage, CudaLayers, ::testing::Values (DType::Float32, DType::Float16, DType::BFloat16),
-                          [] (const ::testing::TestParamInfo<DType>& i) { return std::string (toString (i.param)); });
+INSTANTIATE_TEST_SUITE_P (Storage, CudaLayers,
+                          ::testing::Values (DType::Float32, DType::Float16, DType::BFloat16),
+                          [] (const ::testing::TestParamInfo<DType>& i) {
+                            return std::string (toString (i.param));
+                          });
 
 // ---------------------------------------------------------------------------------------------------------------
 class CudaBackendMisc : public ::testing::Test
@@ -415,8 +491,8 @@ TEST_F (CudaBackendMisc, DescribesItself)
   EXPECT_EQ (be->storage (), DType::BFloat16);
   EXPECT_NE (be->name ().find ("bfloat16"), std::string::npos);
   const auto types = be->layerTypes ();
-  for (const char* t : {"Conv", "Pool", "ReLU", "InnerProduct", "Dropout", "Concat", "ROIPooling", "SoftmaxWithLoss",
-                        "SmoothL1Loss"})
+  for (const char* t : {"Conv", "Pool", "ReLU", "InnerProduct", "Dropout", "Concat", "ROIPooling",
+                        "SoftmaxWithLoss", "SmoothL1Loss"})
     EXPECT_NE (std::find (types.begin (), types.end (), t), types.end ()) << t;
   LayerSpec s;
   s.name = "x";
@@ -485,28 +561,30 @@ TEST_F (CudaBackendMisc, DropoutTrainMaskIsConsistent)
 TEST_F (CudaBackendMisc, BadLabelsWeightsAndBoxesThrow)
 {
   auto be = makeCUDABackend (DType::Float32);
-  auto run = [&] (const std::string& type, std::vector<Shape> shapes, std::vector<Vecf> values, nlohmann::json p) {
-    LayerSpec s;
-    s.name = "l";
-    s.type = type;
-    s.params = std::move (p);
-    for (std::size_t i = 0; i < shapes.size (); ++i)
-      s.bottoms.push_back ("b" + std::to_string (i));
-    s.tops = {"t"};
-    auto layer = be->createLayer (s);
-    std::vector<Blob> bl (shapes.size ());
-    std::vector<Blob*> bottom;
-    for (std::size_t i = 0; i < shapes.size (); ++i) {
-      bl[i].data = Tensor::fromVector (shapes[i], values[i]).to (Device::CUDA);
-      bottom.push_back (&bl[i]);
-    }
-    Blob t;
-    std::vector<Blob*> top{&t};
-    layer->reshape (bottom, top);
-    layer->forward (bottom, top);
-  };
+  auto run
+      = [&] (const std::string& type, std::vector<Shape> shapes, std::vector<Vecf> values, nlohmann::json p) {
+          LayerSpec s;
+          s.name = "l";
+          s.type = type;
+          s.params = std::move (p);
+          for (std::size_t i = 0; i < shapes.size (); ++i)
+            s.bottoms.push_back ("b" + std::to_string (i));
+          s.tops = {"t"};
+          auto layer = be->createLayer (s);
+          std::vector<Blob> bl (shapes.size ());
+          std::vector<Blob*> bottom;
+          for (std::size_t i = 0; i < shapes.size (); ++i) {
+            bl[i].data = Tensor::fromVector (shapes[i], values[i]).to (Device::CUDA);
+            bottom.push_back (&bl[i]);
+          }
+          Blob t;
+          std::vector<Blob*> top{&t};
+          layer->reshape (bottom, top);
+          layer->forward (bottom, top);
+        };
   const Vecf scores (12, 0.5f);
-  EXPECT_NO_THROW (run ("SoftmaxWithLoss", {{4, 3}, {4}}, {scores, {0, 1, 2, -1}}, nlohmann::json::object ()));
+  EXPECT_NO_THROW (
+      run ("SoftmaxWithLoss", {{4, 3}, {4}}, {scores, {0, 1, 2, -1}}, nlohmann::json::object ()));
   EXPECT_THROW (run ("SoftmaxWithLoss", {{4, 3}, {4}}, {scores, {0, 3, 2, 1}}, nlohmann::json::object ()),
                 InvalidInput);
   EXPECT_THROW (run ("SoftmaxWithLoss", {{4, 3}, {4}}, {scores, {0, 1.5f, 2, 1}}, nlohmann::json::object ()),
@@ -518,11 +596,13 @@ TEST_F (CudaBackendMisc, BadLabelsWeightsAndBoxesThrow)
                      nlohmann::json::object ()),
                 InvalidInput);
   const Vecf feat (2 * 1 * 4 * 4, 1.f);
-  EXPECT_NO_THROW (run ("ROIPooling", {{2, 1, 4, 4}, {1, 5}}, {feat, {1, 0, 0, 3, 3}}, {{"spatial_scale", 1.0}}));
+  EXPECT_NO_THROW (
+      run ("ROIPooling", {{2, 1, 4, 4}, {1, 5}}, {feat, {1, 0, 0, 3, 3}}, {{"spatial_scale", 1.0}}));
   EXPECT_THROW (run ("ROIPooling", {{2, 1, 4, 4}, {1, 5}}, {feat, {2, 0, 0, 3, 3}}, {{"spatial_scale", 1.0}}),
                 InvalidInput);
-  EXPECT_THROW (run ("ROIPooling", {{2, 1, 4, 4}, {1, 5}}, {feat, {0, NAN, 0, 3, 3}}, {{"spatial_scale", 1.0}}),
-                InvalidInput);
+  EXPECT_THROW (
+      run ("ROIPooling", {{2, 1, 4, 4}, {1, 5}}, {feat, {0, NAN, 0, 3, 3}}, {{"spatial_scale", 1.0}}),
+      InvalidInput);
   // a conv whose input is not on the GPU is refused with a message, not a crash
   auto host_input_conv = [&] {
     LayerSpec s;
@@ -648,7 +728,6 @@ TEST (CudaBackendBuild, BuiltAndRefusesWithoutDevice)
     (void)cudaGetLastError ();
     EXPECT_THROW (makeCUDABackend (DType::Float16), InvalidInput);
     EXPECT_THROW (Tensor ({4}, DType::Float32, Device::CUDA).raw (), InvalidInput);
-  }
-  else
+  } else
     EXPECT_NO_THROW (makeCUDABackend (DType::Float16));
 }

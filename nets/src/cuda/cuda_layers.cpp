@@ -2,10 +2,11 @@
  * pcl_dss: the CUDA backend's layers and makeCUDABackend.
  * SPDX-License-Identifier: BSD-3-Clause
  *
- * Same Layer protocol, geometry and parameters as the CPU backend (Conv / Pool / InnerProduct reuse the shared
- * geometry bases of cpu/cpu_layers.h); activations live on the GPU in the backend's storage dtype, parameters in
- * float32 on the GPU (master weights). Weights are cast to the storage dtype before each forward when that is not
- * float32; parameter gradients are computed in the storage dtype and accumulated into the float32 diffs.
+ * Same Layer protocol, geometry and parameters as the CPU backend (Conv / Pool / InnerProduct reuse the
+ * shared geometry bases of cpu/cpu_layers.h); activations live on the GPU in the backend's storage dtype,
+ * parameters in float32 on the GPU (master weights). Weights are cast to the storage dtype before each
+ * forward when that is not float32; parameter gradients are computed in the storage dtype and accumulated
+ * into the float32 diffs.
  */
 #include "cpu/cpu_layers.h"
 #include "cuda/cuda_ops.h"
@@ -17,6 +18,7 @@
 #include <cuda_runtime_api.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <sstream>
@@ -47,8 +49,8 @@ onDevice (const Tensor& t, DType dtype)
   return r.dtype () == dtype ? r : r.cast (dtype);
 }
 
-/** Device pointer of a CUDA tensor of the expected dtype; InvalidInput otherwise (e.g. a blob the Net put on the
- * host). */
+/** Device pointer of a CUDA tensor of the expected dtype; InvalidInput otherwise (e.g. a blob the Net put on
+ * the host). */
 const void*
 cptr (const Tensor& t, DType dtype, const std::string& where)
 {
@@ -93,7 +95,8 @@ public:
   ~DeviceBuffer () { deviceFree (ptr_); }
   DeviceBuffer (const DeviceBuffer&) = delete;
   DeviceBuffer&
-  operator= (const DeviceBuffer&) = delete;
+  operator= (const DeviceBuffer&)
+      = delete;
   void*
   get (std::size_t bytes)
   {
@@ -154,6 +157,60 @@ writeLoss (Blob* top, float value)
 }
 
 // ------------------------------------------------------------------------------------------------ Conv
+std::int64_t
+roundUp (std::int64_t v, std::int64_t m)
+{
+  return (v + m - 1) / m * m;
+}
+
+/** Channel alignment for 16-bit convolutions: cuDNN's tensor-core engines want C and K multiples of 8, so the
+ * RPN's 3-channel TSDF input (and the 30 / 90-channel heads on the channels-last path) are zero-padded to the
+ * next multiple (weights likewise; the padded channels contribute nothing and their gradients are dropped).
+ * $DSS_CUDA_CONV_PAD overrides the multiple (0 or 1: off) for measurements. */
+std::int64_t
+channelAlignment (DType storage)
+{
+  if (storage == DType::Float32)
+    return 1;
+  const char* e = std::getenv ("DSS_CUDA_CONV_PAD");
+  if (!e || !*e)
+    return 8;
+  const long v = std::strtol (e, nullptr, 10);
+  return v >= 1 && v <= 64 ? v : 1;
+}
+
+/** Whether convolutions run channels last (NDHWC, with transposes in and out: cuDNN's tensor-core engines and
+ * its fused bias + ReLU want that layout) or on the NCDHW blobs directly. $DSS_CUDA_CONV_LAYOUT = ndhwc |
+ * ncdhw; default: channels last for fp16 / bf16, NCDHW for fp32 (whose exact, non-tensor-core engines take
+ * NCDHW). */
+bool
+channelsLast (DType storage)
+{
+  const char* e = std::getenv ("DSS_CUDA_CONV_LAYOUT");
+  if (e && std::string (e) == "ndhwc")
+    return true;
+  if (e && std::string (e) == "ncdhw")
+    return false;
+  return storage != DType::Float32;
+}
+
+/** Tap folding for convolutions with few input channels on the channels-last path (the RPN's conv1: 3
+ * channels, kernel 5^3): the last two kernel axes move into the channels (see FoldShape), so cuDNN sees 3 *
+ * 25 -> 80 channels and a 5 x 1 x 1 kernel instead of 3 -> 8 channels and 5^3. $DSS_CUDA_CONV_FOLD: 0 off, 1
+ * fold the last axis only, 2 (default) the last two. */
+int
+foldLevel ()
+{
+  const char* e = std::getenv ("DSS_CUDA_CONV_FOLD");
+  if (!e || !*e)
+    return 2;
+  const long v = std::strtol (e, nullptr, 10);
+  return v >= 0 && v <= 2 ? static_cast<int> (v) : 2;
+}
+
+/** Shared scratch slots of the channels-last path (see cuda_ops.h: 0..3 are taken). */
+constexpr int kSlotIn = 4, kSlotOut = 5;
+
 class CudaConv : public cpu::ConvBase
 {
 public:
@@ -166,10 +223,15 @@ public:
     paramToDevice (weight_);
     paramToDevice (bias_blob_);
     const int off = 3 - spatial_;
+    const std::int64_t align = channelAlignment (storage_);
+    cl_ = channelsLast (storage_);
+    cpad_ = roundUp (c_, align);
+    kpad_ = cl_ ? roundUp (num_output_, align) : num_output_;
     shape_.nd = spatial_;
     shape_.n = n_;
-    shape_.c = c_;
-    shape_.k = num_output_;
+    shape_.c = cpad_;
+    shape_.k = kpad_;
+    shape_.channels_last = cl_;
     for (int i = 0; i < spatial_; ++i) {
       shape_.in[i] = in_[off + i];
       shape_.kernel[i] = k_[off + i];
@@ -177,19 +239,62 @@ public:
       shape_.pad[i] = p_[off + i];
       shape_.out[i] = out_[off + i];
     }
+    sp_in_ = in_[0] * in_[1] * in_[2];
+    sp_out_ = out_[0] * out_[1] * out_[2];
+    ksz_ = k_[0] * k_[1] * k_[2];
+    spx_ = sp_in_;
+    wk_ = ksz_;
+    const int level = foldLevel ();
+    fold_ = cl_ && spatial_ == 3 && level > 0 && c_ < 8 && s_[1] == 1 && s_[2] == 1
+            && c_ * k_[2] * (level == 2 ? k_[1] : 1) <= 256;
+    if (fold_) {
+      const bool both = level == 2;
+      const std::int64_t fkh = both ? k_[1] : 1, fph = both ? p_[1] : 0;
+      cpad_ = roundUp (c_ * fkh * k_[2], align);
+      fx_ = FoldShape{n_,      c_,  in_[0], in_[1], in_[2], in_[1] + 2 * fph - fkh + 1,
+                      out_[2], fkh, k_[2],  fph,    p_[2],  cpad_};
+      fw_ = FoldShape{num_output_, c_, k_[0], k_[1], k_[2], k_[1] - fkh + 1, 1, fkh, k_[2], 0, 0, cpad_};
+      shape_.c = cpad_;
+      shape_.in[1] = fx_.oh;
+      shape_.in[2] = fx_.ow;
+      shape_.kernel[1] = fw_.oh;
+      shape_.kernel[2] = 1;
+      shape_.pad[1] = both ? 0 : p_[1];
+      shape_.pad[2] = 0;
+      spx_ = in_[0] * fx_.oh * fx_.ow;
+      wk_ = k_[0] * fw_.oh;
+    }
   }
   void
   forward (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
   {
     const std::string w = where ("CudaConv::forward");
+    const ElemType t = elem (storage_);
+    const std::size_t es = dtypeSize (storage_);
     const void* x = cptr (bottom[0]->data, storage_, w);
     void* y = mptr (top[0]->data, storage_, w);
-    const void* wt = paramAs (weight_.data, storage_, wcast_);
-    const void* b = bias_ ? paramAs (bias_blob_.data, storage_, bcast_) : nullptr;
-    convForward (elem (storage_), shape_, x, wt, b, relu_, y);
+    const void* b = bias_ ? bias () : nullptr;
+    if (cl_) {
+      // in the train phase the channels-last input stays for the backward pass (own buffer), else a shared
+      // slot
+      const std::size_t xb = static_cast<std::size_t> (n_ * spx_ * cpad_) * es;
+      void* xcl = phase_ == Phase::Train ? xcl_.get (xb) : workspace (xb, kSlotIn);
+      if (fold_)
+        unfoldTaps (t, fx_, x, xcl);
+      else
+        toChannelsLast (t, n_, c_, sp_in_, cpad_, x, xcl);
+      void* ycl = workspace (static_cast<std::size_t> (n_ * sp_out_ * kpad_) * es, kSlotOut);
+      convForward (t, shape_, xcl, weights (), b, relu_, ycl);
+      fromChannelsLast (t, n_, num_output_, sp_out_, kpad_, ycl, y);
+      return;
+    }
+    if (padded ())
+      x = pad (x, c_, sp_in_, n_, xpad_);
+    convForward (t, shape_, x, weights (), b, relu_, y);
   }
   void
-  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd,
+            const std::vector<Blob*>& bottom) override
   {
     const std::string w = where ("CudaConv::backward");
     const ElemType t = elem (storage_);
@@ -197,34 +302,137 @@ public:
     const std::int64_t ny = top[0]->data.numel ();
     if (relu_) // mask the top diff in place by the fused ReLU (the top diff has no other reader)
       reluBackward (t, ny, cptr (top[0]->data, storage_, w), dy, dy, 0.f);
-    const void* x = cptr (bottom[0]->data, storage_, w);
-    if (storage_ == DType::Float32)
+    if (bias_)
+      biasBackward (t, n_, num_output_, sp_out_, dy, static_cast<float*> (bias_blob_.diff.raw ()), 1.f);
+    const std::size_t es = dtypeSize (storage_);
+    if (cl_) {
+      if (phase_ != Phase::Train || xcl_.bytes () == 0)
+        throw InvalidInput (w + "backward without a forward in the train phase");
+      void* dycl = workspace (static_cast<std::size_t> (n_ * sp_out_ * kpad_) * es, kSlotOut);
+      toChannelsLast (t, n_, num_output_, sp_out_, kpad_, dy, dycl);
+      void* g = workspace (static_cast<std::size_t> (kpad_ * wk_ * cpad_) * es, 3);
+      convBackwardFilter (t, shape_, xcl_.get (0), dycl, g, 0.f);
+      // [kpad, k..., cpad] -> [K, C, k...]
+      void* compact = wgrad_.get (static_cast<std::size_t> (weight_.data.numel ()) * es);
+      if (fold_)
+        foldTapsBack (t, fw_, g, compact, 0.f);
+      else
+        fromChannelsLast (t, num_output_, c_, ksz_, cpad_, g, compact);
+      accumulateParamGrad (storage_, compact, weight_.diff);
+      if (pd[0]) {
+        void* dxcl = workspace (static_cast<std::size_t> (n_ * spx_ * cpad_) * es, kSlotIn);
+        convBackwardData (t, shape_, dycl, weights (), dxcl, 0.f);
+        void* dx = mptr (bottom[0]->diff, storage_, w);
+        if (fold_)
+          foldTapsBack (t, fx_, dxcl, dx, 0.f);
+        else
+          fromChannelsLast (t, n_, c_, sp_in_, cpad_, dxcl, dx);
+      }
+      return;
+    }
+    // padded: the forward's padded copy of x is still in xpad_
+    const void* x = padded () ? xpad_.get (0) : cptr (bottom[0]->data, storage_, w);
+    if (storage_ == DType::Float32 && !padded ())
       convBackwardFilter (t, shape_, x, dy, weight_.diff.raw (), 1.f);
     else {
-      void* g = workspace (static_cast<std::size_t> (weight_.data.numel ()) * dtypeSize (storage_), 3);
+      void* g = workspace (static_cast<std::size_t> (num_output_ * cpad_ * ksz_) * es, 3);
       convBackwardFilter (t, shape_, x, dy, g, 0.f);
+      if (padded ()) { // keep the real input channels: [K, cpad, k] -> [K, C, k]
+        void* compact = wgrad_.get (static_cast<std::size_t> (weight_.data.numel ()) * es);
+        copy2D (compact, static_cast<std::size_t> (c_ * ksz_) * es, g,
+                static_cast<std::size_t> (cpad_ * ksz_) * es, static_cast<std::size_t> (c_ * ksz_) * es,
+                static_cast<std::size_t> (num_output_));
+        g = compact;
+      }
       accumulateParamGrad (storage_, g, weight_.diff);
     }
-    if (bias_)
-      biasBackward (t, n_, num_output_, out_[0] * out_[1] * out_[2], dy, static_cast<float*> (bias_blob_.diff.raw ()),
-                    1.f);
-    if (pd[0])
-      convBackwardData (t, shape_, dy, paramAs (weight_.data, storage_, wcast_),
-                        mptr (bottom[0]->diff, storage_, w), 0.f);
+    if (pd[0]) {
+      void* dx = mptr (bottom[0]->diff, storage_, w);
+      if (!padded ())
+        convBackwardData (t, shape_, dy, weights (), dx, 0.f);
+      else {
+        void* dxp = dxpad_.get (static_cast<std::size_t> (n_ * cpad_ * sp_in_) * es);
+        convBackwardData (t, shape_, dy, weights (), dxp, 0.f);
+        copy2D (dx, static_cast<std::size_t> (c_ * sp_in_) * es, dxp,
+                static_cast<std::size_t> (cpad_ * sp_in_) * es, static_cast<std::size_t> (c_ * sp_in_) * es,
+                static_cast<std::size_t> (n_));
+      }
+    }
   }
   std::size_t
   workspaceBytes () const override
   {
-    return wcast_.bytes () + bcast_.bytes ();
+    return wcast_.bytes () + bcast_.bytes () + wpad_.bytes () + bpad_.bytes () + xpad_.bytes ()
+           + dxpad_.bytes () + wgrad_.bytes () + xcl_.bytes ();
   }
 
 private:
+  bool
+  padded () const
+  {
+    return cpad_ != c_;
+  }
+  /** NCDHW path: [outer, c, inner] -> zero-padded [outer, cpad, inner] in \a buf. */
+  const void*
+  pad (const void* src, std::int64_t c, std::int64_t inner, std::int64_t outer, DeviceBuffer& buf)
+  {
+    const std::size_t es = dtypeSize (storage_);
+    void* d = buf.get (static_cast<std::size_t> (outer * cpad_ * inner) * es);
+    fill (elem (storage_), d, outer * cpad_ * inner, 0.f);
+    copy2D (d, static_cast<std::size_t> (cpad_ * inner) * es, src, static_cast<std::size_t> (c * inner) * es,
+            static_cast<std::size_t> (c * inner) * es, static_cast<std::size_t> (outer));
+    return d;
+  }
+  /** The weights in the storage dtype, as the convolution takes them: [K, cpad, k...] (NCDHW path) or
+   * [kpad, k..., cpad] (channels last), padded entries zero. */
+  const void*
+  weights ()
+  {
+    const void* wt = paramAs (weight_.data, storage_, wcast_);
+    const ElemType t = elem (storage_);
+    if (cl_) {
+      const std::size_t es = dtypeSize (storage_);
+      void* d = wpad_.get (static_cast<std::size_t> (kpad_ * wk_ * cpad_) * es);
+      if (fold_)
+        unfoldTaps (t, fw_, wt, d);
+      else
+        toChannelsLast (t, num_output_, c_, ksz_, cpad_, wt, d);
+      if (kpad_ > num_output_)
+        fill (t, static_cast<char*> (d) + static_cast<std::size_t> (num_output_ * wk_ * cpad_) * es,
+              (kpad_ - num_output_) * wk_ * cpad_, 0.f);
+      return d;
+    }
+    if (!padded ())
+      return wt;
+    return pad (wt, c_, ksz_, num_output_, wpad_);
+  }
+  /** The bias in the storage dtype, zero-padded to kpad. */
+  const void*
+  bias ()
+  {
+    const void* b = paramAs (bias_blob_.data, storage_, bcast_);
+    if (kpad_ == num_output_)
+      return b;
+    const std::size_t es = dtypeSize (storage_);
+    void* d = bpad_.get (static_cast<std::size_t> (kpad_) * es);
+    fill (elem (storage_), d, kpad_, 0.f);
+    copyDeviceToDevice (d, b, static_cast<std::size_t> (num_output_) * es);
+    return d;
+  }
+
   DType storage_;
   ConvShape shape_;
-  DeviceBuffer wcast_, bcast_;
+  bool cl_ = false;
+  std::int64_t cpad_ = 0, kpad_ = 0, sp_in_ = 1, sp_out_ = 1, ksz_ = 1;
+  bool fold_ = false;
+  FoldShape fx_, fw_; ///< tap folding of the input and of the weights (fold_)
+  std::int64_t spx_ = 1,
+               wk_ = 1; ///< spatial size of the convolution's input and its kernel size, as cuDNN sees them
+  DeviceBuffer wcast_, bcast_, wpad_, bpad_, xpad_, dxpad_, wgrad_, xcl_;
 };
 
-// ------------------------------------------------------------------------------------------------ InnerProduct
+// ------------------------------------------------------------------------------------------------
+// InnerProduct
 class CudaInnerProduct : public cpu::InnerProductBase
 {
 public:
@@ -245,11 +453,12 @@ public:
     const void* wt = paramAs (weight_.data, storage_, wcast_);
     const void* b = bias_ ? paramAs (bias_blob_.data, storage_, bcast_) : nullptr;
     // y[N, O] = x[N, K] W[O, K]^T (+ b, ReLU in the cuBLASLt epilogue)
-    gemm (elem (storage_), false, true, n_, num_output_, k_, 1.f, x, wt, 0.f, mptr (top[0]->data, storage_, w), b,
-          relu_);
+    gemm (elem (storage_), false, true, n_, num_output_, k_, 1.f, x, wt, 0.f,
+          mptr (top[0]->data, storage_, w), b, relu_);
   }
   void
-  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd,
+            const std::vector<Blob*>& bottom) override
   {
     const std::string w = where ("CudaInnerProduct::backward");
     const ElemType t = elem (storage_);
@@ -311,12 +520,13 @@ public:
     std::int32_t* arg = nullptr;
     if (phase_ == Phase::Train)
       arg = static_cast<std::int32_t*> (argmax_.get (static_cast<std::size_t> (top[0]->data.numel ()) * 4));
-    maxPoolForward (elem (storage_), shape_, cptr (bottom[0]->data, storage_, w), mptr (top[0]->data, storage_, w),
-                    arg);
+    maxPoolForward (elem (storage_), shape_, cptr (bottom[0]->data, storage_, w),
+                    mptr (top[0]->data, storage_, w), arg);
     have_argmax_ = arg != nullptr;
   }
   void
-  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd,
+            const std::vector<Blob*>& bottom) override
   {
     const std::string w = where ("CudaPool::backward");
     if (!pd[0])
@@ -324,7 +534,8 @@ public:
     if (!have_argmax_)
       throw InvalidInput (w + "backward without a forward in the train phase");
     maxPoolBackward (elem (storage_), shape_, cptr (top[0]->diff, storage_, w),
-                     static_cast<const std::int32_t*> (argmax_.get (0)), mptr (bottom[0]->diff, storage_, w), 0.f);
+                     static_cast<const std::int32_t*> (argmax_.get (0)), mptr (bottom[0]->diff, storage_, w),
+                     0.f);
   }
   std::size_t
   workspaceBytes () const override
@@ -361,7 +572,8 @@ public:
                  mptr (top[0]->data, storage_, w), slope_);
   }
   void
-  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd,
+            const std::vector<Blob*>& bottom) override
   {
     if (!pd[0])
       return;
@@ -412,7 +624,8 @@ public:
     masked_ = true;
   }
   void
-  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd,
+            const std::vector<Blob*>& bottom) override
   {
     if (!pd[0])
       return;
@@ -440,8 +653,8 @@ public:
   setState (const nlohmann::json& s) override
   {
     const std::string w = where ("Dropout::setState");
-    if (!s.is_object () || !s.contains ("seed") || !s.contains ("calls") || !s.at ("seed").is_number_unsigned () ||
-        !s.at ("calls").is_number_unsigned ())
+    if (!s.is_object () || !s.contains ("seed") || !s.contains ("calls")
+        || !s.at ("seed").is_number_unsigned () || !s.at ("calls").is_number_unsigned ())
       throw InvalidInput (w + "state needs unsigned \"seed\" and \"calls\" (a CUDA Dropout state)");
     seed_ = s.at ("seed").get<std::uint64_t> ();
     calls_ = s.at ("calls").get<std::uint64_t> ();
@@ -479,8 +692,8 @@ public:
       for (std::size_t i = 0; ok && i < t.size (); ++i)
         ok = static_cast<int> (i) == ax_ || t[i] == s[i];
       if (!ok)
-        throw InvalidInput (w + "inputs " + shapeToString (s) + " and " + shapeToString (t) +
-                            " differ outside axis " + std::to_string (ax_));
+        throw InvalidInput (w + "inputs " + shapeToString (s) + " and " + shapeToString (t)
+                            + " differ outside axis " + std::to_string (ax_));
       total += t[static_cast<std::size_t> (ax_)];
     }
     s[static_cast<std::size_t> (ax_)] = total;
@@ -492,7 +705,8 @@ public:
     run (bottom, top, {}, true);
   }
   void
-  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd,
+            const std::vector<Blob*>& bottom) override
   {
     run (bottom, top, pd, false);
   }
@@ -517,13 +731,12 @@ private:
       const std::size_t brow = static_cast<std::size_t> (bd * inner) * es;
       if (fwd) {
         char* t = static_cast<char*> (mptr (top[0]->data, storage_, w));
-        copy2D (t + static_cast<std::size_t> (off * inner) * es, trow, cptr (bottom[b]->data, storage_, w), brow, brow,
-                static_cast<std::size_t> (outer));
-      }
-      else if (pd[b]) {
+        copy2D (t + static_cast<std::size_t> (off * inner) * es, trow, cptr (bottom[b]->data, storage_, w),
+                brow, brow, static_cast<std::size_t> (outer));
+      } else if (pd[b]) {
         const char* t = static_cast<const char*> (cptr (top[0]->diff, storage_, w));
-        copy2D (mptr (bottom[b]->diff, storage_, w), brow, t + static_cast<std::size_t> (off * inner) * es, trow, brow,
-                static_cast<std::size_t> (outer));
+        copy2D (mptr (bottom[b]->diff, storage_, w), brow, t + static_cast<std::size_t> (off * inner) * es,
+                trow, brow, static_cast<std::size_t> (outer));
       }
       off += bd;
     }
@@ -556,14 +769,16 @@ public:
       t->data = bottom[0]->data.view (bottom[0]->data.shape ());
   }
   void
-  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd,
+            const std::vector<Blob*>& bottom) override
   {
     if (!pd[0])
       return;
     const std::string w = where ("CudaSplit::backward");
     const std::int64_t n = bottom[0]->data.numel ();
     void* dx = mptr (bottom[0]->diff, storage_, w);
-    copyDeviceToDevice (dx, cptr (top[0]->diff, storage_, w), static_cast<std::size_t> (n) * dtypeSize (storage_));
+    copyDeviceToDevice (dx, cptr (top[0]->diff, storage_, w),
+                        static_cast<std::size_t> (n) * dtypeSize (storage_));
     for (std::size_t t = 1; t < top.size (); ++t)
       axpby (elem (storage_), n, 1.f, cptr (top[t]->diff, storage_, w), 1.f, dx);
   }
@@ -616,27 +831,29 @@ public:
         if (!std::isfinite (roi[i]))
           throw InvalidInput (w + "roi " + std::to_string (r) + " is not finite");
       if (roi[0] < 0.f || roi[0] >= static_cast<float> (shape_.batch) || roi[0] != std::floor (roi[0]))
-        throw InvalidInput (w + "roi " + std::to_string (r) + " has batch index " + std::to_string (roi[0]) +
-                            " outside [0, " + std::to_string (shape_.batch) + ")");
+        throw InvalidInput (w + "roi " + std::to_string (r) + " has batch index " + std::to_string (roi[0])
+                            + " outside [0, " + std::to_string (shape_.batch) + ")");
     }
     rois_ = Tensor ({shape_.rois, 5}, DType::Float32, Device::CUDA);
     if (shape_.rois > 0)
       copyToDevice (rois_.raw (), h.data (), h.size () * sizeof (float));
-    std::int32_t* arg =
-        static_cast<std::int32_t*> (argmax_.get (static_cast<std::size_t> (std::max<std::int64_t> (top[0]->data.numel (), 1)) * 4));
+    std::int32_t* arg = static_cast<std::int32_t*> (
+        argmax_.get (static_cast<std::size_t> (std::max<std::int64_t> (top[0]->data.numel (), 1)) * 4));
     roiPoolForward (elem (storage_), shape_, cptr (bottom[0]->data, storage_, w),
                     static_cast<const float*> (rois_.raw ()), mptr (top[0]->data, storage_, w), arg);
   }
   void
-  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd,
+            const std::vector<Blob*>& bottom) override
   {
     const std::string w = where ("CudaROIPooling::backward");
     if (pd.size () > 1 && pd[1])
       bottom[1]->diff.zero (); // no gradient w.r.t. the box coordinates (as in Fast R-CNN)
     if (!pd[0])
       return;
-    roiPoolBackward (elem (storage_), shape_, cptr (top[0]->diff, storage_, w), static_cast<const float*> (rois_.raw ()),
-                     static_cast<const std::int32_t*> (argmax_.get (0)), mptr (bottom[0]->diff, storage_, w), 0.f);
+    roiPoolBackward (
+        elem (storage_), shape_, cptr (top[0]->diff, storage_, w), static_cast<const float*> (rois_.raw ()),
+        static_cast<const std::int32_t*> (argmax_.get (0)), mptr (bottom[0]->diff, storage_, w), 0.f);
   }
   std::size_t
   workspaceBytes () const override
@@ -701,10 +918,11 @@ public:
       inner_ *= s[i];
     classes_ = s[static_cast<std::size_t> (axis_)];
     if (bottom[1]->data.numel () != outer_ * inner_)
-      throw InvalidInput (w + "labels " + shapeToString (bottom[1]->data.shape ()) + " do not match scores " +
-                          shapeToString (s) + " (need " + std::to_string (outer_ * inner_) + " labels)");
+      throw InvalidInput (w + "labels " + shapeToString (bottom[1]->data.shape ()) + " do not match scores "
+                          + shapeToString (s) + " (need " + std::to_string (outer_ * inner_) + " labels)");
     if (bottom.size () == 3 && bottom[2]->data.numel () != outer_ * inner_)
-      throw InvalidInput (w + "weights " + shapeToString (bottom[2]->data.shape ()) + " do not match the labels");
+      throw InvalidInput (w + "weights " + shapeToString (bottom[2]->data.shape ())
+                          + " do not match the labels");
     top[0]->data.resize ({1}, DType::Float32, Device::CUDA);
     if (top.size () == 2)
       setTop (top[1], s, storage_);
@@ -717,10 +935,10 @@ public:
     labels_ = onDevice (bottom[1]->data, aux);
     weights_ = bottom.size () == 3 ? onDevice (bottom[2]->data, aux) : Tensor ();
     prob_.resize (bottom[0]->data.shape (), DType::Float32, Device::CUDA);
-    const SoftmaxLossSums r =
-        softmaxLossForward (elem (storage_), outer_, classes_, inner_, cptr (bottom[0]->data, storage_, w), elem (aux),
-                            labels_.raw (), weights_.empty () ? nullptr : weights_.raw (), ignore_,
-                            static_cast<float*> (prob_.raw ()));
+    const SoftmaxLossSums r
+        = softmaxLossForward (elem (storage_), outer_, classes_, inner_, cptr (bottom[0]->data, storage_, w),
+                              elem (aux), labels_.raw (), weights_.empty () ? nullptr : weights_.raw (),
+                              ignore_, static_cast<float*> (prob_.raw ()));
     switch (norm_) {
     case LossNormalization::Valid:
       norm_value_ = r.valid;
@@ -740,7 +958,8 @@ public:
       cast (ElemType::F32, prob_.raw (), elem (storage_), mptr (top[1]->data, storage_, w), prob_.numel ());
   }
   void
-  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd,
+            const std::vector<Blob*>& bottom) override
   {
     const std::string w = where ("CudaSoftmaxWithLoss::backward");
     for (std::size_t b = 1; b < bottom.size (); ++b)
@@ -750,8 +969,9 @@ public:
       return;
     const float scale = norm_value_ > 0 ? static_cast<float> (lossWeight (*top[0]) / norm_value_) : 0.f;
     softmaxLossBackward (elem (storage_), outer_, classes_, inner_, static_cast<const float*> (prob_.raw ()),
-                         elem (labels_.dtype ()), labels_.raw (), weights_.empty () ? nullptr : weights_.raw (),
-                         ignore_, scale, mptr (bottom[0]->diff, storage_, w), 0.f);
+                         elem (labels_.dtype ()), labels_.raw (),
+                         weights_.empty () ? nullptr : weights_.raw (), ignore_, scale,
+                         mptr (bottom[0]->diff, storage_, w), 0.f);
   }
   std::size_t
   workspaceBytes () const override
@@ -792,8 +1012,8 @@ public:
     const Shape& s = bottom[0]->data.shape ();
     for (std::size_t b = 1; b < bottom.size (); ++b)
       if (bottom[b]->data.numel () != bottom[0]->data.numel ())
-        throw InvalidInput (w + "input " + std::to_string (b) + " " + shapeToString (bottom[b]->data.shape ()) +
-                            " does not match predictions " + shapeToString (s));
+        throw InvalidInput (w + "input " + std::to_string (b) + " " + shapeToString (bottom[b]->data.shape ())
+                            + " does not match predictions " + shapeToString (s));
     if (s.empty ())
       throw InvalidInput (w + "empty predictions");
     top[0]->data.resize ({1}, DType::Float32, Device::CUDA);
@@ -806,8 +1026,9 @@ public:
     target_ = onDevice (bottom[1]->data, aux);
     weights_ = bottom.size () == 3 ? onDevice (bottom[2]->data, aux) : Tensor ();
     const std::int64_t n = bottom[0]->data.numel ();
-    const SmoothL1Sums r = smoothL1Forward (elem (storage_), n, cptr (bottom[0]->data, storage_, w), elem (aux),
-                                            target_.raw (), weights_.empty () ? nullptr : weights_.raw (), sigma_);
+    const SmoothL1Sums r
+        = smoothL1Forward (elem (storage_), n, cptr (bottom[0]->data, storage_, w), elem (aux),
+                           target_.raw (), weights_.empty () ? nullptr : weights_.raw (), sigma_);
     switch (norm_) {
     case LossNormalization::Valid:
       norm_value_ = r.nonzero;
@@ -825,7 +1046,8 @@ public:
     writeLoss (top[0], static_cast<float> (norm_value_ > 0 ? r.loss / norm_value_ : 0.0));
   }
   void
-  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd,
+            const std::vector<Blob*>& bottom) override
   {
     const std::string w = where ("CudaSmoothL1Loss::backward");
     if (bottom.size () == 3 && pd[2])
@@ -841,8 +1063,8 @@ public:
     if (!dx && !dt)
       return;
     smoothL1Backward (elem (storage_), bottom[0]->data.numel (), cptr (bottom[0]->data, storage_, w),
-                      elem (target_.dtype ()), target_.raw (), weights_.empty () ? nullptr : weights_.raw (), sigma_,
-                      scale, dx, dt);
+                      elem (target_.dtype ()), target_.raw (), weights_.empty () ? nullptr : weights_.raw (),
+                      sigma_, scale, dx, dt);
   }
 
 private:
@@ -876,8 +1098,8 @@ public:
   std::vector<std::string>
   layerTypes () const override
   {
-    return {"Conv", "Pool", "ReLU", "InnerProduct", "Dropout", "Concat", "Split", "ROIPooling", "SoftmaxWithLoss",
-            "SmoothL1Loss"};
+    return {"Conv",   "Pool",  "ReLU",       "InnerProduct",    "Dropout",
+            "Concat", "Split", "ROIPooling", "SoftmaxWithLoss", "SmoothL1Loss"};
   }
   Layer::Ptr
   createLayer (const LayerSpec& s) override
@@ -903,7 +1125,8 @@ public:
       return std::make_shared<CudaSoftmaxWithLoss> (s, storage_);
     if (t == "SmoothL1Loss")
       return std::make_shared<CudaSmoothL1Loss> (s, storage_);
-    DSS_THROW (InvalidInput, "pcl::dss::CUDABackend::createLayer", "layer '" + s.name + "': unknown type '" + t + "'");
+    DSS_THROW (InvalidInput, "pcl::dss::CUDABackend::createLayer",
+               "layer '" + s.name + "': unknown type '" + t + "'");
   }
   void
   synchronize () override
@@ -930,7 +1153,8 @@ makeCUDABackend (DType storage, int device_index)
   }
   if (device_index < 0 || device_index >= n)
     DSS_THROW (InvalidInput, fn,
-               "device " + std::to_string (device_index) + " does not exist (" + std::to_string (n) + " devices)");
+               "device " + std::to_string (device_index) + " does not exist (" + std::to_string (n)
+                   + " devices)");
   // one device per process: the cuDNN / cuBLASLt handles and the scratch buffers belong to the current device
   int current = 0;
   if (cudaGetDevice (&current) != cudaSuccess || current != device_index) {
@@ -959,6 +1183,13 @@ void
 resetCudaPeakMemory ()
 {
   cuda::resetDevicePeak ();
+}
+
+void
+releaseCudaWorkspaces ()
+{
+  cuda::synchronize ("pcl::dss::releaseCudaWorkspaces");
+  cuda::releaseWorkspaces ();
 }
 
 } // namespace dss

@@ -2,11 +2,11 @@
  * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
  * SPDX-License-Identifier: BSD-3-Clause
  *
- * Raw-pointer GPU operations behind the CUDA backend of pcl_dss_nets: convolutions through cuDNN's graph (backend)
- * API, matrix products through cuBLASLt, and this project's own kernels for everything else. Nothing here knows
- * Tensor or Layer: the layer classes (cuda_layers.cpp) pass device pointers, sizes and an element type. All
- * operations run on the legacy default stream, so they order with the cudaMemcpy calls of Tensor::to().
- * Private to the library (not installed).
+ * Raw-pointer GPU operations behind the CUDA backend of pcl_dss_nets: convolutions through cuDNN's graph
+ * (backend) API, matrix products through cuBLASLt, and this project's own kernels for everything else.
+ * Nothing here knows Tensor or Layer: the layer classes (cuda_layers.cpp) pass device pointers, sizes and an
+ * element type. All operations run on the legacy default stream, so they order with the cudaMemcpy calls of
+ * Tensor::to(). Private to the library (not installed).
  */
 #pragma once
 
@@ -72,9 +72,11 @@ void
 copy2D (void* dst, std::size_t dst_pitch, const void* src, std::size_t src_pitch, std::size_t row_bytes,
         std::size_t rows);
 
-/** \brief Scratch buffer number \a slot (0..3), shared by all operations on the default stream: grown on demand
- * (the old one freed, which synchronises), released by releaseWorkspaces(). Slot 0: kernels' partial sums; slot 1:
- * cuDNN / cuBLASLt workspaces; slot 2: temporaries of accumulating (beta != 0) calls. */
+/** \brief Scratch buffer number \a slot (0..5), shared by all operations on the default stream: grown on
+ * demand (the old one freed, which synchronises), released by releaseWorkspaces(). Slot 0: kernels' partial
+ * sums; slot 1: cuDNN / cuBLASLt workspaces; slot 2: temporaries of accumulating (beta != 0) calls; slot 3:
+ * parameter gradients in the storage dtype; slots 4 and 5: channels-last copies of a convolution's input and
+ * output. */
 void*
 workspace (std::size_t bytes, int slot = 0);
 /** \brief Frees all scratch buffers. */
@@ -98,34 +100,64 @@ void
 reluForward (ElemType t, std::int64_t n, const void* x, void* y, float slope = 0.f);
 /** \brief dx = beta * dx + dy * (x > 0 ? 1 : slope) (dx may equal dy). */
 void
-reluBackward (ElemType t, std::int64_t n, const void* x, const void* dy, void* dx, float beta, float slope = 0.f);
+reluBackward (ElemType t, std::int64_t n, const void* x, const void* dy, void* dx, float beta,
+              float slope = 0.f);
 /** \brief dst = cast(src) + beta * dst between element types (beta = 0 never reads dst). */
 void
 castAccumulate (ElemType src_t, const void* src, ElemType dst_t, void* dst, std::int64_t n, float beta);
-/** \brief Inverted dropout: y = x * keep / (1 - ratio), keep drawn from a counter-based hash of (seed, i), so the
- * backward pass regenerates the same mask without storing it. */
+/** \brief [n, c, inner] -> [n, inner, c_dst] (channels last), channels c..c_dst-1 zero (c_dst >= c). */
+void
+toChannelsLast (ElemType t, std::int64_t n, std::int64_t c, std::int64_t inner, std::int64_t c_dst,
+                const void* src, void* dst);
+/** \brief [n, inner, c_src] (channels last) -> [n, c, inner], keeping the first c channels (c_src >= c). */
+void
+fromChannelsLast (ElemType t, std::int64_t n, std::int64_t c, std::int64_t inner, std::int64_t c_src,
+                  const void* src, void* dst);
+/** \brief Geometry of a tap folding (an im2col over the last two spatial axes only): a source [n, c, d, h, w]
+ * and a channels-last destination [n, d, oh, ow, cp] whose channel (ci * kh + j) * kw + l holds the source at
+ * (d, oh + j - ph, ow + l - pw) (zero outside). A stride-1 convolution with kernel [kd, kh, kw] and pads [pd,
+ * ph, pw] over the source equals one with kernel [kd, 1, 1] and pads [pd, 0, 0] over the destination (weights
+ * folded likewise), whose c * kh * kw channels suit the tensor cores far better than a small c. */
+struct FoldShape
+{
+  std::int64_t n = 1, c = 1, d = 1, h = 1, w = 1;
+  std::int64_t oh = 1, ow = 1; ///< destination rows and columns (h + 2 ph - kh + 1 etc. for a full fold)
+  std::int64_t kh = 1, kw = 1; ///< folded taps
+  std::int64_t ph = 0, pw = 0; ///< their padding
+  std::int64_t cp = 1;         ///< destination channels, >= c * kh * kw (the rest zero)
+};
+/** \brief dst = the tap folding of src (see FoldShape). */
+void
+unfoldTaps (ElemType t, const FoldShape& s, const void* src, void* dst);
+/** \brief The adjoint: dst [n, c, d, h, w] = beta * dst + the sum over taps of src [n, d, oh, ow, cp]. */
+void
+foldTapsBack (ElemType t, const FoldShape& s, const void* src, void* dst, float beta);
+/** \brief Inverted dropout: y = x * keep / (1 - ratio), keep drawn from a counter-based hash of (seed, i), so
+ * the backward pass regenerates the same mask without storing it. */
 void
 dropoutForward (ElemType t, std::int64_t n, float ratio, std::uint64_t seed, const void* x, void* y);
 /** \brief dx = dy * keep / (1 - ratio) with the mask of dropoutForward(seed); \a beta accumulates. */
 void
-dropoutBackward (ElemType t, std::int64_t n, float ratio, std::uint64_t seed, const void* dy, void* dx, float beta);
+dropoutBackward (ElemType t, std::int64_t n, float ratio, std::uint64_t seed, const void* dy, void* dx,
+                 float beta);
 /** \brief The keep decision of dropoutForward for element \a i (host copy of the device hash, for tests). */
 bool
 dropoutKeep (std::uint64_t seed, std::int64_t i, float ratio);
 
 /** \brief y[o, c, i] += bias[c] (layout [outer, channels, inner]) and optionally ReLU. */
 void
-biasForward (ElemType t, std::int64_t outer, std::int64_t channels, std::int64_t inner, const void* bias, void* y,
-             bool relu);
+biasForward (ElemType t, std::int64_t outer, std::int64_t channels, std::int64_t inner, const void* bias,
+             void* y, bool relu);
 /** \brief db[c] = beta * db[c] + sum over outer and inner of dy[o, c, i] (fp32 accumulation; db is fp32, the
  * parameters' master type). */
 void
-biasBackward (ElemType t, std::int64_t outer, std::int64_t channels, std::int64_t inner, const void* dy, float* db,
-              float beta);
+biasBackward (ElemType t, std::int64_t outer, std::int64_t channels, std::int64_t inner, const void* dy,
+              float* db, float beta);
 
 // ---------------------------------------------------------------------------------------------------------------
-// Max pooling over 1 to 3 spatial dims, planes = N * C. Windows start at o * stride - pad and are clipped to the
-// input; the argmax (flat index within the input plane, -1 for an empty window) is kept for the backward pass.
+// Max pooling over 1 to 3 spatial dims, planes = N * C. Windows start at o * stride - pad and are clipped to
+// the input; the argmax (flat index within the input plane, -1 for an empty window) is kept for the backward
+// pass.
 
 /** \brief Geometry of a pooling over planes x spatial (nd = 2 or 3; unused trailing dims = 1). */
 struct PoolShape
@@ -141,9 +173,11 @@ struct PoolShape
 /** \brief y = max over each window; argmax (int32, one per output, may be nullptr at test time). */
 void
 maxPoolForward (ElemType t, const PoolShape& s, const void* x, void* y, std::int32_t* argmax);
-/** \brief dx = beta * dx + the sum of dy over the outputs whose argmax is that input (a gather: no atomics). */
+/** \brief dx = beta * dx + the sum of dy over the outputs whose argmax is that input (a gather: no atomics).
+ */
 void
-maxPoolBackward (ElemType t, const PoolShape& s, const void* dy, const std::int32_t* argmax, void* dx, float beta);
+maxPoolBackward (ElemType t, const PoolShape& s, const void* dy, const std::int32_t* argmax, void* dx,
+                 float beta);
 
 // ---------------------------------------------------------------------------------------------------------------
 // ROI max pooling (Fast R-CNN): rois [R, 5] fp32 = (batch index, x1, y1, x2, y2) in input-image pixels.
@@ -157,11 +191,13 @@ struct RoiPoolShape
 };
 /** \brief y [R, C, ph, pw]; argmax (int32 flat index into the H x W plane, -1 for an empty bin). */
 void
-roiPoolForward (ElemType t, const RoiPoolShape& s, const void* x, const float* rois, void* y, std::int32_t* argmax);
-/** \brief dx = beta * dx + scatter of dy through argmax (fp32 atomics into a scratch buffer, then one cast). */
+roiPoolForward (ElemType t, const RoiPoolShape& s, const void* x, const float* rois, void* y,
+                std::int32_t* argmax);
+/** \brief dx = beta * dx + scatter of dy through argmax (fp32 atomics into a scratch buffer, then one cast).
+ */
 void
-roiPoolBackward (ElemType t, const RoiPoolShape& s, const void* dy, const float* rois, const std::int32_t* argmax,
-                 void* dx, float beta);
+roiPoolBackward (ElemType t, const RoiPoolShape& s, const void* dy, const float* rois,
+                 const std::int32_t* argmax, void* dx, float beta);
 
 // ---------------------------------------------------------------------------------------------------------------
 // Losses (fp32 results). Layout [N, C, inner]: class axis 1, inner = product of the spatial dims.
@@ -173,18 +209,18 @@ struct SoftmaxLossSums
   double weight = 0; ///< sum of w over non-ignored elements
   double valid = 0;  ///< number of non-ignored elements
 };
-/** \brief Softmax over axis 1 of scores [N, C, inner] (logits, \a t) into prob (fp32, kept for backward); labels [N, inner] hold
- * class indices as floats (\a ignore = skip); weight [N, inner] may be nullptr (1). Labels and weights use
- * \a aux_t. \throw InvalidInput when a label is neither \a ignore nor an integer in [0, C), or a weight is
- * negative or not finite. */
+/** \brief Softmax over axis 1 of scores [N, C, inner] (logits, \a t) into prob (fp32, kept for backward);
+ * labels [N, inner] hold class indices as floats (\a ignore = skip); weight [N, inner] may be nullptr (1).
+ * Labels and weights use \a aux_t. \throw InvalidInput when a label is neither \a ignore nor an integer in
+ * [0, C), or a weight is negative or not finite. */
 SoftmaxLossSums
 softmaxLossForward (ElemType t, std::int64_t n, std::int64_t c, std::int64_t inner, const void* scores,
                     ElemType aux_t, const void* label, const void* weight, int ignore, float* prob);
 /** \brief dscores = beta * dscores + scale * w * (prob - onehot(label)) (0 for ignored elements). */
 void
 softmaxLossBackward (ElemType t, std::int64_t n, std::int64_t c, std::int64_t inner, const float* prob,
-                     ElemType aux_t, const void* label, const void* weight, int ignore, float scale, void* dscores,
-                     float beta);
+                     ElemType aux_t, const void* label, const void* weight, int ignore, float scale,
+                     void* dscores, float beta);
 
 /** \brief Sums of a smooth L1 loss (before normalisation). */
 struct SmoothL1Sums
@@ -194,8 +230,8 @@ struct SmoothL1Sums
   double nonzero = 0; ///< number of elements with w_i != 0
 };
 /** \brief (Thrown as InvalidInput by smoothL1Forward when a weight is negative or not finite.) */
-/** \brief Smooth L1 (Fast R-CNN): f(d) = 0.5 (sigma d)^2 for |d| < 1 / sigma^2, |d| - 0.5 / sigma^2 otherwise.
- * weight may be nullptr (1). Target and weight use \a aux_t. */
+/** \brief Smooth L1 (Fast R-CNN): f(d) = 0.5 (sigma d)^2 for |d| < 1 / sigma^2, |d| - 0.5 / sigma^2
+ * otherwise. weight may be nullptr (1). Target and weight use \a aux_t. */
 SmoothL1Sums
 smoothL1Forward (ElemType t, std::int64_t count, const void* x, ElemType aux_t, const void* target,
                  const void* weight, float sigma);
@@ -205,9 +241,10 @@ smoothL1Backward (ElemType t, std::int64_t count, const void* x, ElemType aux_t,
                   const void* weight, float sigma, float scale, void* dx, void* dtarget);
 
 // ---------------------------------------------------------------------------------------------------------------
-// Convolution through cuDNN's graph API (2D or 3D, NC[D]HW packed, KC[T]RS filters, cross-correlation). Execution
-// plans are built once per distinct problem (engine heuristics mode A, first engine that finalizes; for fp32 storage
-// engines that down-convert to TF32 or use tensor cores are skipped so fp32 stays exact) and cached.
+// Convolution through cuDNN's graph API (2D or 3D, NC[D]HW packed, KC[T]RS filters, cross-correlation).
+// Execution plans are built once per distinct problem (engine heuristics mode A, first engine that finalizes;
+// for fp32 storage engines that down-convert to TF32 or use tensor cores are skipped so fp32 stays exact) and
+// cached.
 
 /** \brief Geometry of one convolution. */
 struct ConvShape
@@ -219,12 +256,16 @@ struct ConvShape
   std::int64_t stride[3] = {1, 1, 1};
   std::int64_t pad[3] = {0, 0, 0};
   std::int64_t out[3] = {1, 1, 1}; ///< (in + 2 pad - kernel) / stride + 1, filled by the caller
+  /** x, y (and dx, dy) are [N, spatial..., C] in memory and w is [K, kernel..., C] (cuDNN's fast tensor-core
+   * layout) instead of NC[D]HW / KC[T]RS; the dims are given in the same order either way. */
+  bool channels_last = false;
 };
 
-/** \brief y = conv(x, w) [+ bias] [then ReLU]. The bias add and ReLU run inside cuDNN's fused graph where an engine
- * supports it (see convFusedLastCall()), else as a separate kernel. bias may be nullptr. */
+/** \brief y = conv(x, w) [+ bias] [then ReLU]. The bias add and ReLU run inside cuDNN's fused graph where an
+ * engine supports it (see convFusedLastCall()), else as a separate kernel. bias may be nullptr. */
 void
-convForward (ElemType t, const ConvShape& s, const void* x, const void* w, const void* bias, bool relu, void* y);
+convForward (ElemType t, const ConvShape& s, const void* x, const void* w, const void* bias, bool relu,
+             void* y);
 /** \brief dx = beta * dx + conv_transpose(dy, w). */
 void
 convBackwardData (ElemType t, const ConvShape& s, const void* dy, const void* w, void* dx, float beta);
@@ -244,8 +285,9 @@ void
 convClearCache ();
 
 // ---------------------------------------------------------------------------------------------------------------
-// Matrix products through cuBLASLt, row-major: C[m, n] = alpha * op(A) op(B) + beta * C (+ bias[n], + ReLU), with
-// op(A) = A [m, k] or A^T when A is stored [k, m]; same for B ([k, n] or stored [n, k]). fp32 accumulation.
+// Matrix products through cuBLASLt, row-major: C[m, n] = alpha * op(A) op(B) + beta * C (+ bias[n], + ReLU),
+// with op(A) = A [m, k] or A^T when A is stored [k, m]; same for B ([k, n] or stored [n, k]). fp32
+// accumulation.
 
 /** \brief One row-major GEMM. bias (length n, same ElemType) and relu only with beta = 0. */
 void

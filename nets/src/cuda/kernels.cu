@@ -2,8 +2,9 @@
  * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
  * SPDX-License-Identifier: BSD-3-Clause
  *
- * The CUDA backend's own kernels: element-wise ops, casts, bias, max pooling 2D/3D, ROI pooling, dropout and the two
- * losses. Raw pointers only (no PCL / Eigen / OpenCV headers). Storage is fp32, fp16 or bf16; arithmetic is fp32.
+ * The CUDA backend's own kernels: element-wise ops, casts, bias, max pooling 2D/3D, ROI pooling, dropout and
+ * the two losses. Raw pointers only (no PCL / Eigen / OpenCV headers). Storage is fp32, fp16 or bf16;
+ * arithmetic is fp32.
  */
 #include "cuda_ops.h"
 
@@ -82,8 +83,8 @@ ldAux (int aux_t, const void* p, std::int64_t i, float fallback)
   }
 }
 
-#define DSS_GRID_LOOP(i, n)                                                                                        \
-  for (std::int64_t i = blockIdx.x * static_cast<std::int64_t> (blockDim.x) + threadIdx.x; i < (n);                \
+#define DSS_GRID_LOOP(i, n)                                                                                  \
+  for (std::int64_t i = blockIdx.x * static_cast<std::int64_t> (blockDim.x) + threadIdx.x; i < (n);          \
        i += static_cast<std::int64_t> (blockDim.x) * gridDim.x)
 
 // Calls f(T*) with the pointer type of the element type (a generic lambda instantiated three times).
@@ -104,7 +105,135 @@ dispatch (ElemType t, F&& f)
   }
 }
 
-// ------------------------------------------------------------------------------------------------- element-wise
+// ------------------------------------------------------------------------------------------------- transpose
+// Batched tiled transpose of the last two axes: element (b, r, c) of src (row-major rows of C, rows at stride
+// sR, batches at sB) goes to dst[b * dB + c * dC + r]; rows r in [R, Rp) of the destination are zero-filled.
+// Raw bits: U is a 2- or 4-byte unsigned type (0 is +0.0 in every storage type). One block per 32 x 32 tile,
+// flat grid.
+constexpr int kTile = 32;
+
+template <typename U>
+__global__ void
+kTranspose (std::int64_t R, std::int64_t Rp, std::int64_t C, std::int64_t sB, std::int64_t sR,
+            std::int64_t dB, std::int64_t dC, std::int64_t tiles_r, std::int64_t tiles_c,
+            const U* __restrict__ src, U* __restrict__ dst)
+{
+  __shared__ U tile[kTile][kTile + 1];
+  const std::int64_t per_batch = tiles_r * tiles_c;
+  const std::int64_t t = blockIdx.x;
+  const std::int64_t b = t / per_batch;
+  const std::int64_t q = t % per_batch;
+  const std::int64_t r0 = (q / tiles_c) * kTile;
+  const std::int64_t c0 = (q % tiles_c) * kTile;
+  const U* sp = src + b * sB;
+  U* dp = dst + b * dB;
+  for (int j = threadIdx.y; j < kTile; j += blockDim.y) {
+    const std::int64_t r = r0 + j, c = c0 + threadIdx.x;
+    tile[j][threadIdx.x] = (r < R && c < C) ? sp[r * sR + c] : U (0);
+  }
+  __syncthreads ();
+  for (int j = threadIdx.y; j < kTile; j += blockDim.y) {
+    const std::int64_t c = c0 + j, r = r0 + threadIdx.x;
+    if (c < C && r < Rp)
+      dp[c * dC + r] = tile[threadIdx.x][j];
+  }
+}
+
+void
+launchTranspose (ElemType t, std::int64_t n, std::int64_t R, std::int64_t Rp, std::int64_t C, std::int64_t sB,
+                 std::int64_t sR, std::int64_t dB, std::int64_t dC, const void* src, void* dst,
+                 const char* where)
+{
+  if (n <= 0 || Rp <= 0 || C <= 0)
+    return;
+  const std::int64_t tr = (Rp + kTile - 1) / kTile, tc = (C + kTile - 1) / kTile;
+  const std::int64_t blocks = n * tr * tc;
+  if (blocks > std::numeric_limits<int>::max ())
+    DSS_THROW (InvalidInput, where, "tensor too large for one transpose launch");
+  const dim3 block (kTile, 8);
+  if (elemSize (t) == 2)
+    kTranspose<<<static_cast<unsigned> (blocks), block>>> (R, Rp, C, sB, sR, dB, dC, tr, tc,
+                                                           static_cast<const unsigned short*> (src),
+                                                           static_cast<unsigned short*> (dst));
+  else
+    kTranspose<<<static_cast<unsigned> (blocks), block>>> (R, Rp, C, sB, sR, dB, dC, tr, tc,
+                                                           static_cast<const unsigned int*> (src),
+                                                           static_cast<unsigned int*> (dst));
+  checkLaunch (where);
+}
+
+// ------------------------------------------------------------------------------------------------- tap
+// folding dst [n, d, oh, ow, cp] (channels last) with dst[.., (c * kh + j) * kw + l] = src[n, c, d, oh + j -
+// ph, ow + l - pw] (src [n, c, d, h, w]; zero outside the source and for channels >= c * kh * kw). Raw bits,
+// one thread per output.
+template <typename U>
+__global__ void
+kUnfold (FoldShape a, const U* __restrict__ src, U* __restrict__ dst)
+{
+  // one block per destination row (n, d, oh); thread x = destination channel (fixed), thread y steps over ow:
+  // no index division in the loop, and the warp's stores are contiguous
+  const std::int64_t row = blockIdx.x;
+  const std::int64_t oh = row % a.oh;
+  const std::int64_t d = (row / a.oh) % a.d;
+  const std::int64_t n = row / (a.oh * a.d);
+  U* out = dst + row * a.ow * a.cp;
+  const int ch = threadIdx.x;
+  const std::int64_t taps = a.kh * a.kw;
+  const bool real = ch < a.c * taps;
+  const std::int64_t c = real ? ch / taps : 0, j = real ? (ch / a.kw) % a.kh : 0, l = real ? ch % a.kw : 0;
+  const std::int64_t h = oh + j - a.ph;
+  const bool hin = real && h >= 0 && h < a.h;
+  const U* in = src + (((n * a.c + c) * a.d + d) * a.h + (hin ? h : 0)) * a.w + l - a.pw;
+  for (std::int64_t ow = threadIdx.y; ow < a.ow; ow += blockDim.y) {
+    const std::int64_t w = ow + l - a.pw;
+    out[ow * a.cp + ch] = (hin && w >= 0 && w < a.w) ? in[ow] : U (0);
+  }
+}
+
+// The adjoint of kUnfold: dst[n, c, d, h, w] = beta * dst + sum over the taps (j, l) of src[n, d, h - j + ph,
+// w - l + pw, (c * kh + j) * kw + l] (a gather, no atomics).
+template <typename T>
+__global__ void
+kFoldBack (FoldShape a, std::int64_t total, const T* __restrict__ src, T* __restrict__ dst, float beta)
+{
+  DSS_GRID_LOOP (idx, total)
+  {
+    std::int64_t r = idx;
+    const std::int64_t w = r % a.w;
+    r /= a.w;
+    const std::int64_t h = r % a.h;
+    r /= a.h;
+    const std::int64_t d = r % a.d;
+    r /= a.d;
+    const std::int64_t c = r % a.c;
+    const std::int64_t n = r / a.c;
+    float g = 0.f;
+    for (std::int64_t j = 0; j < a.kh; ++j) {
+      const std::int64_t oh = h - j + a.ph;
+      if (oh < 0 || oh >= a.oh)
+        continue;
+      for (std::int64_t l = 0; l < a.kw; ++l) {
+        const std::int64_t ow = w - l + a.pw;
+        if (ow < 0 || ow >= a.ow)
+          continue;
+        g += ld (src, (((n * a.d + d) * a.oh + oh) * a.ow + ow) * a.cp + (c * a.kh + j) * a.kw + l);
+      }
+    }
+    st (dst, idx, beta == 0.f ? g : g + beta * ld (dst, idx));
+  }
+}
+
+void
+checkFold (const FoldShape& a, const char* where)
+{
+  if (a.n < 0 || a.c < 1 || a.d < 1 || a.h < 1 || a.w < 1 || a.oh < 1 || a.ow < 1 || a.kh < 1 || a.kw < 1
+      || a.ph < 0 || a.pw < 0 || a.cp < a.c * a.kh * a.kw || a.oh + a.kh - 1 > a.h + 2 * a.ph
+      || a.ow + a.kw - 1 > a.w + 2 * a.pw)
+    DSS_THROW (InvalidInput, where, "bad tap-folding geometry");
+}
+
+// -------------------------------------------------------------------------------------------------
+// element-wise
 template <typename T>
 __global__ void
 kFill (T* d, std::int64_t n, float v)
@@ -232,7 +361,8 @@ kBiasFinish (std::int64_t channels, int splits, const float* partial, float* db,
   }
 }
 
-// ------------------------------------------------------------------------------------------------- max pooling
+// ------------------------------------------------------------------------------------------------- max
+// pooling
 struct PoolArgs
 {
   std::int64_t in[3], out[3], k[3], s[3], p[3];
@@ -319,7 +449,8 @@ PoolArgs
 poolArgs (const PoolShape& s)
 {
   if (s.nd < 1 || s.nd > 3)
-    DSS_THROW (InvalidInput, "pcl::dss::cuda::maxPool", "pooling needs 1 to 3 spatial dims, got " + std::to_string (s.nd));
+    DSS_THROW (InvalidInput, "pcl::dss::cuda::maxPool",
+               "pooling needs 1 to 3 spatial dims, got " + std::to_string (s.nd));
   PoolArgs a{};
   // right-align the nd used dims into the 3 slots (depth, height, width)
   const int off = 3 - s.nd;
@@ -343,18 +474,19 @@ poolArgs (const PoolShape& s)
   return a;
 }
 
-// ------------------------------------------------------------------------------------------------- ROI pooling
+// ------------------------------------------------------------------------------------------------- ROI
+// pooling
 struct RoiArgs
 {
   std::int64_t batch, channels, height, width, rois, ph, pw;
   float scale;
 };
 
-// Fast R-CNN's bin geometry (Caffe roi_pooling_layer): rounded roi corners, inclusive size at least 1; bins in
-// double precision like the CPU layer so both pick the same cells.
+// Fast R-CNN's bin geometry (Caffe roi_pooling_layer): rounded roi corners, inclusive size at least 1; bins
+// in double precision like the CPU layer so both pick the same cells.
 __device__ __forceinline__ bool
-roiBin (const RoiArgs& a, const float* roi, std::int64_t ph, std::int64_t pw, std::int64_t* h0, std::int64_t* h1,
-        std::int64_t* w0, std::int64_t* w1, std::int64_t* b)
+roiBin (const RoiArgs& a, const float* roi, std::int64_t ph, std::int64_t pw, std::int64_t* h0,
+        std::int64_t* h1, std::int64_t* w0, std::int64_t* w1, std::int64_t* b)
 {
   *b = static_cast<std::int64_t> (roi[0]);
   const std::int64_t sw = llroundf (roi[1] * a.scale);
@@ -408,7 +540,8 @@ kRoiPool (RoiArgs a, std::int64_t total, const T* x, const float* rois, T* y, st
 
 template <typename T>
 __global__ void
-kRoiPoolBwd (RoiArgs a, std::int64_t total, const T* dy, const float* rois, const std::int32_t* argmax, float* acc)
+kRoiPoolBwd (RoiArgs a, std::int64_t total, const T* dy, const float* rois, const std::int32_t* argmax,
+             float* acc)
 {
   DSS_GRID_LOOP (idx, total)
   {
@@ -556,7 +689,8 @@ kSmoothL1Bwd (std::int64_t count, const T* x, int aux_t, const void* target, con
 unsigned
 reduceBlocks (std::int64_t n)
 {
-  return static_cast<unsigned> (std::min<std::int64_t> (std::max<std::int64_t> ((n + kThreads - 1) / kThreads, 1), 1024));
+  return static_cast<unsigned> (
+      std::min<std::int64_t> (std::max<std::int64_t> ((n + kThreads - 1) / kThreads, 1), 1024));
 }
 
 std::vector<float>
@@ -580,6 +714,66 @@ bool
 dropoutKeep (std::uint64_t seed, std::int64_t i, float ratio)
 {
   return keepHash (seed, i, ratio);
+}
+
+void
+toChannelsLast (ElemType t, std::int64_t n, std::int64_t c, std::int64_t inner, std::int64_t c_dst,
+                const void* src, void* dst)
+{
+  if (c_dst < c)
+    DSS_THROW (InvalidInput, "pcl::dss::cuda::toChannelsLast",
+               "destination has fewer channels than the source");
+  // rows = channels, cols = inner
+  launchTranspose (t, n, c, c_dst, inner, c * inner, inner, inner * c_dst, c_dst, src, dst,
+                   "pcl::dss::cuda::toChannelsLast");
+}
+
+void
+fromChannelsLast (ElemType t, std::int64_t n, std::int64_t c, std::int64_t inner, std::int64_t c_src,
+                  const void* src, void* dst)
+{
+  if (c_src < c)
+    DSS_THROW (InvalidInput, "pcl::dss::cuda::fromChannelsLast",
+               "source has fewer channels than the destination");
+  // rows = inner, cols = the first c channels
+  launchTranspose (t, n, inner, inner, c, inner * c_src, c_src, c * inner, inner, src, dst,
+                   "pcl::dss::cuda::fromChannelsLast");
+}
+
+void
+unfoldTaps (ElemType t, const FoldShape& s, const void* src, void* dst)
+{
+  const char* where = "pcl::dss::cuda::unfoldTaps";
+  checkFold (s, where);
+  const std::int64_t rows = s.n * s.d * s.oh;
+  if (rows == 0)
+    return;
+  if (s.cp > 1024 || rows > std::numeric_limits<int>::max ())
+    DSS_THROW (InvalidInput, where, "too many channels or rows for one launch");
+  const dim3 block (static_cast<unsigned> (s.cp),
+                    static_cast<unsigned> (std::max<std::int64_t> (1, 512 / s.cp)));
+  if (elemSize (t) == 2)
+    kUnfold<<<static_cast<unsigned> (rows), block>>> (s, static_cast<const unsigned short*> (src),
+                                                      static_cast<unsigned short*> (dst));
+  else
+    kUnfold<<<static_cast<unsigned> (rows), block>>> (s, static_cast<const unsigned int*> (src),
+                                                      static_cast<unsigned int*> (dst));
+  checkLaunch (where);
+}
+
+void
+foldTapsBack (ElemType t, const FoldShape& s, const void* src, void* dst, float beta)
+{
+  checkFold (s, "pcl::dss::cuda::foldTapsBack");
+  const std::int64_t total = s.n * s.c * s.d * s.h * s.w;
+  if (total == 0)
+    return;
+  dispatch (t, [&] (auto* tag) {
+    using T = std::remove_pointer_t<decltype (tag)>;
+    kFoldBack<<<gridFor (total), kThreads>>> (s, total, static_cast<const T*> (src), static_cast<T*> (dst),
+                                              beta);
+  });
+  checkLaunch ("pcl::dss::cuda::foldTapsBack");
 }
 
 void
@@ -672,7 +866,8 @@ dropoutForward (ElemType t, std::int64_t n, float ratio, std::uint64_t seed, con
 {
   checkCount (n, "pcl::dss::cuda::dropoutForward");
   if (!(ratio >= 0.f && ratio < 1.f))
-    DSS_THROW (InvalidInput, "pcl::dss::cuda::dropoutForward", "ratio must be in [0, 1), got " + std::to_string (ratio));
+    DSS_THROW (InvalidInput, "pcl::dss::cuda::dropoutForward",
+               "ratio must be in [0, 1), got " + std::to_string (ratio));
   if (n == 0)
     return;
   dispatch (t, [&] (auto* tag) {
@@ -683,7 +878,8 @@ dropoutForward (ElemType t, std::int64_t n, float ratio, std::uint64_t seed, con
 }
 
 void
-dropoutBackward (ElemType t, std::int64_t n, float ratio, std::uint64_t seed, const void* dy, void* dx, float beta)
+dropoutBackward (ElemType t, std::int64_t n, float ratio, std::uint64_t seed, const void* dy, void* dx,
+                 float beta)
 {
   checkCount (n, "pcl::dss::cuda::dropoutBackward");
   if (!(ratio >= 0.f && ratio < 1.f))
@@ -692,14 +888,15 @@ dropoutBackward (ElemType t, std::int64_t n, float ratio, std::uint64_t seed, co
     return;
   dispatch (t, [&] (auto* tag) {
     using T = std::remove_pointer_t<decltype (tag)>;
-    kDropout<<<gridFor (n), kThreads>>> (n, ratio, seed, static_cast<const T*> (dy), static_cast<T*> (dx), beta);
+    kDropout<<<gridFor (n), kThreads>>> (n, ratio, seed, static_cast<const T*> (dy), static_cast<T*> (dx),
+                                         beta);
   });
   checkLaunch ("pcl::dss::cuda::dropoutBackward");
 }
 
 void
-biasForward (ElemType t, std::int64_t outer, std::int64_t channels, std::int64_t inner, const void* bias, void* y,
-             bool relu)
+biasForward (ElemType t, std::int64_t outer, std::int64_t channels, std::int64_t inner, const void* bias,
+             void* y, bool relu)
 {
   const std::int64_t total = outer * channels * inner;
   checkCount (total, "pcl::dss::cuda::biasForward");
@@ -707,15 +904,15 @@ biasForward (ElemType t, std::int64_t outer, std::int64_t channels, std::int64_t
     return;
   dispatch (t, [&] (auto* tag) {
     using T = std::remove_pointer_t<decltype (tag)>;
-    kBias<<<gridFor (total), kThreads>>> (total, channels, inner, static_cast<const T*> (bias), static_cast<T*> (y),
-                                          relu);
+    kBias<<<gridFor (total), kThreads>>> (total, channels, inner, static_cast<const T*> (bias),
+                                          static_cast<T*> (y), relu);
   });
   checkLaunch ("pcl::dss::cuda::biasForward");
 }
 
 void
-biasBackward (ElemType t, std::int64_t outer, std::int64_t channels, std::int64_t inner, const void* dy, float* db,
-              float beta)
+biasBackward (ElemType t, std::int64_t outer, std::int64_t channels, std::int64_t inner, const void* dy,
+              float* db, float beta)
 {
   if (outer < 0 || channels < 0 || inner < 0)
     DSS_THROW (InvalidInput, "pcl::dss::cuda::biasBackward", "negative size");
@@ -723,9 +920,10 @@ biasBackward (ElemType t, std::int64_t outer, std::int64_t channels, std::int64_
     return;
   const std::int64_t per = outer * inner;
   // enough blocks to fill the chip (~4 per SM on 132 SMs), at most one per kThreads elements of a channel
-  const int splits = static_cast<int> (
-      std::max<std::int64_t> (1, std::min<std::int64_t> ((528 + channels - 1) / channels, (per + kThreads - 1) / kThreads)));
-  float* partial = static_cast<float*> (workspace (static_cast<std::size_t> (channels) * splits * sizeof (float)));
+  const int splits = static_cast<int> (std::max<std::int64_t> (
+      1, std::min<std::int64_t> ((528 + channels - 1) / channels, (per + kThreads - 1) / kThreads)));
+  float* partial
+      = static_cast<float*> (workspace (static_cast<std::size_t> (channels) * splits * sizeof (float)));
   dispatch (t, [&] (auto* tag) {
     using T = std::remove_pointer_t<decltype (tag)>;
     kBiasPartial<<<dim3 (static_cast<unsigned> (channels), static_cast<unsigned> (splits)), kThreads>>> (
@@ -744,13 +942,15 @@ maxPoolForward (ElemType t, const PoolShape& s, const void* x, void* y, std::int
     return;
   dispatch (t, [&] (auto* tag) {
     using T = std::remove_pointer_t<decltype (tag)>;
-    kMaxPool<<<gridFor (total), kThreads>>> (a, total, static_cast<const T*> (x), static_cast<T*> (y), argmax);
+    kMaxPool<<<gridFor (total), kThreads>>> (a, total, static_cast<const T*> (x), static_cast<T*> (y),
+                                             argmax);
   });
   checkLaunch ("pcl::dss::cuda::maxPoolForward");
 }
 
 void
-maxPoolBackward (ElemType t, const PoolShape& s, const void* dy, const std::int32_t* argmax, void* dx, float beta)
+maxPoolBackward (ElemType t, const PoolShape& s, const void* dy, const std::int32_t* argmax, void* dx,
+                 float beta)
 {
   const PoolArgs a = poolArgs (s);
   if (!argmax)
@@ -760,8 +960,8 @@ maxPoolBackward (ElemType t, const PoolShape& s, const void* dy, const std::int3
     return;
   dispatch (t, [&] (auto* tag) {
     using T = std::remove_pointer_t<decltype (tag)>;
-    kMaxPoolBwd<<<gridFor (total), kThreads>>> (a, total, static_cast<const T*> (dy), argmax, static_cast<T*> (dx),
-                                                beta);
+    kMaxPoolBwd<<<gridFor (total), kThreads>>> (a, total, static_cast<const T*> (dy), argmax,
+                                                static_cast<T*> (dx), beta);
   });
   checkLaunch ("pcl::dss::cuda::maxPoolBackward");
 }
@@ -770,8 +970,8 @@ namespace {
 RoiArgs
 roiArgs (const RoiPoolShape& s)
 {
-  if (s.batch < 0 || s.channels < 0 || s.height < 1 || s.width < 1 || s.rois < 0 || s.pooled_h < 1 ||
-      s.pooled_w < 1 || !(s.spatial_scale > 0.f))
+  if (s.batch < 0 || s.channels < 0 || s.height < 1 || s.width < 1 || s.rois < 0 || s.pooled_h < 1
+      || s.pooled_w < 1 || !(s.spatial_scale > 0.f))
     DSS_THROW (InvalidInput, "pcl::dss::cuda::roiPool", "bad ROI pooling geometry");
   if (s.height * s.width > std::numeric_limits<std::int32_t>::max ())
     DSS_THROW (InvalidInput, "pcl::dss::cuda::roiPool", "feature map too large for int32 argmax");
@@ -780,7 +980,8 @@ roiArgs (const RoiPoolShape& s)
 } // namespace
 
 void
-roiPoolForward (ElemType t, const RoiPoolShape& s, const void* x, const float* rois, void* y, std::int32_t* argmax)
+roiPoolForward (ElemType t, const RoiPoolShape& s, const void* x, const float* rois, void* y,
+                std::int32_t* argmax)
 {
   const RoiArgs a = roiArgs (s);
   const std::int64_t total = s.rois * s.channels * s.pooled_h * s.pooled_w;
@@ -788,14 +989,15 @@ roiPoolForward (ElemType t, const RoiPoolShape& s, const void* x, const float* r
     return;
   dispatch (t, [&] (auto* tag) {
     using T = std::remove_pointer_t<decltype (tag)>;
-    kRoiPool<<<gridFor (total), kThreads>>> (a, total, static_cast<const T*> (x), rois, static_cast<T*> (y), argmax);
+    kRoiPool<<<gridFor (total), kThreads>>> (a, total, static_cast<const T*> (x), rois, static_cast<T*> (y),
+                                             argmax);
   });
   checkLaunch ("pcl::dss::cuda::roiPoolForward");
 }
 
 void
-roiPoolBackward (ElemType t, const RoiPoolShape& s, const void* dy, const float* rois, const std::int32_t* argmax,
-                 void* dx, float beta)
+roiPoolBackward (ElemType t, const RoiPoolShape& s, const void* dy, const float* rois,
+                 const std::int32_t* argmax, void* dx, float beta)
 {
   const RoiArgs a = roiArgs (s);
   const std::int64_t nin = s.batch * s.channels * s.height * s.width;
@@ -829,8 +1031,8 @@ softmaxLossForward (ElemType t, std::int64_t n, std::int64_t c, std::int64_t inn
   float* part = static_cast<float*> (workspace (blocks * 5 * sizeof (float)));
   dispatch (t, [&] (auto* tag) {
     using T = std::remove_pointer_t<decltype (tag)>;
-    kSoftmaxLoss<<<blocks, kThreads>>> (n, c, inner, static_cast<const T*> (scores), static_cast<int> (aux_t), label,
-                                        weight, ignore, prob, part);
+    kSoftmaxLoss<<<blocks, kThreads>>> (n, c, inner, static_cast<const T*> (scores), static_cast<int> (aux_t),
+                                        label, weight, ignore, prob, part);
   });
   checkLaunch ("pcl::dss::cuda::softmaxLossForward");
   const std::vector<float> h = fetch (part, blocks * 5);
@@ -847,23 +1049,23 @@ softmaxLossForward (ElemType t, std::int64_t n, std::int64_t c, std::int64_t inn
                std::to_string (static_cast<long long> (bad_w)) + " weights are negative or not finite");
   if (bad > 0)
     DSS_THROW (InvalidInput, "pcl::dss::cuda::softmaxLossForward",
-               std::to_string (static_cast<long long> (bad)) + " labels are neither " + std::to_string (ignore) +
-                   " nor a class index in [0, " + std::to_string (c) + ")");
+               std::to_string (static_cast<long long> (bad)) + " labels are neither "
+                   + std::to_string (ignore) + " nor a class index in [0, " + std::to_string (c) + ")");
   return r;
 }
 
 void
 softmaxLossBackward (ElemType t, std::int64_t n, std::int64_t c, std::int64_t inner, const float* prob,
-                     ElemType aux_t, const void* label, const void* weight, int ignore, float scale, void* dscores,
-                     float beta)
+                     ElemType aux_t, const void* label, const void* weight, int ignore, float scale,
+                     void* dscores, float beta)
 {
   const std::int64_t total = n * c * inner;
   if (total <= 0)
     return;
   dispatch (t, [&] (auto* tag) {
     using T = std::remove_pointer_t<decltype (tag)>;
-    kSoftmaxLossBwd<<<gridFor (total), kThreads>>> (n, c, inner, prob, static_cast<int> (aux_t), label, weight,
-                                                    ignore, scale, static_cast<T*> (dscores), beta);
+    kSoftmaxLossBwd<<<gridFor (total), kThreads>>> (n, c, inner, prob, static_cast<int> (aux_t), label,
+                                                    weight, ignore, scale, static_cast<T*> (dscores), beta);
   });
   checkLaunch ("pcl::dss::cuda::softmaxLossBackward");
 }
@@ -884,8 +1086,8 @@ smoothL1Forward (ElemType t, std::int64_t count, const void* x, ElemType aux_t, 
   float* part = static_cast<float*> (workspace (blocks * 4 * sizeof (float)));
   dispatch (t, [&] (auto* tag) {
     using T = std::remove_pointer_t<decltype (tag)>;
-    kSmoothL1<<<blocks, kThreads>>> (count, static_cast<const T*> (x), static_cast<int> (aux_t), target, weight, sigma,
-                                     part);
+    kSmoothL1<<<blocks, kThreads>>> (count, static_cast<const T*> (x), static_cast<int> (aux_t), target,
+                                     weight, sigma, part);
   });
   checkLaunch ("pcl::dss::cuda::smoothL1Forward");
   const std::vector<float> h = fetch (part, blocks * 4);
@@ -911,8 +1113,8 @@ smoothL1Backward (ElemType t, std::int64_t count, const void* x, ElemType aux_t,
     return;
   dispatch (t, [&] (auto* tag) {
     using T = std::remove_pointer_t<decltype (tag)>;
-    kSmoothL1Bwd<<<gridFor (count), kThreads>>> (count, static_cast<const T*> (x), static_cast<int> (aux_t), target,
-                                                 weight, sigma, scale, static_cast<T*> (dx), dtarget);
+    kSmoothL1Bwd<<<gridFor (count), kThreads>>> (count, static_cast<const T*> (x), static_cast<int> (aux_t),
+                                                 target, weight, sigma, scale, static_cast<T*> (dx), dtarget);
   });
   checkLaunch ("pcl::dss::cuda::smoothL1Backward");
 }

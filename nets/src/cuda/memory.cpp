@@ -2,8 +2,8 @@
  * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
  * SPDX-License-Identifier: BSD-3-Clause
  *
- * Device memory of the CUDA backend: a counting cudaMalloc/cudaFree pair (current and peak bytes), copies and the
- * shared scratch buffers.
+ * Device memory of the CUDA backend: a counting cudaMalloc/cudaFree pair (current and peak bytes), copies and
+ * the shared scratch buffers.
  */
 #include "cuda_ops.h"
 
@@ -29,10 +29,12 @@ std::unordered_map<void*, std::size_t> g_sizes;
 std::size_t g_in_use = 0;
 std::size_t g_peak = 0;
 
+constexpr int kSlots = 6;
+
 struct Scratch
 {
-  std::array<void*, 4> ptr{};
-  std::array<std::size_t, 4> size{};
+  std::array<void*, kSlots> ptr{};
+  std::array<std::size_t, kSlots> size{};
   ~Scratch ()
   {
     // at process exit the runtime may already be gone; ignore errors
@@ -104,8 +106,8 @@ deviceMalloc (std::size_t bytes)
       in_use = g_in_use;
     }
     fail ("pcl::dss::cuda::deviceMalloc", e,
-          "cannot allocate " + std::to_string (bytes) + " bytes of GPU memory (" + std::to_string (in_use) +
-              " held by pcl_dss)");
+          "cannot allocate " + std::to_string (bytes) + " bytes of GPU memory (" + std::to_string (in_use)
+              + " held by pcl_dss)");
   }
   std::lock_guard<std::mutex> lock (g_mutex);
   g_sizes[p] = bytes;
@@ -188,7 +190,8 @@ copy2D (void* dst, std::size_t dst_pitch, const void* src, std::size_t src_pitch
 {
   if (rows == 0 || row_bytes == 0)
     return;
-  const cudaError_t e = cudaMemcpy2DAsync (dst, dst_pitch, src, src_pitch, row_bytes, rows, cudaMemcpyDeviceToDevice, 0);
+  const cudaError_t e
+      = cudaMemcpy2DAsync (dst, dst_pitch, src, src_pitch, row_bytes, rows, cudaMemcpyDeviceToDevice, 0);
   if (e != cudaSuccess)
     fail ("pcl::dss::cuda::copy2D", e, "strided copy failed");
 }
@@ -196,7 +199,7 @@ copy2D (void* dst, std::size_t dst_pitch, const void* src, std::size_t src_pitch
 void*
 workspace (std::size_t bytes, int slot)
 {
-  if (slot < 0 || slot >= 4)
+  if (slot < 0 || slot >= kSlots)
     DSS_THROW (InvalidInput, "pcl::dss::cuda::workspace", "slot " + std::to_string (slot) + " out of range");
   Scratch& s = scratch ();
   if (bytes == 0)
@@ -218,7 +221,7 @@ void
 releaseWorkspaces ()
 {
   Scratch& s = scratch ();
-  for (int i = 0; i < 4; ++i) {
+  for (int i = 0; i < kSlots; ++i) {
     deviceFree (s.ptr[i]);
     s.ptr[i] = nullptr;
     s.size[i] = 0;

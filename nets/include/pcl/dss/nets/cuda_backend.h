@@ -11,18 +11,19 @@
 namespace pcl {
 namespace dss {
 
-/** \brief The CUDA backend (cuDNN graph API for convolutions, cuBLAS(Lt) for fc layers) with activations stored
- *  as \a storage (Float32, Float16 or BFloat16; fp32 accumulation), on CUDA device \a device_index. Implemented in
- *  nets/src/cuda/; without CUDA (or without a usable device) it throws InvalidInput. */
+/** \brief The CUDA backend (cuDNN graph API for convolutions, cuBLAS(Lt) for fc layers) with activations
+ * stored as \a storage (Float32, Float16 or BFloat16; fp32 accumulation), on CUDA device \a device_index.
+ * Implemented in nets/src/cuda/; without CUDA (or without a usable device) it throws InvalidInput. */
 Backend::Ptr
 makeCUDABackend (DType storage = DType::Float16, int device_index = 0);
 
-/** \brief True when the library was built with the CUDA backend (a device may still be missing at run time). */
+/** \brief True when the library was built with the CUDA backend (a device may still be missing at run time).
+ */
 bool
 cudaBackendBuilt ();
 
-/** \brief GPU memory held by pcl_dss_nets' device allocator (CUDA tensors and the backend's scratch buffers; not
- *  cuDNN's / cuBLAS's own handles). */
+/** \brief GPU memory held by pcl_dss_nets' device allocator (CUDA tensors and the backend's scratch buffers;
+ * not cuDNN's / cuBLAS's own handles). */
 struct CudaMemoryStats
 {
   /** \brief Bytes allocated now. */
@@ -38,6 +39,10 @@ cudaMemoryStats ();
 /** \brief Restart the high-water mark at the current use (no-op without CUDA). */
 void
 resetCudaPeakMemory ();
+
+/** \brief Free the backend's shared scratch buffers (they grow again on demand; no-op without CUDA). */
+void
+releaseCudaWorkspaces ();
 
 } // namespace dss
 } // namespace pcl
