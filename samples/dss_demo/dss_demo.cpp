@@ -53,83 +53,88 @@ namespace {
 
 bool quiet = false;
 
-double now()
+double
+now ()
 {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  return std::chrono::duration<double> (std::chrono::steady_clock::now ().time_since_epoch ()).count ();
 }
 
 /** One line per stage: name, time, what it found. */
-void report(nlohmann::json& summary, const std::string& stage, double seconds, const std::string& text)
+void
+report (nlohmann::json& summary, const std::string& stage, double seconds, const std::string& text)
 {
-  summary["stages"].push_back({{"stage", stage}, {"seconds", seconds}, {"result", text}});
+  summary["stages"].push_back ({{"stage", stage}, {"seconds", seconds}, {"result", text}});
   if (!quiet)
-    std::fprintf(stderr, "dss_demo: %-22s %8.3f s  %s\n", stage.c_str(), seconds, text.c_str());
+    std::fprintf (stderr, "dss_demo: %-22s %8.3f s  %s\n", stage.c_str (), seconds, text.c_str ());
 }
 
-std::string fmt(const char* f, double a)
+std::string
+fmt (const char* f, double a)
 {
   char buf[96];
-  std::snprintf(buf, sizeof buf, f, a);
+  std::snprintf (buf, sizeof buf, f, a);
   return buf;
 }
 
 /** Voxels with a surface point within the truncation distance, as coloured points (red behind the surface).
  */
-Cloud nearSurfaceVoxels(const TSDFVolume& vol)
+Cloud
+nearSurfaceVoxels (const TSDFVolume& vol)
 {
   Cloud out;
   const int nd = vol.encoding == TSDFEncoding::SINGLE ? 1 : 3;
-  for (int i = 0; i < vol.dims.x(); ++i)
-    for (int j = 0; j < vol.dims.y(); ++j)
-      for (int k = 0; k < vol.dims.z(); ++k) {
+  for (int i = 0; i < vol.dims.x (); ++i)
+    for (int j = 0; j < vol.dims.y (); ++j)
+      for (int k = 0; k < vol.dims.z (); ++k) {
         float m = 0.f;
         bool near = false, behind = false;
         for (int c = 0; c < nd; ++c) {
-          const float v = vol.value(0, c, i, j, k);
-          near = near || std::abs(v) < vol.truncation;
-          m = std::max(m, std::abs(v));
-          behind = std::signbit(v);
+          const float v = vol.value (0, c, i, j, k);
+          near = near || std::abs (v) < vol.truncation;
+          m = std::max (m, std::abs (v));
+          behind = std::signbit (v);
         }
         if (!near)
           continue;
-        const Eigen::Vector3f p = vol.grids[0].center(i, j, k);
+        const Eigen::Vector3f p = vol.grids[0].center (i, j, k);
         pcl::PointXYZRGB q;
-        q.x = p.x(), q.y = p.y(), q.z = p.z();
-        const auto s = static_cast<std::uint8_t>(255.f * (1.f - 0.6f * m / vol.truncation));
+        q.x = p.x (), q.y = p.y (), q.z = p.z ();
+        const auto s = static_cast<std::uint8_t> (255.f * (1.f - 0.6f * m / vol.truncation));
         q.r = behind ? s : 40;
         q.g = 40;
         q.b = behind ? 40 : s;
-        out.push_back(q);
+        out.push_back (q);
       }
-  out.width = static_cast<std::uint32_t>(out.size());
+  out.width = static_cast<std::uint32_t> (out.size ());
   out.height = 1;
   return out;
 }
 
 /** The near-surface voxels splatted into the camera image (z-buffered) over a dimmed copy of the frame. */
-cv::Mat renderTSDF(const Cloud& voxels, const Cloud& upright, const CameraModel& cam)
+cv::Mat
+renderTSDF (const Cloud& voxels, const Cloud& upright, const CameraModel& cam)
 {
-  cv::Mat img(cam.height, cam.width, CV_8UC3, cv::Scalar(0, 0, 0));
+  cv::Mat img (cam.height, cam.width, CV_8UC3, cv::Scalar (0, 0, 0));
   for (int v = 0; v < cam.height; ++v)
     for (int u = 0; u < cam.width; ++u) {
-      const auto& p = upright[static_cast<std::size_t>(v) * cam.width + u];
-      if (std::isfinite(p.x))
-        img.at<cv::Vec3b>(v, u) = cv::Vec3b(p.b / 3, p.g / 3, p.r / 3);
+      const auto& p = upright[static_cast<std::size_t> (v) * cam.width + u];
+      if (std::isfinite (p.x))
+        img.at<cv::Vec3b> (v, u) = cv::Vec3b (p.b / 3, p.g / 3, p.r / 3);
     }
-  cv::Mat zbuf(cam.height, cam.width, CV_32F, cv::Scalar(1e30f));
+  cv::Mat zbuf (cam.height, cam.width, CV_32F, cv::Scalar (1e30f));
   for (const auto& q : voxels) {
     Eigen::Vector2f uv;
     float z;
-    if (!cam.projectUpright(Eigen::Vector3f(q.x, q.y, q.z), uv, z))
+    if (!cam.projectUpright (Eigen::Vector3f (q.x, q.y, q.z), uv, z))
       continue;
-    const int u0 = static_cast<int>(std::lround(uv.x())), v0 = static_cast<int>(std::lround(uv.y()));
+    const int u0 = static_cast<int> (std::lround (uv.x ())), v0 = static_cast<int> (std::lround (uv.y ()));
     for (int dv = -1; dv <= 1; ++dv)
       for (int du = -1; du <= 1; ++du) {
         const int u = u0 + du, v = v0 + dv;
-        if (u < 0 || v < 0 || u >= cam.width || v >= cam.height || zbuf.at<float>(v, u) <= z)
+        if (u < 0 || v < 0 || u >= cam.width || v >= cam.height || zbuf.at<float> (v, u) <= z)
           continue;
-        zbuf.at<float>(v, u) = z;
-        img.at<cv::Vec3b>(v, u) = cv::Vec3b(q.b, q.g, q.r);
+        zbuf.at<float> (v, u) = z;
+        img.at<cv::Vec3b> (v, u) = cv::Vec3b (q.b, q.g, q.r);
       }
   }
   return img;
@@ -137,54 +142,52 @@ cv::Mat renderTSDF(const Cloud& voxels, const Cloud& upright, const CameraModel&
 
 } // namespace
 
-int main(int argc, char** argv)
+int
+main (int argc, char** argv)
 {
-  CLI::App app{
-      "dss_demo: the pcl_dss pipeline end to end on one RGB-D frame -- a synthetic frame it makes itself, "
-      "or --input, a SUN RGB-D frame folder. Depth to cloud, gravity, room yaw and floor, TSDF volume"
+  CLI::App app{"dss_demo: the pcl_dss pipeline end to end on one RGB-D frame -- a synthetic frame it makes itself, "
+               "or --input, a SUN RGB-D frame folder. Depth to cloud, gravity, room yaw and floor, TSDF volume"
 #ifdef DSS_DEMO_WITH_SEGMENTATION
-      ", 3D Selective Search proposals and their recall"
+               ", 3D Selective Search proposals and their recall"
 #endif
-      "; results, pictures (PNG, PLY) and summary.json under --output"};
+               "; results, pictures (PNG, PLY) and summary.json under --output"};
   std::string input, output = "dss_demo_out", device = "cpu";
   std::uint64_t seed = 1, scene = 0;
   int threads = 0;
   bool estimate_tilt = false;
-  app.add_option("--input", input,
-                 "SUN RGB-D frame folder (default: a synthetic frame made from --seed/--scene)");
-  app.add_option("--output", output, "output folder (created)")->capture_default_str();
-  app.add_option("--seed", seed, "synthetic scenes: generator seed")->capture_default_str();
-  app.add_option("--scene", scene, "synthetic scenes: scene index")->capture_default_str();
-  app.add_option("--device", device, "TSDF on cpu | cuda")
-      ->check(CLI::IsMember({"cpu", "cuda"}))
-      ->capture_default_str();
-  app.add_option("--threads", threads, "CPU threads (0 = all)")->check(CLI::NonNegativeNumber);
-  app.add_flag(
-      "--estimate-tilt", estimate_tilt,
-      "use the estimated Rtilt downstream even where the frame has its own (default: the frame's, as "
-      "Deep Sliding Shapes does; the estimate is always computed and compared)");
-  app.add_flag("--quiet", quiet, "print only errors");
-  CLI11_PARSE(app, argc, argv);
+  app.add_option ("--input", input, "SUN RGB-D frame folder (default: a synthetic frame made from --seed/--scene)");
+  app.add_option ("--output", output, "output folder (created)")->capture_default_str ();
+  app.add_option ("--seed", seed, "synthetic scenes: generator seed")->capture_default_str ();
+  app.add_option ("--scene", scene, "synthetic scenes: scene index")->capture_default_str ();
+  app.add_option ("--device", device, "TSDF on cpu | cuda")
+      ->check (CLI::IsMember ({"cpu", "cuda"}))
+      ->capture_default_str ();
+  app.add_option ("--threads", threads, "CPU threads (0 = all)")->check (CLI::NonNegativeNumber);
+  app.add_flag ("--estimate-tilt", estimate_tilt,
+                "use the estimated Rtilt downstream even where the frame has its own (default: the frame's, as "
+                "Deep Sliding Shapes does; the estimate is always computed and compared)");
+  app.add_flag ("--quiet", quiet, "print only errors");
+  CLI11_PARSE (app, argc, argv);
 
   nlohmann::json summary;
-  summary["stages"] = nlohmann::json::array();
+  summary["stages"] = nlohmann::json::array ();
   try {
-    fs::create_directories(output);
-    const fs::path out(output);
-    double t = now();
+    fs::create_directories (output);
+    const fs::path out (output);
+    double t = now ();
 
     // ---- input: a frame in the SUN RGB-D layout
     // ----------------------------------------------------------------
     std::string frame_dir = input;
-    if (input.empty()) {
+    if (input.empty ()) {
       SyntheticSceneGenerator::Params params;
       params.seed = seed;
-      SyntheticSceneGenerator gen(params);
+      SyntheticSceneGenerator gen (params);
       SyntheticSceneInfo info;
-      const RGBDFrame synth = gen.generate(scene, &info);
-      frame_dir = (out / synth.name).string();
-      fs::remove_all(frame_dir);
-      saveSUNRGBDFrame(synth, frame_dir);
+      const RGBDFrame synth = gen.generate (scene, &info);
+      frame_dir = (out / synth.name).string ();
+      fs::remove_all (frame_dir);
+      saveSUNRGBDFrame (synth, frame_dir);
       summary["synthetic"] = {{"seed", seed},
                               {"scene", scene},
                               {"scene_type", info.scene_type},
@@ -192,121 +195,119 @@ int main(int argc, char** argv)
                               {"camera_height", info.camera_height},
                               {"camera_pitch_deg", info.camera_pitch * 180.0 / M_PI},
                               {"missing_depth", info.missing_depth}};
-      report(summary, "synthesize", now() - t,
-             synth.name + ", " + info.scene_type + ", " + std::to_string(synth.boxes.size())
-                 + " labelled objects");
-      t = now();
+      report (summary, "synthesize", now () - t,
+              synth.name + ", " + info.scene_type + ", " + std::to_string (synth.boxes.size ()) + " labelled objects");
+      t = now ();
     }
-    const RGBDFrame frame = loadSUNRGBDFrame(frame_dir);
+    const RGBDFrame frame = loadSUNRGBDFrame (frame_dir);
     summary["frame"] = frame.name;
-    report(summary, "read SUN RGB-D frame", now() - t,
-           frame.name + ": " + std::to_string(frame.camera.width) + "x" + std::to_string(frame.camera.height)
-               + ", " + std::to_string(frame.boxes.size()) + " ground-truth boxes");
+    report (summary, "read SUN RGB-D frame", now () - t,
+            frame.name + ": " + std::to_string (frame.camera.width) + "x" + std::to_string (frame.camera.height) + ", "
+                + std::to_string (frame.boxes.size ()) + " ground-truth boxes");
 
     // ---- depth -> organised cloud in the camera frame
     // -----------------------------------------------------------
-    t = now();
+    t = now ();
     RGBDFrame cam_frame = frame;
-    Cloud::Ptr camera_cloud = frameToCloud(frame, PointFrame::CAMERA);
+    Cloud::Ptr camera_cloud = frameToCloud (frame, PointFrame::CAMERA);
     std::size_t valid = 0;
     for (const auto& p : *camera_cloud)
-      valid += std::isfinite(p.z) ? 1 : 0;
-    report(summary, "depth to cloud", now() - t,
-           std::to_string(valid) + " valid points ("
-               + fmt("%.1f", 100.0 * (1.0 - double(valid) / camera_cloud->size())) + "% missing depth)");
+      valid += std::isfinite (p.z) ? 1 : 0;
+    report (summary, "depth to cloud", now () - t,
+            std::to_string (valid) + " valid points ("
+                + fmt ("%.1f", 100.0 * (1.0 - double (valid) / camera_cloud->size ())) + "% missing depth)");
 
     // ---- gravity
     // -------------------------------------------------------------------------------------------------
-    t = now();
+    t = now ();
     GravityAlignment<pcl::PointXYZRGB> align;
-    align.setInputCloud(camera_cloud);
+    align.setInputCloud (camera_cloud);
     Cloud estimated_upright;
-    align.filter(estimated_upright);
-    const GravityEstimate& g = align.getEstimate();
-    const float tilt_err = tiltAngleBetween(g.Rtilt, frame.camera.Rtilt) * 180.f / float(M_PI);
-    summary["gravity"] = {{"status", toString(g.status)},
+    align.filter (estimated_upright);
+    const GravityEstimate& g = align.getEstimate ();
+    const float tilt_err = tiltAngleBetween (g.Rtilt, frame.camera.Rtilt) * 180.f / float (M_PI);
+    summary["gravity"] = {{"status", toString (g.status)},
                           {"confidence", g.confidence},
                           {"angle_to_frame_rtilt_deg", tilt_err},
                           {"message", g.message}};
-    report(summary, "gravity", now() - t,
-           std::string(toString(g.status)) + ", " + fmt("%.2f deg", tilt_err) + " from the frame's Rtilt");
+    report (summary, "gravity", now () - t,
+            std::string (toString (g.status)) + ", " + fmt ("%.2f deg", tilt_err) + " from the frame's Rtilt");
     // the frame's camera keeps its own tilt unless asked (or the estimate failed)
     if (estimate_tilt && g.status != GravityStatus::FAILED)
       cam_frame.camera.Rtilt = g.Rtilt;
-    Cloud::Ptr upright = frameToCloud(cam_frame, PointFrame::UPRIGHT);
+    Cloud::Ptr upright = frameToCloud (cam_frame, PointFrame::UPRIGHT);
 
     // ---- room yaw and floor
     // --------------------------------------------------------------------------------------
-    t = now();
+    t = now ();
     RoomOrientation<pcl::PointXYZRGB> room;
-    room.setInputCloud(upright);
+    room.setInputCloud (upright);
     RoomLayout layout;
-    room.compute(layout);
+    room.compute (layout);
     summary["room"] = {{"yaw_deg", layout.yaw * 180.0 / M_PI},
                        {"yaw_valid", layout.yaw_valid},
                        {"floor_height", layout.floor_height},
                        {"floor_from_plane", layout.floor_from_plane}};
-    if (summary.contains("synthetic")) {
-      double dy = std::fmod(
-          std::abs(summary["synthetic"]["room_yaw_deg"].get<double>() - layout.yaw * 180.0 / M_PI), 90.0);
-      dy = std::min(dy, 90.0 - dy);
+    if (summary.contains ("synthetic")) {
+      double dy = std::fmod (std::abs (summary["synthetic"]["room_yaw_deg"].get<double> () - layout.yaw * 180.0 / M_PI),
+                             90.0);
+      dy = std::min (dy, 90.0 - dy);
       summary["room"]["yaw_error_deg"] = dy;
       summary["room"]["floor_error_m"]
-          = std::abs(layout.floor_height + summary["synthetic"]["camera_height"].get<double>());
+          = std::abs (layout.floor_height + summary["synthetic"]["camera_height"].get<double> ());
     }
-    report(summary, "room orientation", now() - t,
-           fmt("yaw %.1f deg", layout.yaw * 180.0 / M_PI)
-               + fmt(", floor at z = %.3f m", layout.floor_height));
+    report (summary, "room orientation", now () - t,
+            fmt ("yaw %.1f deg", layout.yaw * 180.0 / M_PI) + fmt (", floor at z = %.3f m", layout.floor_height));
 
-    writeCloudPCD((out / "cloud_upright.pcd").string(), *upright);
-    writeCloudPLY((out / "cloud_upright.ply").string(), *upright);
-    writeBoxesPLY((out / "gt_boxes.ply").string(), frame.boxes);
-    writeOverlayPNG((out / "gt_overlay.png").string(), cam_frame, frame.boxes);
+    writeCloudPCD ((out / "cloud_upright.pcd").string (), *upright);
+    writeCloudPLY ((out / "cloud_upright.ply").string (), *upright);
+    writeBoxesPLY ((out / "gt_boxes.ply").string (), frame.boxes);
+    writeOverlayPNG ((out / "gt_overlay.png").string (), cam_frame, frame.boxes);
 
     // ---- TSDF scene volume
     // -------------------------------------------------------------------------------------
-    t = now();
+    t = now ();
     TSDFEstimation<pcl::PointXYZRGB> tsdf;
-    tsdf.setInputCloud(upright);
-    tsdf.setCloudFrame(PointFrame::UPRIGHT);
-    tsdf.setCameraModel(cam_frame.camera);
-    tsdf.setSceneGrid(VoxelGrid::sceneDefault());
-    tsdf.setRoomYaw(layout.yaw);
-    tsdf.setNumberOfThreads(threads);
-    tsdf.setDevice(device == "cuda" ? TSDFDevice::CUDA : TSDFDevice::CPU);
+    tsdf.setInputCloud (upright);
+    tsdf.setCloudFrame (PointFrame::UPRIGHT);
+    tsdf.setCameraModel (cam_frame.camera);
+    tsdf.setSceneGrid (VoxelGrid::sceneDefault ());
+    tsdf.setRoomYaw (layout.yaw);
+    tsdf.setNumberOfThreads (threads);
+    tsdf.setDevice (device == "cuda" ? TSDFDevice::CUDA : TSDFDevice::CPU);
     TSDFVolume vol;
-    tsdf.compute(vol);
-    const Cloud near = nearSurfaceVoxels(vol);
-    report(summary, "TSDF scene volume", now() - t,
-           std::to_string(vol.channels) + " x 208 x 208 x 100 on " + device + ", "
-               + std::to_string(near.size()) + " near-surface voxels");
-    saveTSDFNpy((out / "tsdf.npy").string(), vol, 0);
-    writePNG((out / "tsdf.png").string(), renderTSDF(near, *upright, cam_frame.camera));
-    summary["tsdf"] = {{"near_surface_voxels", near.size()}, {"device", device}};
+    tsdf.compute (vol);
+    const Cloud near = nearSurfaceVoxels (vol);
+    report (summary, "TSDF scene volume", now () - t,
+            std::to_string (vol.channels) + " x 208 x 208 x 100 on " + device + ", " + std::to_string (near.size ())
+                + " near-surface voxels");
+    saveTSDFNpy ((out / "tsdf.npy").string (), vol, 0);
+    writePNG ((out / "tsdf.png").string (), renderTSDF (near, *upright, cam_frame.camera));
+    summary["tsdf"] = {{"near_surface_voxels", near.size ()}, {"device", device}};
 
     OrientedBox3DVector shown;
 #ifdef DSS_DEMO_WITH_SEGMENTATION
     // ---- 3D Selective Search proposals and their recall
     // ---------------------------------------------------------
-    t = now();
+    t = now ();
     SelectiveSearch3D<pcl::PointXYZRGB> ss;
-    ss.setInputCloud(upright);
-    ss.setRoomLayout(layout);
+    ss.setInputCloud (upright);
+    ss.setRoomLayout (layout);
     OrientedBox3DVector proposals;
-    ss.compute(proposals);
-    const double ss_time = now() - t;
-    writeDetectionsJSON((out / "proposals.json").string(), frame.name, proposals, "proposals");
+    ss.compute (proposals);
+    const double ss_time = now () - t;
+    writeDetectionsJSON ((out / "proposals.json").string (), frame.name, proposals, "proposals");
     std::string recall_text = "no ground truth";
-    if (!frame.boxes.empty()) {
-      const ProposalStats s25 = evaluateProposals({proposals}, {frame.boxes}, 0.25f, 2000);
-      recall_text = fmt("recall@0.25 %.1f%%", 100.0 * s25.recall) + fmt(", ABO %.3f", s25.abo);
-      summary["proposals"] = {{"count", proposals.size()}, {"recall_at_0.25", s25.recall}, {"abo", s25.abo}};
+    if (!frame.boxes.empty ()) {
+      const ProposalStats s25 = evaluateProposals ({proposals}, {frame.boxes}, 0.25f, 2000);
+      recall_text = fmt ("recall@0.25 %.1f%%", 100.0 * s25.recall) + fmt (", ABO %.3f", s25.abo);
+      summary["proposals"] = {{"count", proposals.size ()}, {"recall_at_0.25", s25.recall}, {"abo", s25.abo}};
       // picture: for every ground-truth box its best proposal
       for (const auto& gt : frame.boxes) {
         float best = 0.f;
         const OrientedBox3D* bp = nullptr;
         for (const auto& p : proposals) {
-          const float o = iou3d(gt, p);
+          const float o = iou3d (gt, p);
           if (o > best)
             best = o, bp = &p;
         }
@@ -314,31 +315,30 @@ int main(int argc, char** argv)
           OrientedBox3D b = *bp;
           b.label = gt.label;
           b.score = best;
-          shown.push_back(b);
+          shown.push_back (b);
         }
       }
     }
-    report(summary, "3D Selective Search", ss_time,
-           std::to_string(proposals.size()) + " proposals, " + recall_text);
-    writeOverlayPNG((out / "proposals.png").string(), cam_frame, shown, &frame.boxes);
+    report (summary, "3D Selective Search", ss_time, std::to_string (proposals.size ()) + " proposals, " + recall_text);
+    writeOverlayPNG ((out / "proposals.png").string (), cam_frame, shown, &frame.boxes);
 #endif
-    writeBirdsEyePNG((out / "birdseye.png").string(), *upright, shown, &frame.boxes);
+    writeBirdsEyePNG ((out / "birdseye.png").string (), *upright, shown, &frame.boxes);
 
-    const std::string text = summary.dump(2) + "\n";
-    atomicWriteString((out / "summary.json").string(), text);
+    const std::string text = summary.dump (2) + "\n";
+    atomicWriteString ((out / "summary.json").string (), text);
     if (!quiet)
-      std::fprintf(stderr,
-                   "dss_demo: wrote %s/{summary.json, cloud_upright.pcd/.ply, gt_boxes.ply, gt_overlay.png, "
-                   "birdseye.png, tsdf.npy, tsdf.png%s}\n",
-                   output.c_str(),
+      std::fprintf (stderr,
+                    "dss_demo: wrote %s/{summary.json, cloud_upright.pcd/.ply, gt_boxes.ply, gt_overlay.png, "
+                    "birdseye.png, tsdf.npy, tsdf.png%s}\n",
+                    output.c_str (),
 #ifdef DSS_DEMO_WITH_SEGMENTATION
-                   ", proposals.json, proposals.png"
+                    ", proposals.json, proposals.png"
 #else
                     ""
 #endif
       );
   } catch (const std::exception& e) {
-    std::cerr << "dss_demo: " << e.what() << std::endl;
+    std::cerr << "dss_demo: " << e.what () << std::endl;
     return 1;
   }
   return 0;
