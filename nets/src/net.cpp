@@ -401,6 +401,48 @@ Net::planMemory ()
   for (auto& n : nodes_)
     if (n.input)
       inputs.insert (n.tops[0]);
+
+  // Native layouts (Phase::Test only): a blob, with the views that alias it (Split), may stay in the backend's
+  // private layout when its producer, every aliasing layer and every reader support that, and nobody outside the
+  // layers reads it (inputs, outputs, kept blobs).
+  {
+    std::unordered_map<const Blob*, const Blob*> nroot;
+    std::unordered_map<const Blob*, bool> native;
+    for (auto& n : nodes_) {
+      const int a = n.layer->aliasedBottom ();
+      const bool can = phase_ == Phase::Test && !n.input && n.layer->supportsNativeLayout ();
+      for (Blob* b : n.bottoms)
+        if (!can)
+          native[nroot.at (b)] = false;
+      for (Blob* t : n.tops) {
+        if (a >= 0) {
+          const Blob* r = nroot.at (n.bottoms[static_cast<std::size_t> (a)]);
+          nroot[t] = r;
+          native[r] = native[r] && can;
+        }
+        else {
+          nroot[t] = t;
+          native[t] = can;
+        }
+      }
+    }
+    for (const Blob* b : inputs)
+      native[nroot.at (b)] = false;
+    for (const auto& o : outputs_)
+      native[nroot.at (blobs_.at (o).get ())] = false;
+    for (const auto& k : keep_)
+      native[nroot.at (blobs_.at (k).get ())] = false;
+    for (auto& n : nodes_) {
+      if (n.input || !n.layer->supportsNativeLayout ())
+        continue;
+      std::vector<bool> nb, nt;
+      for (Blob* b : n.bottoms)
+        nb.push_back (native.at (nroot.at (b)));
+      for (Blob* t : n.tops)
+        nt.push_back (native.at (nroot.at (t)));
+      n.layer->setNativeLayout (nb, nt);
+    }
+  }
   // drop all activation storage but the inputs' (their values belong to the caller)
   for (auto& kv : blobs_) {
     Blob& b = *kv.second;

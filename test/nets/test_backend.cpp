@@ -8,6 +8,7 @@
 #include <pcl/dss/common/error.h>
 #include <pcl/dss/nets/backend.h>
 #include <pcl/dss/nets/cuda_backend.h>
+#include <pcl/dss/nets/net.h>
 
 #include <gtest/gtest.h>
 
@@ -196,6 +197,109 @@ TEST_P (WideLayers, InnerProduct)
 }
 
 INSTANTIATE_TEST_SUITE_P (RandomShapes, WideLayers, ::testing::Range (0, 4));
+
+/** A Conv -> Pool -> (Conv, Conv) -> Pool -> Conv chain like the RPN's, in the test phase, where the blobs between
+ *  the oneDNN layers stay in the blocked layout (Layer::setNativeLayout): outputs and a kept intermediate blob
+ *  must equal the float64 reference chain. Channel counts include ones that are not multiples of 16 (padded blocks
+ *  that do not fit a plain blob's storage fall back to plain) and 2D and 3D. */
+class NativeLayoutChain : public ::testing::TestWithParam<int>
+{};
+
+TEST_P (NativeLayoutChain, MatchesFloat64Reference)
+{
+  std::mt19937_64 rng (pcl::dss::test::testSeed () + 90 + GetParam ());
+  const int spatial = GetParam () % 2 ? 2 : 3;
+  const std::int64_t c0 = GetParam () < 2 ? 3 : 16;
+  const std::int64_t c1 = GetParam () < 2 ? 32 : 17, c2 = ri (rng, 14, 33), c3 = ri (rng, 1, 20), c4 = ri (rng, 2, 9);
+  const std::int64_t n = ri (rng, 1, 2), side = spatial == 3 ? 10 : 20;
+  const json k3 = spatial == 3 ? json{3, 3, 3} : json{3, 3}, k2 = spatial == 3 ? json{2, 2, 2} : json{2, 2};
+  const json k1 = spatial == 3 ? json{1, 1, 1} : json{1, 1};
+  Shape in{n, c0};
+  for (int i = 0; i < spatial; ++i)
+    in.push_back (side - i);
+  auto conv = [] (const char* name, const char* bottom, std::int64_t o, const json& k, int pad, bool relu) {
+    return json{{"name", name}, {"type", "Conv"}, {"bottoms", {bottom}}, {"tops", {name}},
+                {"params", {{"num_output", o}, {"kernel", k}, {"pad", pad}, {"relu", relu}}}};
+  };
+  auto pool = [] (const char* name, const char* bottom, const json& k, int stride, int pad) {
+    return json{{"name", name}, {"type", "Pool"}, {"bottoms", {bottom}}, {"tops", {name}},
+                {"params", {{"kernel", k}, {"stride", stride}, {"pad", pad}}}};
+  };
+  json layers = json::array ();
+  layers.push_back ({{"name", "data"}, {"type", "Input"}, {"tops", {"data"}}, {"params", {{"shape", in}}}});
+  layers.push_back (conv ("conv1", "data", c1, k3, 1, true));
+  layers.push_back (pool ("pool1", "conv1", k2, 2, 0));
+  layers.push_back (conv ("conv2", "pool1", c2, k3, 1, true));
+  layers.push_back (conv ("conv3", "pool1", c3, k1, 0, false));
+  layers.push_back (pool ("pool2", "conv2", k2, 1, 1));
+  layers.push_back (conv ("head", "pool2", c4, k3, 1, false));
+  Net net ({{"name", "chain"}, {"layers", layers}}, makeCPUBackend (2), Phase::Test, 3);
+  const bool keep = GetParam () == 2;
+  if (keep)
+    net.keepBlobs ({"pool1"});
+  for (auto& kv : net.params ())
+    if (kv.first.find (".bias") != std::string::npos)
+      kv.second.blob->data.copyFrom (ref::toTensor (kv.second.blob->data.shape (),
+                                                    ref::randVec (rng, static_cast<std::size_t> (kv.second.blob->data.numel ()))));
+  const Vec x = ref::roundToFloat (ref::randVec (rng, static_cast<std::size_t> (shapeNumel (in))));
+  net.blob ("data").data.copyFrom (ref::toTensor (in, x));
+  net.forward ();
+  net.forward (); // again: the cached primitives and recorded layouts give the same result
+
+  // float64 reference of the same chain
+  auto geo = [&] (const Shape& s, std::int64_t o, int k, int stride, int pad) {
+    ref::Geo g;
+    g.n = s[0];
+    g.c = s[1];
+    g.o = o;
+    for (int i = 3 - spatial, j = 2; i < 3; ++i, ++j) {
+      g.in[i] = s[static_cast<std::size_t> (j)];
+      g.k[i] = k;
+      g.s[i] = stride;
+      g.p[i] = pad;
+    }
+    g.finish ();
+    return g;
+  };
+  auto outShape = [&] (const ref::Geo& g, std::int64_t c) {
+    Shape s{g.n, c};
+    for (int i = 3 - spatial; i < 3; ++i)
+      s.push_back (g.out[i]);
+    return s;
+  };
+  auto w = [&] (const std::string& l) { return ref::toDouble (net.params ().at (l + ".weight").blob->data); };
+  auto b = [&] (const std::string& l) { return ref::toDouble (net.params ().at (l + ".bias").blob->data); };
+  const Vec bias_conv1 = b ("conv1"), bias_conv2 = b ("conv2"), bias_conv3 = b ("conv3"), bias_head = b ("head");
+  const ref::Geo g1 = geo (in, c1, 3, 1, 1);
+  const Vec y1 = ref::convFwd (g1, x, w ("conv1"), &bias_conv1, true);
+  const Shape s1 = outShape (g1, c1);
+  const ref::Geo gp1 = geo (s1, c1, 2, 2, 0);
+  const Vec p1 = ref::poolFwd (gp1, y1);
+  const Shape sp1 = outShape (gp1, c1);
+  const ref::Geo g2 = geo (sp1, c2, 3, 1, 1), g3 = geo (sp1, c3, 1, 1, 0);
+  const Vec y2 = ref::convFwd (g2, p1, w ("conv2"), &bias_conv2, true);
+  const Vec y3 = ref::convFwd (g3, p1, w ("conv3"), &bias_conv3, false);
+  const ref::Geo gp2 = geo (outShape (g2, c2), c2, 2, 1, 1);
+  const Vec p2 = ref::poolFwd (gp2, y2);
+  const ref::Geo g4 = geo (outShape (gp2, c2), c4, 3, 1, 1);
+  const Vec y4 = ref::convFwd (g4, p2, w ("head"), &bias_head, false);
+
+  ASSERT_EQ (net.blob ("head").data.shape (), outShape (g4, c4));
+  ASSERT_EQ (net.blob ("conv3").data.shape (), outShape (g3, c3));
+  ref::expectClose (ref::toDouble (net.blob ("head").data), y4, 1e-4, "head");
+  ref::expectClose (ref::toDouble (net.blob ("conv3").data), y3, 1e-4, "conv3");
+  if (keep)
+    ref::expectClose (ref::toDouble (net.blob ("pool1").data), p1, 1e-5, "kept pool1");
+
+  // the train phase (plain layouts everywhere) agrees with the test phase
+  const Vec head_test = ref::toDouble (net.blob ("head").data);
+  net.setPhase (Phase::Train);
+  net.blob ("data").data.copyFrom (ref::toTensor (in, x));
+  net.forward ();
+  ref::expectClose (ref::toDouble (net.blob ("head").data), head_test, 1e-5, "train vs test phase");
+}
+
+INSTANTIATE_TEST_SUITE_P (Variants, NativeLayoutChain, ::testing::Range (0, 4));
 
 TEST (CPUBackend, ParamGradientsAccumulate)
 {

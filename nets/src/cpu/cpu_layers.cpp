@@ -459,6 +459,11 @@ public:
   {
     return 0;
   }
+  bool
+  supportsNativeLayout () const override
+  {
+    return true; // the tops are views: whatever layout the bottom holds
+  }
   void
   forward (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
   {

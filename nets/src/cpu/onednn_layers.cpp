@@ -1,7 +1,15 @@
 /*
- * pcl_dss: Conv, max Pool and InnerProduct on oneDNN (fp32). Blobs stay plain row-major (NC[D]HW); convolutions
- * let oneDNN pick blocked layouts (format tag any) and reorder in and out through the backend's shared workspace.
- * Primitives are cached per input shape and phase.
+ * pcl_dss: Conv, max Pool and InnerProduct on oneDNN (fp32).
+ *
+ * Blobs are plain row-major (NC[D]HW) at the net's edges. Convolutions run on oneDNN's channel-blocked layout
+ * (nC[d]hw16c: the jit:avx512_core / avx2 direct kernels, faster here than the channels-last brgemm kernels that
+ * format "any" picks for inference), with the ReLU fused as a post-op. In Phase::Test the Net marks the blobs that
+ * only Conv / Pool / Split layers read (Layer::setNativeLayout): those stay blocked from one layer to the next, so
+ * a net like the RPN reorders its activations once on the way in and once per output, pools in the blocked layout,
+ * and needs no second copy of its largest activation. The layout a producer left at an address is recorded in the
+ * backend's DnnlContext, where its readers look it up. Weights are reordered on every forward (they may change
+ * between passes; it costs well under 1% of a 3D conv). Primitives are cached per input shape, phase and input
+ * layout.
  * SPDX-License-Identifier: BSD-3-Clause
  */
 #ifdef DSS_NETS_WITH_ONEDNN
@@ -10,7 +18,9 @@
 
 #include <oneapi/dnnl/dnnl.hpp>
 
+#include <deque>
 #include <map>
+#include <unordered_map>
 #include <optional>
 
 namespace pcl {
@@ -21,6 +31,10 @@ struct DnnlContext
 {
   dnnl::engine eng{dnnl::engine::kind::cpu, 0};
   dnnl::stream strm{eng};
+  /** Layout of the data that a layer with a native top left at an address (plain or blocked), read by the layers
+   *  the Net marked as taking that blob natively. The Net guarantees that such a reader runs after the producer
+   *  and before the storage is reused. */
+  std::unordered_map<const void*, dnnl::memory::desc> layouts;
 };
 
 std::shared_ptr<DnnlContext>
@@ -75,6 +89,25 @@ memory::desc
 anyMd (const memory::dims& d)
 {
   return memory::desc (d, dt::f32, tag::any);
+}
+
+/** nC[d]hw16c: channels in blocks of 16 (zero-padded), the layout of oneDNN's direct conv and pool kernels. */
+memory::desc
+blockedMd (const memory::dims& d)
+{
+  return memory::desc (d, dt::f32, d.size () == 5 ? tag::aBcde16b : tag::aBcd16b);
+}
+
+/** Layout of a native bottom (recorded by its producer), or plain when none was recorded. */
+memory::desc
+incomingMd (const DnnlContext& c, const void* ptr, const memory::dims& d, bool native)
+{
+  if (native) {
+    auto it = c.layouts.find (ptr);
+    if (it != c.layouts.end () && it->second.dims () == d)
+      return it->second;
+  }
+  return plainMd (d);
 }
 
 /** A reorder between two layouts (skipped when they are equal), optionally accumulating into the destination. */
@@ -140,15 +173,32 @@ public:
   : ConvBase (s), ctx_ (std::move (c)), ws_ (ws)
   {}
 
+  bool
+  supportsNativeLayout () const override
+  {
+    return true;
+  }
+  void
+  setNativeLayout (const std::vector<bool>& bottoms, const std::vector<bool>& tops) override
+  {
+    native_bottom_ = !bottoms.empty () && bottoms[0];
+    native_top_ = !tops.empty () && tops[0];
+  }
+
   void
   forward (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
   {
-    Prims& p = prims ();
     DnnlContext& c = *ctx_;
+    void* in = bottom[0]->data.raw ();
+    Prims& p = prims (in);
     try {
-      void* src = toLayout (c, *ws_, p.src_r, kSrc, bottom[0]->data.raw ());
+      void* src = toLayout (c, *ws_, p.src_r, kSrc, in);
       void* wei = toLayout (c, *ws_, p.wei_r, kWei, weight_.data.raw ());
-      void* dst = p.dst_r.needed () ? ws_->get (kDst, p.fwd.dst_desc ().get_size ()) : top[0]->data.raw ();
+      void* out = top[0]->data.raw ();
+      // a native top gets the primitive's own layout when it fits the blob's storage (channel padding may not)
+      const bool direct =
+          native_top_ && phase_ == Phase::Test && p.fwd.dst_desc ().get_size () <= top[0]->data.bytes ();
+      void* dst = (p.dst_r.needed () && !direct) ? ws_->get (kDst, p.fwd.dst_desc ().get_size ()) : out;
       std::unordered_map<int, memory> args{{DNNL_ARG_SRC, memory (p.fwd.src_desc (), c.eng, src)},
                                            {DNNL_ARG_WEIGHTS, memory (p.fwd.weights_desc (), c.eng, wei)},
                                            {DNNL_ARG_DST, memory (p.fwd.dst_desc (), c.eng, dst)}};
@@ -158,9 +208,11 @@ public:
       if (sp.get_size () > 0)
         args.emplace (DNNL_ARG_SCRATCHPAD, memory (sp, c.eng, ws_->get (kScratch, sp.get_size ())));
       p.fwd_prim.execute (c.strm, args);
-      if (p.dst_r.needed ())
-        runReo (c, p.dst_r, dst, top[0]->data.raw ());
+      if (p.dst_r.needed () && !direct)
+        runReo (c, p.dst_r, dst, out);
       c.strm.wait ();
+      if (native_top_)
+        c.layouts[out] = direct ? p.fwd.dst_desc () : p.dst_plain;
     }
     catch (const dnnl::error& e) {
       throw InvalidInput (where ("Conv::forward") + dnnlWhy (e));
@@ -170,7 +222,7 @@ public:
   void
   backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
   {
-    Prims& p = prims ();
+    Prims& p = prims (bottom[0]->data.raw ());
     DnnlContext& c = *ctx_;
     try {
       buildBackward (p);
@@ -249,14 +301,17 @@ private:
     Reo bw_src_r, bw_ddst_r, bw_dwei_r, bd_ddst_r, bd_wei_r, bd_dsrc_r;
   };
 
+  /** The primitives for the current shape and phase and the layout of the input at \a in. */
   Prims&
-  prims ()
+  prims (const void* in)
   {
-    const auto key = std::make_pair (in_shape_, phase_ == Phase::Train);
-    auto it = cache_.find (key);
-    if (it != cache_.end ())
-      return it->second;
     DnnlContext& c = *ctx_;
+    const memory::dims sdims (in_shape_.begin (), in_shape_.end ());
+    const memory::desc src_in = incomingMd (c, in, sdims, native_bottom_ && phase_ == Phase::Test);
+    const bool train = phase_ == Phase::Train;
+    for (auto& e : cache_)
+      if (e.shape == in_shape_ && e.train == train && e.src_in == src_in)
+        return e.prims;
     try {
       Prims p;
       memory::dims sd (in_shape_.begin (), in_shape_.end ());
@@ -281,17 +336,31 @@ private:
         po.append_eltwise (1.f, dnnl::algorithm::eltwise_relu, 0.f, 0.f);
         attr.set_post_ops (po);
       }
-      auto d = bias_ ? dnnl::convolution_forward::desc (prop, dnnl::algorithm::convolution_direct, anyMd (sd),
-                                                         anyMd (wd), p.bias_md, anyMd (dd), p.strides, p.pl, p.pr)
-                     : dnnl::convolution_forward::desc (prop, dnnl::algorithm::convolution_direct, anyMd (sd),
-                                                         anyMd (wd), anyMd (dd), p.strides, p.pl, p.pr);
-      p.fwd = dnnl::convolution_forward::primitive_desc (d, attr, c.eng);
+      auto make = [&] (const memory::desc& s, const memory::desc& dst) {
+        auto d = bias_ ? dnnl::convolution_forward::desc (prop, dnnl::algorithm::convolution_direct, s, anyMd (wd),
+                                                           p.bias_md, dst, p.strides, p.pl, p.pr)
+                       : dnnl::convolution_forward::desc (prop, dnnl::algorithm::convolution_direct, s, anyMd (wd),
+                                                           dst, p.strides, p.pl, p.pr);
+        return dnnl::convolution_forward::primitive_desc (d, attr, c.eng);
+      };
+      // channel-blocked src (plain when the channels are few, as for a 3-channel TSDF: the first-layer kernels
+      // read that) and dst; oneDNN's choice ("any") where that has no optimised kernel (only the reference one)
+      bool fixed = true;
+      try {
+        p.fwd = make (c_ % 16 == 0 || c_ > 8 ? blockedMd (sd) : p.src_plain, blockedMd (dd));
+      }
+      catch (const dnnl::error&) {
+        fixed = false;
+      }
+      if (!fixed || std::string (p.fwd.impl_info_str ()).rfind ("ref", 0) == 0)
+        p.fwd = make (anyMd (sd), anyMd (dd));
       p.fwd_prim = dnnl::convolution_forward (p.fwd);
-      p.src_r = makeReo (c, p.src_plain, p.fwd.src_desc ());
+      p.src_r = makeReo (c, src_in, p.fwd.src_desc ());
       p.wei_r = makeReo (c, p.wei_plain, p.fwd.weights_desc ());
       p.dst_r = makeReo (c, p.fwd.dst_desc (), p.dst_plain);
       impl_ = p.fwd.impl_info_str ();
-      return cache_.emplace (key, std::move (p)).first->second;
+      cache_.push_back ({in_shape_, train, src_in, std::move (p)});
+      return cache_.back ().prims;
     }
     catch (const dnnl::error& e) {
       throw InvalidInput (where ("Conv::forward") + dnnlWhy (e));
@@ -328,10 +397,18 @@ private:
     p.bd_dsrc_r = makeReo (c, p.bwd_d->diff_src_desc (), p.src_plain);
   }
 
+  struct Entry
+  {
+    Shape shape;
+    bool train;
+    memory::desc src_in;
+    Prims prims;
+  };
   std::shared_ptr<DnnlContext> ctx_;
   Workspace* ws_;
-  std::map<std::pair<Shape, bool>, Prims> cache_;
+  std::deque<Entry> cache_; // deque: references stay valid while it grows
   std::string impl_;
+  bool native_bottom_ = false, native_top_ = false;
 };
 
 // ------------------------------------------------------------------------------------------------------------
@@ -342,14 +419,31 @@ public:
   : PoolBase (s), ctx_ (std::move (c)), ws_ (ws)
   {}
 
+  bool
+  supportsNativeLayout () const override
+  {
+    return true;
+  }
+  void
+  setNativeLayout (const std::vector<bool>& bottoms, const std::vector<bool>& tops) override
+  {
+    native_bottom_ = !bottoms.empty () && bottoms[0];
+    native_top_ = !tops.empty () && tops[0];
+  }
+
   void
   forward (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
   {
-    Prims& p = prims ();
     DnnlContext& c = *ctx_;
+    void* in = bottom[0]->data.raw ();
+    Prims& p = prims (in);
     try {
-      std::unordered_map<int, memory> args{{DNNL_ARG_SRC, memory (p.src, c.eng, bottom[0]->data.raw ())},
-                                           {DNNL_ARG_DST, memory (p.dst, c.eng, top[0]->data.raw ())}};
+      void* out = top[0]->data.raw ();
+      // a pool keeps its input's layout; a plain top gets a reorder, unless the blocked result fits a native top
+      const bool direct = p.dst == p.dst_plain || (native_top_ && p.dst.get_size () <= top[0]->data.bytes ());
+      void* dst = direct ? out : ws_->get (kDst, p.dst.get_size ());
+      std::unordered_map<int, memory> args{{DNNL_ARG_SRC, memory (p.src, c.eng, in)},
+                                           {DNNL_ARG_DST, memory (p.dst, c.eng, dst)}};
       const auto sp = p.fwd.scratchpad_desc ();
       if (sp.get_size () > 0)
         args.emplace (DNNL_ARG_SCRATCHPAD, memory (sp, c.eng, ws_->get (kScratch, sp.get_size ())));
@@ -360,7 +454,11 @@ public:
         args.emplace (DNNL_ARG_WORKSPACE, memory (wd, c.eng, workspace_.data ()));
       }
       p.fwd_prim.execute (c.strm, args);
+      if (!direct)
+        runReo (c, p.dst_r, dst, out);
       c.strm.wait ();
+      if (native_top_)
+        c.layouts[out] = direct ? p.dst : p.dst_plain;
     }
     catch (const dnnl::error& e) {
       throw InvalidInput (where ("Pool::forward") + dnnlWhy (e));
@@ -374,7 +472,7 @@ public:
       return;
     if (phase_ != Phase::Train)
       throw InvalidInput (where ("Pool::backward") + "backward needs a forward in the train phase");
-    Prims& p = prims ();
+    Prims& p = prims (bottom[0]->data.raw ());
     DnnlContext& c = *ctx_;
     try {
       if (!p.bwd) {
@@ -408,22 +506,26 @@ public:
 private:
   struct Prims
   {
-    memory::desc src, dst;
+    memory::desc src, dst, dst_plain;
     memory::dims strides, kernel, pl, pr;
+    Reo dst_r;
     dnnl::pooling_forward::primitive_desc fwd;
     dnnl::pooling_forward fwd_prim;
     std::optional<dnnl::pooling_backward::primitive_desc> bwd;
     std::optional<dnnl::pooling_backward> bwd_prim;
   };
 
+  /** The primitives for the current shape and phase and the layout of the input at \a in. */
   Prims&
-  prims ()
+  prims (const void* in)
   {
-    const auto key = std::make_pair (in_shape_, phase_ == Phase::Train);
-    auto it = cache_.find (key);
-    if (it != cache_.end ())
-      return it->second;
     DnnlContext& c = *ctx_;
+    const memory::dims sdims (in_shape_.begin (), in_shape_.end ());
+    const memory::desc src_in = incomingMd (c, in, sdims, native_bottom_ && phase_ == Phase::Test);
+    const bool train = phase_ == Phase::Train;
+    for (auto& e : cache_)
+      if (e.shape == in_shape_ && e.train == train && e.src_in == src_in)
+        return e.prims;
     try {
       Prims p;
       memory::dims sd (in_shape_.begin (), in_shape_.end ());
@@ -435,25 +537,38 @@ private:
         p.pl.push_back (p_[i]);
         p.pr.push_back ((out_[i] - 1) * s_[i] + k_[i] - in_[i] - p_[i]);
       }
-      p.src = plainMd (sd);
-      p.dst = plainMd (dd);
+      p.src = src_in;
+      p.dst_plain = plainMd (dd);
       const auto prop = phase_ == Phase::Train ? dnnl::prop_kind::forward_training : dnnl::prop_kind::forward_inference;
       dnnl::primitive_attr attr;
       attr.set_scratchpad_mode (dnnl::scratchpad_mode::user);
-      dnnl::pooling_forward::desc d (prop, dnnl::algorithm::pooling_max, p.src, p.dst, p.strides, p.kernel, p.pl, p.pr);
+      // dst in the src's layout (plain for a plain input: the train phase and backward rely on that)
+      const memory::desc dst = p.src == plainMd (sd) ? p.dst_plain : anyMd (dd);
+      dnnl::pooling_forward::desc d (prop, dnnl::algorithm::pooling_max, p.src, dst, p.strides, p.kernel, p.pl, p.pr);
       p.fwd = dnnl::pooling_forward::primitive_desc (d, attr, c.eng);
       p.fwd_prim = dnnl::pooling_forward (p.fwd);
-      return cache_.emplace (key, std::move (p)).first->second;
+      p.dst = p.fwd.dst_desc ();
+      p.dst_r = makeReo (c, p.dst, p.dst_plain);
+      cache_.push_back ({in_shape_, train, src_in, std::move (p)});
+      return cache_.back ().prims;
     }
     catch (const dnnl::error& e) {
       throw InvalidInput (where ("Pool::forward") + dnnlWhy (e));
     }
   }
 
+  struct Entry
+  {
+    Shape shape;
+    bool train;
+    memory::desc src_in;
+    Prims prims;
+  };
   std::shared_ptr<DnnlContext> ctx_;
   Workspace* ws_;
-  std::map<std::pair<Shape, bool>, Prims> cache_;
+  std::deque<Entry> cache_; // deque: references stay valid while it grows
   std::vector<unsigned char> workspace_;
+  bool native_bottom_ = false, native_top_ = false;
 };
 
 // ------------------------------------------------------------------------------------------------------------

@@ -153,6 +153,24 @@ public:
   {
     return -1;
   }
+  /** \brief True when the layer can take bottoms and write tops in its backend's private (native, e.g. oneDNN's
+   *  blocked) layout in Phase::Test. Blobs stay plain NC[D]HW unless the Net hands out native ones with
+   *  setNativeLayout(). */
+  virtual bool
+  supportsNativeLayout () const
+  {
+    return false;
+  }
+  /** \brief Set by the Net after every reshape / phase change: \a bottoms[i] tells that bottom i arrives in the
+   *  backend's native layout (as its producer left it), \a tops[j] that top j may be left in it, because only
+   *  layers that support it read that blob and nobody else (the caller, an output, a kept blob) does. All false in
+   *  Phase::Train. Only called on layers for which supportsNativeLayout() is true. */
+  virtual void
+  setNativeLayout (const std::vector<bool>& bottoms, const std::vector<bool>& tops)
+  {
+    (void)bottoms;
+    (void)tops;
+  }
   /** \brief Forward floating-point operations (2 per multiply-add) for the current shapes; 0 when negligible. */
   virtual double
   flops () const
