@@ -18,4 +18,11 @@ if [ ${#missing[@]} -gt 0 ]; then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
 fi
+# Optional, never needed by the library or CI: libtorch for dss_bench_torch (the RPN forward side by side with
+# libtorch on the CPU). DSS_WITH_LIBTORCH=1 ./scripts/install_deps.sh installs it too (about 1 GB).
+if [ "${DSS_WITH_LIBTORCH:-0}" = "1" ] && ! dpkg-query -W -f='${Status}' libtorch-dev 2>/dev/null | grep -q "install ok installed"; then
+  echo "install_deps: installing the optional libtorch-dev" >&2
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq libtorch-dev >/dev/null
+fi
 echo "install_deps: all dependencies present" >&2
