@@ -251,7 +251,7 @@ TEST (ModelSpecs, CompactVariantsRunAndFitInTwentyMegabytes)
 
 TEST (ModelSpecs, CompactOrnTrainsWithLossesAppended)
 {
-  // How a trainer uses the specs: append the inputs and losses (docs/models.md) and run the solver.
+  // How a trainer uses the specs: append the inputs and losses (docs/nets.md, Models) and run the solver.
   json spec = loadModel ("orn_compact");
   const int R = 4;
   spec["layers"][0]["params"]["shape"] = {R, 3, 30, 30, 30};
