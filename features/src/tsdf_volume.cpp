@@ -84,63 +84,6 @@ TSDFGrid::fromBox (const OrientedBox3D& box, float padding, const Eigen::Vector3
 }
 
 // ---------------------------------------------------------------------------------------------------------------
-// IEEE binary16, round to nearest even
-
-std::uint16_t
-floatToHalf (float f)
-{
-  std::uint32_t x;
-  std::memcpy (&x, &f, 4);
-  const std::uint32_t sign = (x >> 16) & 0x8000u;
-  const std::uint32_t absx = x & 0x7fffffffu;
-  if (absx >= 0x7f800000u) // inf or NaN
-    return static_cast<std::uint16_t> (sign | 0x7c00u | (absx > 0x7f800000u ? 0x200u : 0u));
-  if (absx >= 0x477ff000u) // rounds to >= 65520: overflow to inf
-    return static_cast<std::uint16_t> (sign | 0x7c00u);
-  if (absx < 0x38800000u) { // subnormal half (or zero)
-    if (absx < 0x33000000u) // < 2^-25: rounds to zero
-      return static_cast<std::uint16_t> (sign);
-    const std::uint32_t e = absx >> 23;
-    const std::uint32_t m = (absx & 0x7fffffu) | 0x800000u;
-    const std::uint32_t shift = 126u - e; // 14 .. 24 bits shifted out
-    std::uint32_t h = m >> shift;
-    const std::uint32_t rem = m & ((1u << shift) - 1u), halfway = 1u << (shift - 1u);
-    if (rem > halfway || (rem == halfway && (h & 1u)))
-      ++h;
-    return static_cast<std::uint16_t> (sign | h);
-  }
-  std::uint32_t h = ((absx - 0x38000000u) >> 13);
-  const std::uint32_t rem = absx & 0x1fffu;
-  if (rem > 0x1000u || (rem == 0x1000u && (h & 1u)))
-    ++h;
-  return static_cast<std::uint16_t> (sign | h);
-}
-
-float
-halfToFloat (std::uint16_t h)
-{
-  const std::uint32_t sign = static_cast<std::uint32_t> (h & 0x8000u) << 16;
-  const std::uint32_t e = (h >> 10) & 0x1fu, m = h & 0x3ffu;
-  std::uint32_t x;
-  if (e == 0) {
-    if (m == 0)
-      x = sign;
-    else { // subnormal: value m * 2^-24
-      const float v = static_cast<float> (m) * 5.9604644775390625e-8f;
-      std::memcpy (&x, &v, 4);
-      x |= sign;
-    }
-  }
-  else if (e == 31)
-    x = sign | 0x7f800000u | (m << 13);
-  else
-    x = sign | ((e + 112u) << 23) | (m << 13);
-  float f;
-  std::memcpy (&f, &x, 4);
-  return f;
-}
-
-// ---------------------------------------------------------------------------------------------------------------
 
 float
 TSDFVolume::at (std::size_t linear) const

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <pcl/dss/common/box.h>
+#include <pcl/dss/common/half.h>
 #include <pcl/dss/common/frame.h>
 
 #include <Eigen/Core>
@@ -150,14 +151,6 @@ struct TSDFVolume
   std::vector<float>
   toFloat () const;
 };
-
-/** \brief float -> IEEE half (round to nearest even), the same rounding as CUDA's __float2half_rn. */
-std::uint16_t
-floatToHalf (float f);
-
-/** \brief IEEE half -> float (exact). */
-float
-halfToFloat (std::uint16_t h);
 
 /** \brief Write \a vol to \a path in the .tsdf format (docs/tsdf.md), atomically (temporary name, then rename).
  * Throws IOError. */

@@ -4,6 +4,8 @@
  */
 #pragma once
 
+#include <pcl/dss/common/half.h>
+
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -39,14 +41,6 @@ toString (DType t);
 /** \brief "cpu" or "cuda". */
 const char*
 toString (Device d);
-
-/** \brief IEEE binary32 -> binary16, round to nearest even (overflow -> inf, NaN kept). */
-std::uint16_t
-floatToHalf (float f);
-
-/** \brief IEEE binary16 -> binary32 (exact). */
-float
-halfToFloat (std::uint16_t h);
 
 /** \brief binary32 -> bfloat16, round to nearest even (NaN kept). */
 std::uint16_t

@@ -1,0 +1,22 @@
+/*
+ * pcl_dss: IEEE binary16 conversions shared by the TSDF volumes and the nets' tensors.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#pragma once
+
+#include <cstdint>
+
+namespace pcl {
+namespace dss {
+
+/** \brief IEEE binary32 -> binary16, round to nearest even (the rounding of CUDA's __float2half_rn); overflow goes to
+ * inf, NaN stays a quiet NaN with its top payload bits. */
+std::uint16_t
+floatToHalf (float f);
+
+/** \brief IEEE binary16 -> binary32 (exact, subnormals included). */
+float
+halfToFloat (std::uint16_t h);
+
+} // namespace dss
+} // namespace pcl
