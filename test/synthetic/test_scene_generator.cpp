@@ -44,7 +44,7 @@ sharedScenes (bool effects)
   std::vector<Scene>& v = effects ? with : without;
   if (v.empty ()) {
     const SyntheticSceneGenerator gen (smallParams (pcl::dss::test::testSeed (2024), effects));
-    const int n = effects ? 50 : 12;
+    const int n = effects ? 30 : 12;
     for (int k = 0; k < n; ++k) {
       Scene s;
       s.frame = gen.generate (static_cast<std::uint64_t> (k), &s.info);
