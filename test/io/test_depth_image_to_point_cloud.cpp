@@ -23,12 +23,15 @@ randomFrame (std::mt19937& rng, int w, int h, int cw, int ch)
   RGBDFrame f;
   f.camera = CameraModel (300.f + 300.f * U (rng), 300.f + 300.f * U (rng), w * (0.4f + 0.2f * U (rng)),
                           h * (0.4f + 0.2f * U (rng)), w, h, (rng () % 2) ? 1.f : 0.f);
-  f.camera.Rtilt =
-      Eigen::AngleAxisf (0.4f * U (rng), Eigen::Vector3f (U (rng), U (rng), 0.2f).normalized ()).toRotationMatrix ();
+  f.camera.Rtilt
+      = Eigen::AngleAxisf (0.4f * U (rng), Eigen::Vector3f (U (rng), U (rng), 0.2f).normalized ()).toRotationMatrix ();
   f.depth.resize (static_cast<std::size_t> (w) * h);
   for (float& d : f.depth) {
     const unsigned k = rng () % 10;
-    d = k == 0 ? 0.f : k == 1 ? 9.f + U (rng) : k == 2 ? std::numeric_limits<float>::quiet_NaN () : 0.3f + 7.f * U (rng);
+    d = k == 0   ? 0.f
+        : k == 1 ? 9.f + U (rng)
+        : k == 2 ? std::numeric_limits<float>::quiet_NaN ()
+                 : 0.3f + 7.f * U (rng);
   }
   f.color_width = cw;
   f.color_height = ch;
@@ -89,6 +92,19 @@ TEST (DepthImageToPointCloud, MatchesFloat64ReferenceInBothFrames)
           ASSERT_EQ (p.g, v);
         }
       EXPECT_EQ (valid, count);
+      // the one-pass loop gives the PCL-free core's floats exactly (NaN where it has NaN)
+      std::vector<float> xyz (3 * f.depth.size ());
+      EXPECT_EQ (depthToPoints (f.depth.data (), f.camera, pf, xyz.data ()), valid);
+      for (std::size_t i = 0; i < f.depth.size (); ++i)
+        for (int k = 0; k < 3; ++k) {
+          const float a = cloud[i].data[k], b = xyz[3 * i + k];
+          ASSERT_TRUE (a == b || (std::isnan (a) && std::isnan (b))) << "pixel " << i << ": " << a << " vs " << b;
+        }
+      // a second compute into the same cloud (no reallocation) gives the same cloud
+      const auto first = cloud.points;
+      d2c.compute (cloud);
+      for (std::size_t i = 0; i < first.size (); ++i)
+        ASSERT_TRUE (cloud[i].x == first[i].x || (std::isnan (cloud[i].x) && std::isnan (first[i].x)));
     }
   }
 }

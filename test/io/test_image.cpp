@@ -108,8 +108,7 @@ TEST (Image, RealSUNDepthPairIgnoresBeyond8m)
     if (mm > 8000) {
       ++beyond;
       ASSERT_EQ (d.data[i], 0.f);
-    }
-    else
+    } else
       ASSERT_FLOAT_EQ (d.data[i], mm / 1000.f);
   }
   EXPECT_GT (beyond, 0) << "the sample is documented to reach 9.9 m";
@@ -157,8 +156,7 @@ TEST (Image, BadFilesGiveClearErrors)
   test::expectIOError ([&] { loadSUNRGBDDepthPNG ((dir / "empty.png").string ()); }, "empty.png", "empty file");
   // garbage
   test::writeBytes (dir / "garbage.png", std::string (1000, 'z'));
-  test::expectIOError ([&] { loadSUNRGBDDepthPNG ((dir / "garbage.png").string ()); }, "garbage.png",
-                       "cannot decode");
+  test::expectIOError ([&] { loadSUNRGBDDepthPNG ((dir / "garbage.png").string ()); }, "garbage.png", "cannot decode");
   // truncated PNG (half of a real 16-bit PNG)
   cv::Mat raw (40, 40, CV_16UC1);
   cv::randu (raw, 0, 65535);
@@ -170,8 +168,7 @@ TEST (Image, BadFilesGiveClearErrors)
   std::string damaged (png.begin (), png.end ());
   damaged[damaged.size () / 2] = static_cast<char> (damaged[damaged.size () / 2] ^ 0x5A);
   test::writeBytes (dir / "damaged.png", damaged);
-  test::expectIOError ([&] { loadSUNRGBDDepthPNG ((dir / "damaged.png").string ()); }, "damaged.png",
-                       "cannot decode");
+  test::expectIOError ([&] { loadSUNRGBDDepthPNG ((dir / "damaged.png").string ()); }, "damaged.png", "cannot decode");
   // truncated JPEG
   cv::Mat col (64, 64, CV_8UC3);
   cv::randu (col, 0, 255);
@@ -184,4 +181,75 @@ TEST (Image, BadFilesGiveClearErrors)
   test::expectIOError ([&] { loadDepthPNG ((dir / "eight.png").string (), 1000.f); }, "eight.png",
                        "not a 16-bit single-channel");
   fs::remove_all (dir);
+}
+
+TEST (Image, BufferDecodersMatchTheFileLoaders)
+{
+  const fs::path dir = test::tempDir ("image");
+  std::mt19937 rng (test::testSeed () + 3);
+  cv::Mat raw (23, 31, CV_16UC1);
+  for (int v = 0; v < raw.rows; ++v)
+    for (int u = 0; u < raw.cols; ++u)
+      raw.at<std::uint16_t> (v, u) = static_cast<std::uint16_t> (rng () % 65536);
+  ASSERT_TRUE (cv::imwrite ((dir / "d.png").string (), raw));
+  const std::string buf = test::readBytes (dir / "d.png");
+  const DepthImage a = decodeSUNRGBDDepthPNG (buf, "d.png", 8.f), b = loadSUNRGBDDepthPNG ((dir / "d.png").string ());
+  EXPECT_EQ (a.width, b.width);
+  EXPECT_EQ (a.height, b.height);
+  EXPECT_EQ (a.data, b.data);
+  for (int i = 0; i < raw.rows * raw.cols; ++i)
+    ASSERT_EQ (a.data[i], decodeSUNRGBDDepth (raw.at<std::uint16_t> (i / raw.cols, i % raw.cols)));
+  EXPECT_EQ (decodeDepthPNG (buf, "d.png", 1000.f).data, loadDepthPNG ((dir / "d.png").string (), 1000.f).data);
+  cv::Mat col (9, 7, CV_8UC3);
+  cv::randu (col, 0, 255);
+  ASSERT_TRUE (cv::imwrite ((dir / "c.png").string (), col));
+  const ColorImage c = decodeColorImage (test::readBytes (dir / "c.png"), "c.png");
+  EXPECT_EQ (c.rgb, loadColorImage ((dir / "c.png").string ()).rgb);
+  for (int i = 0; i < 7 * 9; ++i) // BGR in OpenCV, RGB here
+    for (int k = 0; k < 3; ++k)
+      ASSERT_EQ (c.rgb[3 * i + k], col.at<cv::Vec3b> (i / 7, i % 7)[2 - k]);
+  fs::remove_all (dir);
+}
+
+TEST (Image, OversizedEmptyAndUnsupportedImagesAreRejectedBeforeDecoding)
+{
+  // a valid 16-bit PNG whose IHDR is then patched (the size check reads the header before libpng does)
+  std::vector<uchar> png;
+  cv::imencode (".png", cv::Mat (4, 4, CV_16UC1, cv::Scalar (1000)), png);
+  const std::string good (png.begin (), png.end ());
+  ASSERT_EQ (good.substr (12, 4), "IHDR");
+  auto withSize = [&] (std::uint32_t w, std::uint32_t h) {
+    std::string s = good;
+    for (int k = 0; k < 4; ++k) {
+      s[16 + k] = static_cast<char> ((w >> (24 - 8 * k)) & 0xFF);
+      s[20 + k] = static_cast<char> ((h >> (24 - 8 * k)) & 0xFF);
+    }
+    return s;
+  };
+  EXPECT_NO_THROW (decodeSUNRGBDDepthPNG (withSize (4, 4), "ok.png"));
+  test::expectIOError ([&] { decodeSUNRGBDDepthPNG (withSize (100000, 100000), "big.png"); }, "big.png",
+                       "100000x100000 pixels is too large");
+  test::expectIOError ([&] { decodeDepthPNG (withSize (0, 4), "zero.png", 1000.f); }, "zero.png", "empty image");
+  // the header says one size, the data holds another: libpng fails or the sizes disagree; either way an IOError
+  EXPECT_THROW (decodeSUNRGBDDepthPNG (withSize (5, 4), "lie.png"), IOError);
+  // JPEG: the SOF0 segment's height and width
+  std::vector<uchar> jpg;
+  cv::imencode (".jpg", cv::Mat (8, 8, CV_8UC3, cv::Scalar (10, 20, 30)), jpg);
+  std::string j (jpg.begin (), jpg.end ());
+  const std::size_t sof = j.find ("\xFF\xC0");
+  ASSERT_NE (sof, std::string::npos);
+  EXPECT_EQ (decodeColorImage (j, "ok.jpg").width, 8);
+  j[sof + 5] = j[sof + 6] = j[sof + 7] = j[sof + 8] = static_cast<char> (0xFF);
+  test::expectIOError ([&] { decodeColorImage (j, "big.jpg"); }, "big.jpg", "65535x65535 pixels is too large");
+  // PNM
+  test::expectIOError ([&] { decodeColorImage ("P6\n2000000 2000000\n255\n" + std::string (12, 'x'), "big.ppm"); },
+                       "big.ppm", "too large");
+  test::expectIOError ([&] { decodeColorImage ("P6\n# no size\n", "nosize.ppm"); }, "nosize.ppm",
+                       "malformed image header");
+  // formats the datasets do not use are not handed to OpenCV
+  std::vector<uchar> bmp;
+  cv::imencode (".bmp", cv::Mat (4, 4, CV_8UC3, cv::Scalar (1, 2, 3)), bmp);
+  test::expectIOError ([&] { decodeColorImage (std::string (bmp.begin (), bmp.end ()), "c.bmp"); }, "c.bmp",
+                       "not a PNG, JPEG or PNM file");
+  test::expectIOError ([&] { decodeColorImage ("", "e.png"); }, "e.png", "empty file");
 }

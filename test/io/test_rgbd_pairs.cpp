@@ -28,8 +28,8 @@ pairs ()
 std::string
 makePGM (int w, int h, const std::vector<std::uint16_t>& v, const std::string& comment = "")
 {
-  std::string s = "P5\n" + (comment.empty () ? "" : "# " + comment + "\n") + std::to_string (w) + " " +
-                  std::to_string (h) + "\n65535\n";
+  std::string s = "P5\n" + (comment.empty () ? "" : "# " + comment + "\n") + std::to_string (w) + " "
+                  + std::to_string (h) + "\n65535\n";
   for (std::uint16_t x : v) {
     s.push_back (static_cast<char> (x & 0xFF));
     s.push_back (static_cast<char> (x >> 8));
@@ -101,8 +101,8 @@ TEST (RGBDPairs, RealNYUPair)
   const std::size_t off = raw.size () - 640 * 480 * 2;
   std::size_t valid = 0;
   for (std::size_t i = 0; i < 640 * 480; ++i) {
-    const auto d = static_cast<std::uint16_t> (static_cast<unsigned char> (raw[off + 2 * i]) |
-                                               static_cast<unsigned char> (raw[off + 2 * i + 1]) << 8);
+    const auto d = static_cast<std::uint16_t> (static_cast<unsigned char> (raw[off + 2 * i])
+                                               | static_cast<unsigned char> (raw[off + 2 * i + 1]) << 8);
     ASSERT_NEAR (f.depth[i], nyuDepth (d), 1e-5);
     valid += f.depth[i] > 0.f;
   }
@@ -139,14 +139,12 @@ TEST (RGBDPairs, DepthAndColourOfDifferentSizesAreAnError)
     GTEST_SKIP () << "no test data";
   const fs::path dir = test::tempDir ("pairs");
   cv::imwrite ((dir / "small.png").string (), cv::Mat (240, 320, CV_8UC3, cv::Scalar (1, 2, 3)));
-  test::expectIOError (
-      [&] { loadNYUFrame ((pairs () / "NYU_depth.pgm").string (), (dir / "small.png").string ()); }, "small.png",
-      "the pair must have one size");
-  test::expectIOError (
-      [&] { loadTUMFrame ((pairs () / "TUM_depth.png").string (), (dir / "small.png").string ()); }, "small.png",
-      "the pair must have one size");
-  test::expectIOError ([&] { loadTUMFrame ((dir / "none.png").string (), (dir / "small.png").string ()); },
-                       "none.png", "file not found");
+  test::expectIOError ([&] { loadNYUFrame ((pairs () / "NYU_depth.pgm").string (), (dir / "small.png").string ()); },
+                       "small.png", "the pair must have one size");
+  test::expectIOError ([&] { loadTUMFrame ((pairs () / "TUM_depth.png").string (), (dir / "small.png").string ()); },
+                       "small.png", "the pair must have one size");
+  test::expectIOError ([&] { loadTUMFrame ((dir / "none.png").string (), (dir / "small.png").string ()); }, "none.png",
+                       "file not found");
   fs::remove_all (dir);
 }
 
@@ -173,8 +171,7 @@ TEST (RGBDPairs, RealOrganisedPCD)
       ASSERT_EQ (a.r, b.r);
       ASSERT_EQ (a.b, b.b);
       coloured += (b.r != 255 || b.g != 255 || b.b != 255);
-    }
-    else
+    } else
       ASSERT_FALSE (std::isfinite (b.x));
   }
   EXPECT_GT (coloured, 100u);
@@ -212,5 +209,34 @@ TEST (RGBDPairs, PCDRoundTripAndErrors)
   test::writeBytes (dir / "noxyz.pcd", "VERSION .7\nFIELDS a b\nSIZE 4 4\nTYPE F F\nCOUNT 1 1\nWIDTH 1\nHEIGHT 1\n"
                                        "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n1 2\n");
   test::expectIOError ([&] { loadPCD ((dir / "noxyz.pcd").string ()); }, "noxyz.pcd", "no x, y, z fields");
+  // a header line of blanks (found by fuzz_pcd_load: PCL 1.13's reader segfaults on it) and a short ascii body
+  const std::string ascii = test::readBytes (dir / "ascii.pcd");
+  for (const char* blank : {" \n", "\t\n", "\r\n"}) {
+    test::writeBytes (dir / "blank.pcd", blank + ascii);
+    test::expectIOError ([&] { loadPCD ((dir / "blank.pcd").string ()); }, "blank.pcd", "line 1 holds only blanks");
+  }
+  test::writeBytes (dir / "blank.pcd", "\n\n" + ascii); // empty lines are fine
+  EXPECT_EQ (loadPCD ((dir / "blank.pcd").string ())->size (), 500u);
+  test::writeBytes (dir / "short.pcd", ascii.substr (0, ascii.rfind ('\n', ascii.size () * 3 / 4) + 1));
+  test::expectIOError ([&] { loadPCD ((dir / "short.pcd").string ()); }, "short.pcd", "truncated PCD ascii data");
+  // ascii data PCL would read wrongly (non-numbers as 0) or crash on (a header key after DATA, found by fuzzing)
+  const std::string head = "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+                           "POINTS 2\nDATA ascii\n";
+  const std::pair<const char*, const char*> bad[]
+      = {{"1 2 3\n4 x 6\n", "data line 2 value 'x' is not a number"},
+         {"1 2 3\n4 5\n", "data line 2 has 2 values, the fields need 3"},
+         {"1 2 3\n", "truncated PCD ascii data (1 of 2 points)"},
+         {"1 2 3\n4 5 6\n7 8 9\n", "more than POINTS (2) data lines"},
+         {"FIELDS\n1 2 3\n4 5 6\n", "the data starts with the header key FIELDS"},
+         {"\n  \n1 2 3\n4 5 6\n", "a line of blanks after the DATA line"}};
+  for (const auto& [body, problem] : bad) {
+    test::writeBytes (dir / "body.pcd", head + body);
+    test::expectIOError ([&] { loadPCD ((dir / "body.pcd").string ()); }, "body.pcd", problem);
+  }
+  test::writeBytes (dir / "body.pcd", head + "\n1 2 3\n\nnan nan nan\n");
+  const auto two = loadPCD ((dir / "body.pcd").string ());
+  ASSERT_EQ (two->size (), 2u);
+  EXPECT_EQ ((*two)[0].z, 3.f);
+  EXPECT_TRUE (std::isnan ((*two)[1].x));
   fs::remove_all (dir);
 }

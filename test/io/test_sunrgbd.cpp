@@ -34,8 +34,8 @@ realFrame ()
   return test::dataDir () / "sunrgbd" / "b3do_img_0063";
 }
 
-#define SKIP_WITHOUT_REAL_FRAME()                                                                                  \
-  if (!fs::exists (realFrame ()))                                                                                  \
+#define SKIP_WITHOUT_REAL_FRAME()                                                                                      \
+  if (!fs::exists (realFrame ()))                                                                                      \
   GTEST_SKIP () << "no test data at " << realFrame ()
 
 /** Copy the real frame into a temporary folder (to damage it). */
@@ -188,13 +188,14 @@ TEST (SUNRGBD, RealBookshelfAndChairBoxesContainTheirPoints)
   for (const auto& b : f.boxes) {
     if (b.label != classLabel ("bookshelf") && b.label != classLabel ("chair"))
       continue;
-    const auto inside = std::count_if (pts.begin (), pts.end (), [&] (const Eigen::Vector3f& p) { return b.contains (p); });
+    const auto inside
+        = std::count_if (pts.begin (), pts.end (), [&] (const Eigen::Vector3f& p) { return b.contains (p); });
     EXPECT_GT (inside, 1000) << b.name << " at " << b.centroid.transpose ();
     // the mirrored reading (z = +Y) would put the box elsewhere: far fewer points
     OrientedBox3D flipped = b;
     flipped.centroid.z () = -b.centroid.z ();
-    const auto inside_flipped =
-        std::count_if (pts.begin (), pts.end (), [&] (const Eigen::Vector3f& p) { return flipped.contains (p); });
+    const auto inside_flipped
+        = std::count_if (pts.begin (), pts.end (), [&] (const Eigen::Vector3f& p) { return flipped.contains (p); });
     EXPECT_LT (inside_flipped, inside) << b.name;
     ++checked;
   }
@@ -295,8 +296,8 @@ TEST (SUNRGBD, RoundTripIsExact)
     const RGBDFrame r = loadSUNRGBDFrame (folder.string ());
     EXPECT_EQ (r.name, f.name);
     ASSERT_EQ (r.depth.size (), f.depth.size ());
-    for (std::size_t i = 0; i < f.depth.size (); ++i)
-      ASSERT_EQ (std::lround (r.depth[i] * 1000.0), std::lround (f.depth[i] * 1000.0)) << "pixel " << i;
+    for (std::size_t i = 0; i < f.depth.size (); ++i) // whole millimetres: the same float bit for bit
+      ASSERT_EQ (r.depth[i], f.depth[i]) << "pixel " << i;
     EXPECT_EQ (r.camera.width, f.camera.width);
     EXPECT_EQ (r.camera.height, f.camera.height);
     EXPECT_LE ((r.camera.K () - f.camera.K ()).cwiseAbs ().maxCoeff (), 1e-6f);
@@ -309,6 +310,30 @@ TEST (SUNRGBD, RoundTripIsExact)
       expectBoxNear (r.boxes[i], f.boxes[i], 1e-6f);
     EXPECT_EQ (test::countTemporaries (dir), 0);
   }
+  fs::remove_all (dir);
+}
+
+TEST (SUNRGBD, RealFrameRoundTripKeepsTheStoredDepthBitForBit)
+{
+  SKIP_WITHOUT_REAL_FRAME ();
+  SUNRGBDReadOptions all;
+  all.max_depth = 100.f; // keep what the toolbox would ignore (> 8 m) too, so that every stored value comes back
+  const RGBDFrame f = loadSUNRGBDFrame (realFrame ().string (), all);
+  const fs::path dir = test::tempDir ("sunrt_real");
+  saveSUNRGBDFrame (f, (dir / f.name).string ());
+  const cv::Mat a = cv::imread ((realFrame () / "depth" / "img_0063_abs.png").string (), cv::IMREAD_UNCHANGED);
+  const cv::Mat b = cv::imread ((dir / f.name / "depth" / (f.name + ".png")).string (), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ (a.type (), CV_16UC1);
+  ASSERT_EQ (b.type (), CV_16UC1);
+  ASSERT_EQ (a.size (), b.size ());
+  EXPECT_EQ (cv::countNonZero (a != b), 0) << "stored uint16 depth differs";
+  const RGBDFrame r = loadSUNRGBDFrame ((dir / f.name).string (), all);
+  EXPECT_EQ (r.depth, f.depth);
+  EXPECT_LE ((r.camera.K () - f.camera.K ()).cwiseAbs ().maxCoeff (), 1e-6f);
+  EXPECT_LE ((r.camera.Rtilt - f.camera.Rtilt).cwiseAbs ().maxCoeff (), 1e-6f);
+  ASSERT_EQ (r.boxes.size (), f.boxes.size ());
+  for (std::size_t i = 0; i < f.boxes.size (); ++i)
+    expectBoxNear (r.boxes[i], f.boxes[i], 1e-6f);
   fs::remove_all (dir);
 }
 
@@ -354,9 +379,9 @@ TEST (SUNRGBD, PolygonAndBoxAreInverse)
   std::mt19937 rng (test::testSeed () + 2);
   std::uniform_real_distribution<float> U (-3.f, 3.f);
   for (int i = 0; i < 1000; ++i) {
-    OrientedBox3D b = OrientedBox3D::fromYaw (Eigen::Vector3f (U (rng), U (rng), U (rng)), U (rng),
-                                              Eigen::Vector3f (0.05f + std::abs (U (rng)), 0.05f + std::abs (U (rng)),
-                                                               0.05f + std::abs (U (rng))));
+    OrientedBox3D b = OrientedBox3D::fromYaw (
+        Eigen::Vector3f (U (rng), U (rng), U (rng)), U (rng),
+        Eigen::Vector3f (0.05f + std::abs (U (rng)), 0.05f + std::abs (U (rng)), 0.05f + std::abs (U (rng))));
     if (i % 2)
       b.basis.row (0) *= -1.f;
     double X[4], Z[4], y0, y1;
@@ -431,6 +456,34 @@ TEST (SUNRGBDBadInput, TruncatedColour)
   SUNRGBDReadOptions o;
   o.load_color = false;
   EXPECT_NO_THROW (loadSUNRGBDFrame (f.string (), o));
+  fs::remove_all (f.parent_path ());
+}
+
+TEST (SUNRGBDBadInput, DepthAndColourOfDifferentAspectRatios)
+{
+  SKIP_WITHOUT_REAL_FRAME ();
+  const fs::path f = copyRealFrame ("sunbad");
+  const fs::path c = f / "image" / "img_0063.jpg";
+  // 561x427 depth; a 640x480 colour cannot be registered to it by scaling
+  cv::imwrite (c.string (), cv::Mat (480, 640, CV_8UC3, cv::Scalar (1, 2, 3)));
+  test::expectIOError ([&] { loadSUNRGBDFrame (f.string ()); }, "img_0063.jpg", "colour is 640x480 but the depth");
+  test::expectIOError ([&] { loadSUNRGBDFrame (f.string ()); }, "img_0063_abs.png is 561x427", "different aspect");
+  // twice the depth's size (within a pixel) is registered
+  cv::imwrite (c.string (), cv::Mat (854, 1121, CV_8UC3, cv::Scalar (1, 2, 3)));
+  const RGBDFrame r = loadSUNRGBDFrame (f.string ());
+  EXPECT_EQ (r.color_width, 1121);
+  EXPECT_FALSE (r.colorRegistered ());
+  fs::remove_all (f.parent_path ());
+}
+
+TEST (SUNRGBDBadInput, ExtrinsicsFolderWithoutAFile)
+{
+  SKIP_WITHOUT_REAL_FRAME ();
+  const fs::path f = copyRealFrame ("sunbad");
+  fs::remove (f / "extrinsics" / "20140915210114.txt");
+  test::expectIOError ([&] { loadSUNRGBDFrame (f.string ()); }, "extrinsics", "no extrinsics file");
+  fs::remove_all (f / "extrinsics"); // no folder at all: identity tilt, as documented
+  EXPECT_TRUE (loadSUNRGBDFrame (f.string ()).camera.Rtilt.isIdentity ());
   fs::remove_all (f.parent_path ());
 }
 

@@ -2,14 +2,15 @@
  * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include "image_codec.h"
 #include <pcl/dss/common/error.h>
 #include <pcl/dss/io/atomic_file.h>
 #include <pcl/dss/io/image.h>
-#include "image_codec.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <cctype>
 #include <cmath>
 #include <cstring>
 
@@ -28,8 +29,100 @@ isPNG (const std::string& b)
 bool
 isJPEG (const std::string& b)
 {
-  return b.size () >= 3 && static_cast<unsigned char> (b[0]) == 0xFF && static_cast<unsigned char> (b[1]) == 0xD8 &&
-         static_cast<unsigned char> (b[2]) == 0xFF;
+  return b.size () >= 3 && static_cast<unsigned char> (b[0]) == 0xFF && static_cast<unsigned char> (b[1]) == 0xD8
+         && static_cast<unsigned char> (b[2]) == 0xFF;
+}
+bool
+isPNM (const std::string& b)
+{
+  return b.size () >= 2 && b[0] == 'P' && b[1] >= '1' && b[1] <= '6';
+}
+
+unsigned
+byteAt (const std::string& b, std::size_t i)
+{
+  return static_cast<unsigned char> (b[i]);
+}
+
+/** Width and height from a PNG's IHDR chunk (the first chunk); false if there is none. */
+bool
+pngSize (const std::string& b, long long& w, long long& h)
+{
+  if (b.size () < 24 || std::memcmp (b.data () + 12, "IHDR", 4) != 0)
+    return false;
+  auto be32 = [&] (std::size_t i) {
+    return (static_cast<long long> (byteAt (b, i)) << 24) | (byteAt (b, i + 1) << 16) | (byteAt (b, i + 2) << 8)
+           | byteAt (b, i + 3);
+  };
+  w = be32 (16);
+  h = be32 (20);
+  return true;
+}
+
+/** Width and height from a JPEG's first SOFn segment; false if none is found before the scan data. */
+bool
+jpegSize (const std::string& b, long long& w, long long& h)
+{
+  std::size_t i = 2;
+  while (i + 4 <= b.size ()) {
+    if (byteAt (b, i) != 0xFF)
+      return false;
+    const unsigned m = byteAt (b, i + 1);
+    if (m == 0xFF) { // fill byte
+      ++i;
+      continue;
+    }
+    if (m == 0xD8 || m == 0x01 || (m >= 0xD0 && m <= 0xD7)) { // markers without a length
+      i += 2;
+      continue;
+    }
+    const std::size_t len = (byteAt (b, i + 2) << 8) | byteAt (b, i + 3);
+    if (len < 2)
+      return false;
+    const bool sof = m >= 0xC0 && m <= 0xCF && m != 0xC4 && m != 0xC8 && m != 0xCC;
+    if (sof) {
+      if (i + 9 > b.size ())
+        return false;
+      h = (byteAt (b, i + 5) << 8) | byteAt (b, i + 6);
+      w = (byteAt (b, i + 7) << 8) | byteAt (b, i + 8);
+      return true;
+    }
+    if (m == 0xDA || m == 0xD9) // start of scan / end of image before any frame header
+      return false;
+    i += 2 + len;
+  }
+  return false;
+}
+
+/** Width and height from a PNM header (P1..P6: magic, width, height, '#' comments); false if malformed. */
+bool
+pnmSize (const std::string& b, long long& w, long long& h)
+{
+  std::size_t pos = 2;
+  long long v[2] = {0, 0};
+  for (long long& x : v) {
+    for (;;) {
+      while (pos < b.size () && std::isspace (byteAt (b, pos)))
+        ++pos;
+      if (pos < b.size () && b[pos] == '#') {
+        while (pos < b.size () && b[pos] != '\n' && b[pos] != '\r')
+          ++pos;
+        continue;
+      }
+      break;
+    }
+    if (pos >= b.size () || !std::isdigit (byteAt (b, pos)))
+      return false;
+    while (pos < b.size () && std::isdigit (byteAt (b, pos))) {
+      x = x * 10 + (b[pos] - '0');
+      if (x > (1LL << 31))
+        return false;
+      ++pos;
+    }
+  }
+  w = v[0];
+  h = v[1];
+  return true;
 }
 } // namespace
 
@@ -38,13 +131,16 @@ decodeImage (const std::string& buffer, const std::string& source, int flags)
 {
   if (buffer.empty ())
     throw IOError (source, "empty file");
+  // only the formats the datasets use (PNG, JPEG, PNM): OpenCV's other decoders are more attack surface than use
+  const bool png = isPNG (buffer), jpeg = !png && isJPEG (buffer), pnm = !png && !jpeg && isPNM (buffer);
+  if (!png && !jpeg && !pnm)
+    throw IOError (source, "cannot decode image (not a PNG, JPEG or PNM file)");
   // libpng and libjpeg are lenient with truncated files (libjpeg fills the rest with grey): check the end markers
-  if (isPNG (buffer)) {
+  if (png) {
     static const unsigned char iend[8] = {'I', 'E', 'N', 'D', 0xAE, 0x42, 0x60, 0x82};
     if (buffer.size () < 8 + 25 + 12 || std::memcmp (buffer.data () + buffer.size () - 8, iend, 8) != 0)
       throw IOError (source, "truncated PNG (no IEND chunk at the end)");
-  }
-  else if (isJPEG (buffer)) {
+  } else if (jpeg) {
     // EOI marker FF D9, possibly followed by a few padding bytes
     bool eoi = false;
     const std::size_t n = buffer.size ();
@@ -53,17 +149,29 @@ decodeImage (const std::string& buffer, const std::string& source, int flags)
     if (!eoi)
       throw IOError (source, "truncated JPEG (no end-of-image marker)");
   }
+  // the size from the header, before OpenCV allocates anything
+  long long w = -1, h = -1;
+  const bool sized = png ? pngSize (buffer, w, h) : jpeg ? jpegSize (buffer, w, h) : pnmSize (buffer, w, h);
+  if (!sized)
+    throw IOError (source, "cannot decode image (malformed image header)");
+  if (w <= 0 || h <= 0)
+    throw IOError (source, "empty image (" + std::to_string (w) + "x" + std::to_string (h) + " pixels)");
+  if (w * h > kMaxImagePixels)
+    throw IOError (source, "image of " + std::to_string (w) + "x" + std::to_string (h) + " pixels is too large (limit "
+                               + std::to_string (kMaxImagePixels) + " pixels)");
   cv::Mat img;
   try {
     const cv::Mat raw (1, static_cast<int> (buffer.size ()), CV_8UC1,
                        const_cast<char*> (buffer.data ())); // NOLINT: imdecode does not write
     img = cv::imdecode (raw, flags);
-  }
-  catch (const cv::Exception& e) {
+  } catch (const cv::Exception& e) {
     throw IOError (source, "cannot decode image: " + oneLine (e.err));
   }
   if (img.empty ())
     throw IOError (source, "cannot decode image (not an image, corrupt or unsupported format)");
+  if ((img.cols != w || img.rows != h) && (img.cols != h || img.rows != w)) // (EXIF orientation may transpose)
+    throw IOError (source, "cannot decode image (decoded " + std::to_string (img.cols) + "x" + std::to_string (img.rows)
+                               + " pixels, header says " + std::to_string (w) + "x" + std::to_string (h) + ")");
   return img;
 }
 
@@ -76,8 +184,7 @@ encodeImageFile (const std::string& path, const cv::Mat& image)
     bool ok = false;
     try {
       ok = cv::imwrite (tmp, image);
-    }
-    catch (const cv::Exception& e) {
+    } catch (const cv::Exception& e) {
       throw IOError (path, "cannot encode image: " + oneLine (e.err));
     }
     if (!ok)
@@ -108,23 +215,22 @@ encodeSUNRGBDDepth (float metres)
 
 namespace {
 cv::Mat
-readDepth16 (const std::string& path)
+decodeDepth16 (const std::string& buf, const std::string& source)
 {
-  const std::string buf = readFileToString (path);
-  cv::Mat img = detail::decodeImage (buf, path, cv::IMREAD_UNCHANGED);
+  cv::Mat img = detail::decodeImage (buf, source, cv::IMREAD_UNCHANGED);
   if (img.type () != CV_16UC1)
-    throw IOError (path, "not a 16-bit single-channel depth image (OpenCV type " + std::to_string (img.type ()) +
-                             ", " + std::to_string (img.channels ()) + " channel(s))");
+    throw IOError (source, "not a 16-bit single-channel depth image (OpenCV type " + std::to_string (img.type ()) + ", "
+                               + std::to_string (img.channels ()) + " channel(s))");
   return img;
 }
 } // namespace
 
 DepthImage
-loadDepthPNG (const std::string& path, float scale, float max_depth)
+decodeDepthPNG (const std::string& buffer, const std::string& source, float scale, float max_depth)
 {
   if (!(scale > 0.f) || !std::isfinite (scale))
-    throw InvalidInput ("[pcl::dss::loadDepthPNG] " + path + ": scale must be positive");
-  const cv::Mat img = readDepth16 (path);
+    throw InvalidInput ("[pcl::dss::decodeDepthPNG] " + source + ": scale must be positive");
+  const cv::Mat img = decodeDepth16 (buffer, source);
   DepthImage out;
   out.width = img.cols;
   out.height = img.rows;
@@ -142,9 +248,17 @@ loadDepthPNG (const std::string& path, float scale, float max_depth)
 }
 
 DepthImage
-loadSUNRGBDDepthPNG (const std::string& path, float max_depth)
+loadDepthPNG (const std::string& path, float scale, float max_depth)
 {
-  const cv::Mat img = readDepth16 (path);
+  if (!(scale > 0.f) || !std::isfinite (scale))
+    throw InvalidInput ("[pcl::dss::loadDepthPNG] " + path + ": scale must be positive");
+  return decodeDepthPNG (readFileToString (path), path, scale, max_depth);
+}
+
+DepthImage
+decodeSUNRGBDDepthPNG (const std::string& buffer, const std::string& source, float max_depth)
+{
+  const cv::Mat img = decodeDepth16 (buffer, source);
   DepthImage out;
   out.width = img.cols;
   out.height = img.rows;
@@ -158,14 +272,20 @@ loadSUNRGBDDepthPNG (const std::string& path, float max_depth)
   return out;
 }
 
+DepthImage
+loadSUNRGBDDepthPNG (const std::string& path, float max_depth)
+{
+  return decodeSUNRGBDDepthPNG (readFileToString (path), path, max_depth);
+}
+
 void
 saveSUNRGBDDepthPNG (const DepthImage& depth, const std::string& path)
 {
-  if (depth.width <= 0 || depth.height <= 0 ||
-      depth.data.size () != static_cast<std::size_t> (depth.width) * depth.height)
-    throw InvalidInput ("[pcl::dss::saveSUNRGBDDepthPNG] " + path + ": depth size " + std::to_string (depth.width) +
-                        "x" + std::to_string (depth.height) + " does not match its " +
-                        std::to_string (depth.data.size ()) + " values");
+  if (depth.width <= 0 || depth.height <= 0
+      || depth.data.size () != static_cast<std::size_t> (depth.width) * depth.height)
+    throw InvalidInput ("[pcl::dss::saveSUNRGBDDepthPNG] " + path + ": depth size " + std::to_string (depth.width) + "x"
+                        + std::to_string (depth.height) + " does not match its " + std::to_string (depth.data.size ())
+                        + " values");
   cv::Mat img (depth.height, depth.width, CV_16UC1);
   for (int v = 0; v < depth.height; ++v) {
     auto* row = img.ptr<std::uint16_t> (v);
@@ -179,8 +299,13 @@ saveSUNRGBDDepthPNG (const DepthImage& depth, const std::string& path)
 ColorImage
 loadColorImage (const std::string& path)
 {
-  const std::string buf = readFileToString (path);
-  const cv::Mat bgr = detail::decodeImage (buf, path, cv::IMREAD_COLOR);
+  return decodeColorImage (readFileToString (path), path);
+}
+
+ColorImage
+decodeColorImage (const std::string& buf, const std::string& source)
+{
+  const cv::Mat bgr = detail::decodeImage (buf, source, cv::IMREAD_COLOR);
   ColorImage out;
   out.width = bgr.cols;
   out.height = bgr.rows;
@@ -193,11 +318,11 @@ loadColorImage (const std::string& path)
 void
 saveColorImage (const ColorImage& image, const std::string& path)
 {
-  if (image.width <= 0 || image.height <= 0 ||
-      image.rgb.size () != static_cast<std::size_t> (image.width) * image.height * 3)
-    throw InvalidInput ("[pcl::dss::saveColorImage] " + path + ": colour size " + std::to_string (image.width) +
-                        "x" + std::to_string (image.height) + " does not match its " +
-                        std::to_string (image.rgb.size ()) + " bytes");
+  if (image.width <= 0 || image.height <= 0
+      || image.rgb.size () != static_cast<std::size_t> (image.width) * image.height * 3)
+    throw InvalidInput ("[pcl::dss::saveColorImage] " + path + ": colour size " + std::to_string (image.width) + "x"
+                        + std::to_string (image.height) + " does not match its " + std::to_string (image.rgb.size ())
+                        + " bytes");
   const cv::Mat rgb (image.height, image.width, CV_8UC3, const_cast<std::uint8_t*> (image.rgb.data ()));
   cv::Mat bgr;
   cv::cvtColor (rgb, bgr, cv::COLOR_RGB2BGR);

@@ -13,6 +13,7 @@
 #include <pcl/io/pcd_io.h>
 
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -69,17 +70,17 @@ pgmField (const std::string& b, std::size_t& pos, const std::string& source, con
 bool
 hasIntrinsics (const CameraModel& c)
 {
-  return std::isfinite (c.fx) && std::isfinite (c.fy) && std::isfinite (c.cx) && std::isfinite (c.cy) && c.fx > 0.f &&
-         c.fy > 0.f && c.Rtilt.allFinite ();
+  return std::isfinite (c.fx) && std::isfinite (c.fy) && std::isfinite (c.cx) && std::isfinite (c.cy) && c.fx > 0.f
+         && c.fy > 0.f && c.Rtilt.allFinite ();
 }
 
 void
 checkSameSize (const DepthImage& d, const ColorImage& c, const std::string& depth_path, const std::string& color_path)
 {
   if (d.width != c.width || d.height != c.height)
-    throw IOError (color_path, "colour is " + std::to_string (c.width) + "x" + std::to_string (c.height) +
-                                   " but the depth " + depth_path + " is " + std::to_string (d.width) + "x" +
-                                   std::to_string (d.height) + " (the pair must have one size)");
+    throw IOError (color_path, "colour is " + std::to_string (c.width) + "x" + std::to_string (c.height)
+                                   + " but the depth " + depth_path + " is " + std::to_string (d.width) + "x"
+                                   + std::to_string (d.height) + " (the pair must have one size)");
 }
 
 RGBDFrame
@@ -95,6 +96,110 @@ makeFrame (DepthImage&& d, ColorImage&& c, const CameraModel& camera, const std:
   f.color_height = c.height;
   f.rgb = std::move (c.rgb);
   return f;
+}
+
+/** PCL's tokens of a PCD line (split at blanks, tabs and CRs, empty tokens dropped). */
+std::vector<std::string>
+pcdTokens (const std::string& b, std::size_t begin, std::size_t end)
+{
+  std::vector<std::string> tok;
+  for (std::size_t i = begin; i < end;) {
+    while (i < end && (b[i] == ' ' || b[i] == '\t' || b[i] == '\r'))
+      ++i;
+    std::size_t j = i;
+    while (j < end && b[j] != ' ' && b[j] != '\t' && b[j] != '\r')
+      ++j;
+    if (j > i)
+      tok.push_back (b.substr (i, j - i));
+    i = j;
+  }
+  return tok;
+}
+
+/** One ascii value of a field of type \a type ('F': a number or nan; 'I': an integer; 'U': a non-negative one). */
+bool
+pcdAsciiValue (const std::string& t, char type)
+{
+  const char* b = t.data ();
+  const char* e = b + t.size ();
+  if (type == 'F') {
+    double v = 0.0;
+    const auto r = std::from_chars (b, e, v);
+    return r.ec == std::errc () && r.ptr == e;
+  }
+  if (type == 'I') {
+    long long v = 0;
+    const auto r = std::from_chars (b, e, v);
+    return r.ec == std::errc () && r.ptr == e;
+  }
+  unsigned long long v = 0;
+  const auto r = std::from_chars (b, e, v);
+  return r.ec == std::errc () && r.ptr == e;
+}
+
+/** What PCL 1.13 does with the bytes after the DATA line, checked before it does it: its header loop reads on after
+ * DATA, skipping empty and '#' lines and taking a line that starts with a header key as more header (a bare
+ * "FIELDS" there makes it crash), and it segfaults on a line of blanks. Ascii data must also be POINTS lines of
+ * numbers, one per field element (PCL reads non-numbers silently as 0). */
+void
+checkPCDDataSection (const std::string& b, const PCDHeaderInfo& h, const std::string& source)
+{
+  static const char* const keys[]
+      = {"VERSION", "FIELDS", "COLUMNS", "SIZE", "TYPE", "COUNT", "WIDTH", "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+  for (std::size_t p = h.header_bytes; p < b.size ();) {
+    std::size_t e = b.find ('\n', p);
+    if (e == std::string::npos)
+      e = b.size ();
+    if (e == p) { // empty line: PCL reads the next one
+      p = e + 1;
+      continue;
+    }
+    const std::vector<std::string> tok = pcdTokens (b, p, std::min (e, p + 4096));
+    if (tok.empty () && b.find_first_not_of (" \t\r", p) >= e)
+      throw IOError (source, "malformed PCD: a line of blanks after the DATA line (PCL cannot read it)");
+    if (!tok.empty () && tok[0][0] == '#') { // a comment to PCL
+      p = e + 1;
+      continue;
+    }
+    for (const char* k : keys)
+      if (!tok.empty () && tok[0].compare (0, std::strlen (k), k) == 0)
+        throw IOError (source, std::string ("malformed PCD: the data starts with the header key ") + k);
+    break;
+  }
+  if (h.data != "ascii")
+    return;
+  std::size_t per_line = 0;
+  std::vector<char> type_of; // the type of each value on a line
+  for (std::size_t i = 0; i < h.fields.size (); ++i) {
+    per_line += static_cast<std::size_t> (h.counts[i]);
+    type_of.insert (type_of.end (), static_cast<std::size_t> (h.counts[i]), h.types[i]);
+  }
+  std::size_t lines = 0, line_no = 0;
+  for (std::size_t p = h.header_bytes; p < b.size ();) {
+    std::size_t e = b.find ('\n', p);
+    if (e == std::string::npos)
+      e = b.size ();
+    ++line_no;
+    if (e > p) {
+      const std::vector<std::string> tok = pcdTokens (b, p, e);
+      if (tok.size () != per_line)
+        throw IOError (source, "malformed PCD ascii data: data line " + std::to_string (line_no) + " has "
+                                   + std::to_string (tok.size ()) + " values, the fields need "
+                                   + std::to_string (per_line));
+      for (std::size_t k = 0; k < tok.size (); ++k)
+        if (!pcdAsciiValue (tok[k], type_of[k]))
+          throw IOError (source, "malformed PCD ascii data: data line " + std::to_string (line_no) + " value '"
+                                     + detail::oneLine (tok[k].substr (0, 24)) + "' is not a number of type "
+                                     + type_of[k]);
+      if (++lines > h.points)
+        throw IOError (source,
+                       "malformed PCD ascii data: more than POINTS (" + std::to_string (h.points) + ") data lines");
+    }
+    p = e + 1;
+  }
+  if (lines < h.points)
+    throw IOError (source, "truncated PCD ascii data (" + std::to_string (lines) + " of " + std::to_string (h.points)
+                               + " points)");
 }
 
 } // namespace
@@ -123,8 +228,8 @@ parseNYUDepthPGM (const std::string& b, const std::string& source)
   ++pos; // exactly one whitespace character before the raster
   const std::size_t need = static_cast<std::size_t> (w) * h * 2;
   if (b.size () - pos < need)
-    throw IOError (source, "truncated PGM data (" + std::to_string (b.size () - pos) + " of " +
-                               std::to_string (need) + " bytes)");
+    throw IOError (source, "truncated PGM data (" + std::to_string (b.size () - pos) + " of " + std::to_string (need)
+                               + " bytes)");
   DepthImage out;
   out.width = static_cast<int> (w);
   out.height = static_cast<int> (h);
@@ -162,8 +267,8 @@ loadNYUFrame (const std::string& depth_path, const std::string& color_path, cons
   if (!hasIntrinsics (cam)) {
     cam = nyuDepthCamera ();
     if (cam.width != d.width || cam.height != d.height)
-      throw IOError (depth_path, "depth is " + std::to_string (d.width) + "x" + std::to_string (d.height) +
-                                     "; NYU's default intrinsics are for 640x480 (pass a CameraModel)");
+      throw IOError (depth_path, "depth is " + std::to_string (d.width) + "x" + std::to_string (d.height)
+                                     + "; NYU's default intrinsics are for 640x480 (pass a CameraModel)");
   }
   return makeFrame (std::move (d), std::move (c), cam, std::filesystem::path (depth_path).stem ().string ());
 }
@@ -193,8 +298,8 @@ parsePCDHeader (const std::string& b, const std::string& source)
   auto toSize = [&] (const std::string& tok, const char* key) {
     std::size_t v = 0;
     if (tok.empty () || tok.size () > 10 || tok.find_first_not_of ("0123456789") != std::string::npos)
-      throw IOError (source, std::string ("malformed PCD header: ") + key + " value '" + tok.substr (0, 16) +
-                                 "' is not a non-negative integer");
+      throw IOError (source, std::string ("malformed PCD header: ") + key + " value '" + tok.substr (0, 16)
+                                 + "' is not a non-negative integer");
     v = std::stoull (tok);
     return v;
   };
@@ -208,6 +313,7 @@ parsePCDHeader (const std::string& b, const std::string& source)
       eol = b.size ();
     std::string line = b.substr (pos, eol - pos);
     pos = std::min (b.size (), eol + 1);
+    const bool raw_empty = line.empty (); // before a CR is dropped: PCL skips only truly empty lines
     if (!line.empty () && line.back () == '\r')
       line.pop_back ();
     std::vector<std::string> tok;
@@ -221,6 +327,10 @@ parsePCDHeader (const std::string& b, const std::string& source)
         tok.push_back (line.substr (i, j - i));
       i = j;
     }
+    if (tok.empty () && !raw_empty)
+      // PCL 1.13's header reader dereferences the first token of a line of blanks (a segfault): refuse it here
+      throw IOError (source, "malformed PCD header: line " + std::to_string (lines)
+                                 + " holds only blanks (PCL cannot read it)");
     if (tok.empty () || tok[0][0] == '#')
       continue;
     const std::string key = tok[0];
@@ -232,8 +342,7 @@ parsePCDHeader (const std::string& b, const std::string& source)
     if (key == "FIELDS" || key == "COLUMNS") {
       h.fields = val;
       have_fields = true;
-    }
-    else if (key == "SIZE") {
+    } else if (key == "SIZE") {
       h.sizes.clear ();
       for (const auto& v : val) {
         const std::size_t s = toSize (v, "SIZE");
@@ -242,8 +351,7 @@ parsePCDHeader (const std::string& b, const std::string& source)
         h.sizes.push_back (static_cast<int> (s));
       }
       have_size = true;
-    }
-    else if (key == "TYPE") {
+    } else if (key == "TYPE") {
       h.types.clear ();
       for (const auto& v : val) {
         if (v.size () != 1 || (v[0] != 'I' && v[0] != 'U' && v[0] != 'F'))
@@ -251,8 +359,7 @@ parsePCDHeader (const std::string& b, const std::string& source)
         h.types.push_back (v[0]);
       }
       have_type = true;
-    }
-    else if (key == "COUNT") {
+    } else if (key == "COUNT") {
       h.counts.clear ();
       for (const auto& v : val) {
         const std::size_t c = toSize (v, "COUNT");
@@ -261,29 +368,25 @@ parsePCDHeader (const std::string& b, const std::string& source)
         h.counts.push_back (static_cast<int> (c));
       }
       have_count = true;
-    }
-    else if (key == "WIDTH" || key == "HEIGHT" || key == "POINTS") {
+    } else if (key == "WIDTH" || key == "HEIGHT" || key == "POINTS") {
       if (val.size () != 1)
         throw IOError (source, "malformed PCD header: " + key + " needs one value");
       const std::size_t v = toSize (val[0], key.c_str ());
       if (key == "WIDTH") {
         h.width = v;
         have_width = true;
-      }
-      else if (key == "HEIGHT")
+      } else if (key == "HEIGHT")
         h.height = v;
       else {
         h.points = v;
         have_points = true;
       }
-    }
-    else if (key == "DATA") {
+    } else if (key == "DATA") {
       if (val.size () != 1 || (val[0] != "ascii" && val[0] != "binary" && val[0] != "binary_compressed"))
         throw IOError (source, "malformed PCD header: DATA must be ascii, binary or binary_compressed");
       h.data = val[0];
       break;
-    }
-    else
+    } else
       throw IOError (source, "malformed PCD header: unknown key '" + key.substr (0, 24) + "'");
   }
   h.header_bytes = pos;
@@ -293,13 +396,13 @@ parsePCDHeader (const std::string& b, const std::string& source)
     throw IOError (source, "malformed PCD header: no SIZE or TYPE");
   if (!have_count)
     h.counts.assign (h.fields.size (), 1);
-  if (h.sizes.size () != h.fields.size () || h.types.size () != h.fields.size () ||
-      h.counts.size () != h.fields.size ())
+  if (h.sizes.size () != h.fields.size () || h.types.size () != h.fields.size ()
+      || h.counts.size () != h.fields.size ())
     throw IOError (source, "malformed PCD header: FIELDS, SIZE, TYPE and COUNT have different lengths");
   for (std::size_t i = 0; i < h.fields.size (); ++i)
     if (h.types[i] == 'F' && h.sizes[i] != 4 && h.sizes[i] != 8)
-      throw IOError (source, "malformed PCD header: float field " + h.fields[i].substr (0, 24) + " of size " +
-                                 std::to_string (h.sizes[i]));
+      throw IOError (source, "malformed PCD header: float field " + h.fields[i].substr (0, 24) + " of size "
+                                 + std::to_string (h.sizes[i]));
   if (!have_width)
     throw IOError (source, "malformed PCD header: no WIDTH");
   if (h.width > 100000000u || h.height > 100000000u)
@@ -307,8 +410,8 @@ parsePCDHeader (const std::string& b, const std::string& source)
   if (!have_points)
     h.points = h.width * h.height;
   if (h.width * h.height != h.points)
-    throw IOError (source, "malformed PCD header: WIDTH x HEIGHT (" + std::to_string (h.width) + " x " +
-                               std::to_string (h.height) + ") != POINTS (" + std::to_string (h.points) + ")");
+    throw IOError (source, "malformed PCD header: WIDTH x HEIGHT (" + std::to_string (h.width) + " x "
+                               + std::to_string (h.height) + ") != POINTS (" + std::to_string (h.points) + ")");
   if (h.points > 100000000u)
     throw IOError (source, "malformed PCD header: too many points");
   if (h.points == 0)
@@ -318,8 +421,9 @@ parsePCDHeader (const std::string& b, const std::string& source)
   const std::size_t need = h.points * h.point_bytes;
   const std::size_t have = b.size () - h.header_bytes;
   if (h.data == "binary" && have < need)
-    throw IOError (source, "truncated PCD binary data (" + std::to_string (have) + " of " + std::to_string (need) +
-                               " bytes)");
+    throw IOError (source,
+                   "truncated PCD binary data (" + std::to_string (have) + " of " + std::to_string (need) + " bytes)");
+  checkPCDDataSection (b, h, source);
   if (h.data == "binary_compressed") {
     if (have < 8)
       throw IOError (source, "truncated PCD binary_compressed data (no size words)");
@@ -327,11 +431,11 @@ parsePCDHeader (const std::string& b, const std::string& source)
     std::memcpy (&csize, b.data () + h.header_bytes, 4);
     std::memcpy (&usize, b.data () + h.header_bytes + 4, 4);
     if (usize != need)
-      throw IOError (source, "malformed PCD binary_compressed data (uncompressed size " + std::to_string (usize) +
-                                 ", header says " + std::to_string (need) + ")");
+      throw IOError (source, "malformed PCD binary_compressed data (uncompressed size " + std::to_string (usize)
+                                 + ", header says " + std::to_string (need) + ")");
     if (csize == 0 || have - 8 < csize)
-      throw IOError (source, "truncated PCD binary_compressed data (" + std::to_string (have - 8) + " of " +
-                                 std::to_string (csize) + " bytes)");
+      throw IOError (source, "truncated PCD binary_compressed data (" + std::to_string (have - 8) + " of "
+                                 + std::to_string (csize) + " bytes)");
   }
   return h;
 }
@@ -340,18 +444,23 @@ pcl::PointCloud<pcl::PointXYZRGB>::Ptr
 loadPCD (const std::string& path)
 {
   // validate first: PCL 1.13's PCDReader crashes on some malformed files
-  parsePCDHeader (readFileToString (path), path);
+  const PCDHeaderInfo header = parsePCDHeader (readFileToString (path), path);
   pcl::PCLPointCloud2 blob;
   pcl::PCDReader reader;
   int res = -1;
   try {
     res = reader.read (path, blob);
-  }
-  catch (const std::exception& e) {
+  } catch (const std::exception& e) {
     throw IOError (path, "malformed PCD: " + detail::oneLine (e.what ()));
   }
   if (res < 0)
     throw IOError (path, "malformed PCD (PCL's reader failed, code " + std::to_string (res) + ")");
+  // PCL must have read the header as we did (else its cloud is not the file's)
+  if (blob.width != header.width || blob.height != header.height
+      || static_cast<std::size_t> (blob.width) * blob.height == 0)
+    throw IOError (path, "malformed PCD (PCL read " + std::to_string (blob.width) + "x" + std::to_string (blob.height)
+                             + " points, the header says " + std::to_string (header.width) + "x"
+                             + std::to_string (header.height) + ")");
   bool has_x = false, has_y = false, has_z = false, has_rgb = false;
   for (const auto& f : blob.fields) {
     has_x |= f.name == "x";

@@ -145,8 +145,8 @@ parseSUNRGBDIntrinsics (const std::string& text, const std::string& source)
   if (!K.allFinite ())
     throw IOError (source, "value out of float range");
   if (!(K (0, 0) > 0.f) || !(K (1, 1) > 0.f))
-    throw IOError (source, "focal lengths must be positive (fx = " + fmtFloat (K (0, 0)) +
-                               ", fy = " + fmtFloat (K (1, 1)) + ")");
+    throw IOError (source, "focal lengths must be positive (fx = " + fmtFloat (K (0, 0))
+                               + ", fy = " + fmtFloat (K (1, 1)) + ")");
   if (K (1, 0) != 0.f || K (2, 0) != 0.f || K (2, 1) != 0.f || std::abs (K (2, 2) - 1.f) > 1e-6f)
     throw IOError (source, "not an intrinsics matrix [fx 0 cx; 0 fy cy; 0 0 1]");
   return K;
@@ -229,8 +229,7 @@ parseSUNRGBDAnnotation (const std::string& text, const std::string& source)
   json doc;
   try {
     doc = json::parse (text);
-  }
-  catch (const json::exception& e) {
+  } catch (const json::exception& e) {
     throw IOError (source, "malformed JSON: " + detail::oneLine (e.what ()));
   }
   if (!doc.is_object ())
@@ -274,8 +273,8 @@ parseSUNRGBDAnnotation (const std::string& text, const std::string& source)
     if (xit == poly.end () || zit == poly.end () || !xit->is_array () || !zit->is_array ())
       throw IOError (source, where + " (" + name + "): polygon needs arrays \"X\" and \"Z\"");
     if (xit->size () < 4 || zit->size () < 4 || xit->size () != zit->size ())
-      throw IOError (source, where + " (" + name + "): polygon needs 4 corners in \"X\" and \"Z\" (found " +
-                                 std::to_string (xit->size ()) + " and " + std::to_string (zit->size ()) + ")");
+      throw IOError (source, where + " (" + name + "): polygon needs 4 corners in \"X\" and \"Z\" (found "
+                                 + std::to_string (xit->size ()) + " and " + std::to_string (zit->size ()) + ")");
     if (y0 == poly.end () || y1 == poly.end ())
       throw IOError (source, where + " (" + name + "): polygon needs \"Ymin\" and \"Ymax\"");
     float X[4], Z[4];
@@ -288,8 +287,7 @@ parseSUNRGBDAnnotation (const std::string& text, const std::string& source)
     OrientedBox3D box;
     try {
       box = boxFromSUNRGBDPolygon (X, Z, ymin, ymax);
-    }
-    catch (const InvalidInput& e) {
+    } catch (const InvalidInput& e) {
       throw IOError (source, where + " (" + name + "): " + e.what ());
     }
     if (!box.isValid ())
@@ -307,8 +305,8 @@ formatSUNRGBDAnnotation (const OrientedBox3DVector& boxes, const std::string& fr
   json objects = json::array ();
   for (const OrientedBox3D& b : boxes) {
     if (!b.isValid ())
-      throw InvalidInput ("[pcl::dss::formatSUNRGBDAnnotation] frame " + frame_name +
-                          ": invalid box (non-finite values, negative size or non-orthonormal basis)");
+      throw InvalidInput ("[pcl::dss::formatSUNRGBDAnnotation] frame " + frame_name
+                          + ": invalid box (non-finite values, negative size or non-orthonormal basis)");
     double X[4], Z[4], ymin, ymax;
     sunrgbdPolygonFromBox (b, X, Z, ymin, ymax);
     std::string name = b.name;
@@ -323,8 +321,11 @@ formatSUNRGBDAnnotation (const OrientedBox3DVector& boxes, const std::string& fr
                  {"rectangle", true}};
     objects.push_back ({{"name", name}, {"polygon", json::array ({poly})}});
   }
-  json doc = {{"name", frame_name}, {"frames", json::array ({json::object ()})}, {"objects", objects},
-              {"extrinsics", "00000000000000.txt"}, {"generator", "pcl_dss"}};
+  json doc = {{"name", frame_name},
+              {"frames", json::array ({json::object ()})},
+              {"objects", objects},
+              {"extrinsics", "00000000000000.txt"},
+              {"generator", "pcl_dss"}};
   return doc.dump (1) + "\n";
 }
 
@@ -374,6 +375,16 @@ loadSUNRGBDFrame (const std::string& folder_in, const SUNRGBDReadOptions& option
     const std::vector<fs::path> imgs = filesWithExt (folder / "image", {".jpg", ".jpeg", ".png"});
     if (!imgs.empty ()) {
       ColorImage c = loadColorImage (imgs.front ().string ());
+      // another resolution is registered by scaling pixel coordinates; that needs the same field of view, i.e. the
+      // same aspect ratio (within a pixel of rounding)
+      const int dw = frame.camera.width, dh = frame.camera.height;
+      if ((c.width != dw || c.height != dh)
+          && std::abs (static_cast<double> (c.width) * dh - static_cast<double> (c.height) * dw)
+                 > static_cast<double> (std::max (dw, dh)) * std::max (1.0, double (c.width) / dw))
+        throw IOError (imgs.front ().string (),
+                       "colour is " + std::to_string (c.width) + "x" + std::to_string (c.height) + " but the depth "
+                           + depths.front ().string () + " is " + std::to_string (dw) + "x" + std::to_string (dh)
+                           + " (different aspect ratio: colour and depth cannot be registered)");
       frame.color_width = c.width;
       frame.color_height = c.height;
       frame.rgb = std::move (c.rgb);
@@ -404,13 +415,13 @@ saveSUNRGBDFrame (const RGBDFrame& frame, const std::string& folder_in, const SU
   if (!cam.isValid ())
     throw InvalidInput (where + "invalid camera model (focal lengths, size or Rtilt)");
   if (frame.depth.size () != static_cast<std::size_t> (cam.width) * cam.height)
-    throw InvalidInput (where + "depth has " + std::to_string (frame.depth.size ()) + " values, camera is " +
-                        std::to_string (cam.width) + "x" + std::to_string (cam.height));
-  if (!frame.rgb.empty () && (frame.color_width <= 0 || frame.color_height <= 0 ||
-                              frame.rgb.size () != static_cast<std::size_t> (frame.color_width) *
-                                                       frame.color_height * 3))
-    throw InvalidInput (where + "rgb has " + std::to_string (frame.rgb.size ()) + " bytes, colour size is " +
-                        std::to_string (frame.color_width) + "x" + std::to_string (frame.color_height));
+    throw InvalidInput (where + "depth has " + std::to_string (frame.depth.size ()) + " values, camera is "
+                        + std::to_string (cam.width) + "x" + std::to_string (cam.height));
+  if (!frame.rgb.empty ()
+      && (frame.color_width <= 0 || frame.color_height <= 0
+          || frame.rgb.size () != static_cast<std::size_t> (frame.color_width) * frame.color_height * 3))
+    throw InvalidInput (where + "rgb has " + std::to_string (frame.rgb.size ()) + " bytes, colour size is "
+                        + std::to_string (frame.color_width) + "x" + std::to_string (frame.color_height));
   const Eigen::Matrix3f& R = cam.Rtilt;
   if ((R * R.transpose () - Eigen::Matrix3f::Identity ()).cwiseAbs ().maxCoeff () > 1e-3f)
     throw InvalidInput (where + "Rtilt is not a rotation");
@@ -440,8 +451,7 @@ saveSUNRGBDFrame (const RGBDFrame& frame, const std::string& folder_in, const SU
     d.data = frame.depth;
     saveSUNRGBDDepthPNG (d, (tmp / "depth" / (name + ".png")).string ());
     if (!frame.rgb.empty ()) {
-      const cv::Mat rgb (frame.color_height, frame.color_width, CV_8UC3,
-                         const_cast<std::uint8_t*> (frame.rgb.data ()));
+      const cv::Mat rgb (frame.color_height, frame.color_width, CV_8UC3, const_cast<std::uint8_t*> (frame.rgb.data ()));
       cv::Mat bgr;
       cv::cvtColor (rgb, bgr, cv::COLOR_RGB2BGR);
       const fs::path ipath = tmp / "image" / (name + (options.color_png ? ".png" : ".jpg"));

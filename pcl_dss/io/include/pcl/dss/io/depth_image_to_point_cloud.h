@@ -24,7 +24,8 @@ namespace dss {
  * maximum depth) and is_dense = false. Points are in the camera frame (x right, y down, z forward) or the upright
  * frame (Rtilt applied; see DESIGN.md). Colour of another resolution than the depth is registered by scaling pixel
  * coordinates (nearest colour pixel of ((u + 0.5) * cw / w, (v + 0.5) * ch / h)). The core is
- * pcl::dss::depthToPoints. For point types without colour (PointXYZ) the colour is ignored.
+ * pcl::dss::depthToPoints (the same floats, computed in one pass). For point types without colour (PointXYZ) the colour
+ * is ignored.
  *
  * \code
  * pcl::dss::DepthImageToPointCloud<pcl::PointXYZRGB> d2c;
@@ -34,8 +35,7 @@ namespace dss {
  * d2c.compute (cloud);
  * \endcode
  */
-template <typename PointT>
-class DepthImageToPointCloud
+template <typename PointT> class DepthImageToPointCloud
 {
 public:
   using Ptr = std::shared_ptr<DepthImageToPointCloud<PointT>>;
@@ -127,7 +127,8 @@ private:
   std::uint8_t default_rgb_[3] = {255, 255, 255};
   bool depth_size_mismatch_ = false; ///< setInputFrame got a frame whose depth size disagrees with its camera
   bool color_size_mismatch_ = false; ///< setInputFrame got a frame whose rgb size disagrees with its colour size
-  std::vector<float> xyz_; ///< scratch: 3 floats per pixel
+  std::vector<int> col_u_;           ///< scratch: byte offset of each column's colour pixel in a colour row
+  std::vector<float> x_factor_;      ///< scratch: (u + pixel_offset - cx) / fx per column
 };
 
 /** \brief Convenience: the organised XYZRGB cloud of \a frame in \a point_frame (max depth 8 m). */

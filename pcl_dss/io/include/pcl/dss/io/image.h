@@ -42,6 +42,25 @@ decodeSUNRGBDDepth (std::uint16_t stored, float max_depth = 8.f);
 std::uint16_t
 encodeSUNRGBDDepth (float metres);
 
+/** \brief Decode a 16-bit single-channel PNG held in \a buffer as depth: metres = value / \a scale; 0 stays missing,
+ * values beyond \a max_depth become missing. The buffer-level core of \ref loadDepthPNG (fuzzed); \a source names it
+ * in error messages. \throws IOError (empty, not a PNG, truncated, garbage, not 16-bit single channel, too large). */
+DepthImage
+decodeDepthPNG (const std::string& buffer, const std::string& source, float scale, float max_depth = 1e30f);
+
+/** \brief Decode a SUN RGB-D depth PNG held in \a buffer (3-bit rotation, mm, > \a max_depth ignored); the core of
+ * \ref loadSUNRGBDDepthPNG. \throws IOError naming \a source. */
+DepthImage
+decodeSUNRGBDDepthPNG (const std::string& buffer, const std::string& source, float max_depth = 8.f);
+
+/** \brief Decode a colour image held in \a buffer (JPEG, PNG, PPM ...; grey is expanded to RGB); the core of
+ * \ref loadColorImage. \throws IOError naming \a source (empty, undecodable, truncated, too large). */
+ColorImage
+decodeColorImage (const std::string& buffer, const std::string& source);
+
+/** \brief Images with more pixels than this (width x height) are rejected before decoding (a 16k x 16k frame). */
+constexpr long long kMaxImagePixels = 16384LL * 16384LL;
+
 /** \brief Load a 16-bit single-channel PNG as depth: metres = value / \a scale (TUM: 5000, mm PNGs: 1000); 0 stays
  * missing, values beyond \a max_depth become missing. Throws IOError (missing file, not a PNG, truncated, not
  * 16-bit single channel). */

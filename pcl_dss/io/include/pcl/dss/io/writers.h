@@ -21,14 +21,14 @@ namespace pcl {
 namespace dss {
 
 // ----------------------------------------------------------------------------------------------------------------
-// Detections / proposals as JSON (schema: docs/detections_json.md). All writers are atomic (temp file + rename).
+// Detections / proposals as JSON (schema: docs/io.md). All writers are atomic (temp file + rename).
 
 /** \brief The content of a detections JSON file. */
 struct DetectionsFile
 {
-  std::string frame;          ///< frame name
+  std::string frame;               ///< frame name
   std::string kind = "detections"; ///< "detections", "proposals" or "ground_truth"
-  OrientedBox3DVector boxes;  ///< boxes in the upright frame
+  OrientedBox3DVector boxes;       ///< boxes in the upright frame
 };
 
 /** \brief Write \a boxes of frame \a frame_name as JSON to \a path (atomic). \a kind: "detections",
@@ -87,12 +87,12 @@ writeBoxesPLY (const std::string& path, const OrientedBox3DVector& boxes);
 /** \brief Options of the pictures. */
 struct RenderOptions
 {
-  int thickness = 2;               ///< line width in pixels
-  bool draw_labels = true;         ///< class name (+ score) next to each box
-  float min_score = -1e30f;        ///< boxes below this score are not drawn
+  int thickness = 2;        ///< line width in pixels
+  bool draw_labels = true;  ///< class name (+ score) next to each box
+  float min_score = -1e30f; ///< boxes below this score are not drawn
   // bird's-eye only
-  float pixels_per_metre = 100.f;  ///< scale of the bird's-eye view
-  Eigen::Vector2f xy_min = Eigen::Vector2f (-2.6f, 0.4f);  ///< upright-frame window (m), DSS scene volume
+  float pixels_per_metre = 100.f;                         ///< scale of the bird's-eye view
+  Eigen::Vector2f xy_min = Eigen::Vector2f (-2.6f, 0.4f); ///< upright-frame window (m), DSS scene volume
   Eigen::Vector2f xy_max = Eigen::Vector2f (2.6f, 5.6f);
 };
 

@@ -7,7 +7,6 @@
 #include <pcl/dss/common/error.h>
 #include <pcl/dss/io/depth_image_to_point_cloud.h>
 
-
 #include <algorithm>
 #include <limits>
 #include <string>
@@ -27,8 +26,7 @@ DepthImageToPointCloud<PointT>::setInputFrame (const RGBDFrame& frame)
     setColorImage (frame.rgb.data (), frame.color_width, frame.color_height);
     if (frame.rgb.size () != static_cast<std::size_t> (frame.color_width) * frame.color_height * 3)
       color_size_mismatch_ = true;
-  }
-  else
+  } else
     setColorImage (nullptr, 0, 0);
 }
 
@@ -74,44 +72,65 @@ DepthImageToPointCloud<PointT>::compute (PointCloud& out)
     throw InvalidInput (where + "invalid camera model (set one with setCameraModel or setInputFrame)");
 
   const std::size_t n = static_cast<std::size_t> (width_) * height_;
-  xyz_.resize (3 * n);
-  const std::size_t valid = depthToPoints (depth_, cam, output_frame_, xyz_.data (), max_depth_);
-
-  out.resize (n);
+  if (out.size () != n)
+    out.resize (n);
   out.width = static_cast<std::uint32_t> (width_);
   out.height = static_cast<std::uint32_t> (height_);
   out.is_dense = false;
 
   // colour lookup: nearest colour pixel of the scaled pixel centre
-  std::vector<int> col_u, col_v;
   const bool has_rgb = rgb_ != nullptr;
+  col_u_.clear ();
   if (has_rgb) {
-    col_u.resize (width_);
-    col_v.resize (height_);
-    const double sx = double (color_width_) / width_, sy = double (color_height_) / height_;
+    col_u_.resize (width_);
+    const double sx = double (color_width_) / width_;
     for (int u = 0; u < width_; ++u)
-      col_u[u] = std::min (color_width_ - 1, static_cast<int> ((u + 0.5) * sx));
-    for (int v = 0; v < height_; ++v)
-      col_v[v] = std::min (color_height_ - 1, static_cast<int> ((v + 0.5) * sy));
+      col_u_[u] = 3 * std::min (color_width_ - 1, static_cast<int> ((u + 0.5) * sx));
   }
+  const double sy = has_rgb ? double (color_height_) / height_ : 0.0;
 
-  const float* p = xyz_.data ();
+  // one pass, the same arithmetic as pcl::dss::depthToPoints (so both give the same floats): per-column x factors,
+  // per-row y factor, R applied in the upright frame
+  const float nan = std::numeric_limits<float>::quiet_NaN ();
+  const Eigen::Matrix3f R = cam.cameraToUpright ();
+  const bool up = output_frame_ == PointFrame::UPRIGHT;
+  const float ifx = 1.f / cam.fx, ify = 1.f / cam.fy;
+  const float ox = cam.pixel_offset - cam.cx, oy = cam.pixel_offset - cam.cy;
+  x_factor_.resize (width_);
+  for (int u = 0; u < width_; ++u)
+    x_factor_[u] = (static_cast<float> (u) + ox) * ifx;
+  const float max_depth = max_depth_;
+  std::size_t valid = 0;
   for (int v = 0; v < height_; ++v) {
-    const std::uint8_t* crow =
-        has_rgb ? rgb_ + static_cast<std::size_t> (col_v[v]) * color_width_ * 3 : nullptr;
-    for (int u = 0; u < width_; ++u, p += 3) {
-      PointT& q = out[static_cast<std::size_t> (v) * width_ + u];
-      q.x = p[0];
-      q.y = p[1];
-      q.z = p[2];
+    const float yv = (static_cast<float> (v) + oy) * ify;
+    const float* drow = depth_ + static_cast<std::size_t> (v) * width_;
+    PointT* orow = &out[static_cast<std::size_t> (v) * width_];
+    const std::uint8_t* crow
+        = has_rgb ? rgb_
+                        + static_cast<std::size_t> (std::min (color_height_ - 1, static_cast<int> ((v + 0.5) * sy)))
+                              * color_width_ * 3
+                  : nullptr;
+    for (int u = 0; u < width_; ++u) {
+      PointT& q = orow[u];
+      const float z = drow[u];
+      if (!(z > 0.f) || !(z <= max_depth)) {
+        q.x = q.y = q.z = nan;
+      } else {
+        Eigen::Vector3f p (x_factor_[u] * z, yv * z, z);
+        if (up)
+          p = R * p;
+        q.x = p.x ();
+        q.y = p.y ();
+        q.z = p.z ();
+        ++valid;
+      }
       if constexpr (pcl::traits::has_color_v<PointT>) {
         if (has_rgb) {
-          const std::uint8_t* c = crow + 3 * static_cast<std::size_t> (col_u[u]);
+          const std::uint8_t* c = crow + col_u_[u];
           q.r = c[0];
           q.g = c[1];
           q.b = c[2];
-        }
-        else {
+        } else {
           q.r = default_rgb_[0];
           q.g = default_rgb_[1];
           q.b = default_rgb_[2];
