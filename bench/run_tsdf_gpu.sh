@@ -1,47 +1,90 @@
 #!/usr/bin/env bash
-# The TSDF engineer's GPU run (device tool): build the CUDA TSDF with PCL/OpenCV/oneDNN off, run its GPU tests and
-# benchmarks, log everything to $OUT. Usage on the device: bash bench/run_tsdf_gpu.sh [--sanitize]
-# carry: .device (GoogleTest, Eigen) and build-tsdf-benchdeps (google-benchmark 1.7.1 from Debian, see docs/tsdf.md).
+# The TSDF GPU run (device tool): build the CUDA TSDF with PCL/OpenCV/oneDNN off, run its GPU tests and benchmarks,
+# log everything to $OUT, print a short table last.
+#   here, once:   bash bench/pack_tsdf_benchdeps.sh        (google-benchmark + CLI11, which the device kit lacks)
+#   device call:  carry [".device", "build-tsdf-benchdeps"], command: bash bench/run_tsdf_gpu.sh [--sanitize] [--ncu]
+# Two builds run side by side: the official tree (-DDSS_WITH_PCL=OFF -DDSS_WITH_OPENCV=OFF -DDSS_WITH_ONEDNN=OFF,
+# targets test_features_cuda/test_features_core: proves the CUDA half builds there) and bench/tsdf_gpu (features +
+# its tests + a dss_bench of the features benchmarks only, so that no other module's CUDA code is compiled).
 set -u -o pipefail
 OUT=${OUT:-/tmp/tsdf_out}
 mkdir -p "$OUT"
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$ROOT"
+t0=$(date +%s)
 source .device/setup.sh
 DEPS=$ROOT/build-tsdf-benchdeps
 export CMAKE_PREFIX_PATH="$DEPS:$CMAKE_PREFIX_PATH"
 export LD_LIBRARY_PATH="$DEPS/lib/x86_64-linux-gnu:${LD_LIBRARY_PATH:-}"
-J=$(nproc)
+J=$(($(nproc) / 2))
 {
-  date -u; nvidia-smi --query-gpu=name,driver_version,memory.total,clocks.max.sm --format=csv; nvcc --version | tail -2
-  c++ --version | head -1; cmake --version | head -1
+  date -u
+  nvidia-smi --query-gpu=name,driver_version,memory.total,clocks.sm,clocks.max.sm,clocks.mem,temperature.gpu,power.draw \
+    --format=csv
+  nvcc --version | tail -2
+  c++ --version | head -1
+  cmake --version | head -1
+  echo "setup: $(($(date +%s) - t0)) s"
 } 2>&1 | tee "$OUT/env.txt"
 
-B=$ROOT/build-gpu-tsdf
-targets="pcl_dss_features_core pcl_dss_features_cuda test_features_cuda test_features_core dss_bench"
-ok=0
-if cmake -S "$ROOT" -B "$B" -G Ninja -DCMAKE_BUILD_TYPE=Release -DDSS_WITH_CUDA=ON -DDSS_WITH_PCL=OFF \
-     -DDSS_WITH_OPENCV=OFF -DDSS_WITH_ONEDNN=OFF -DDSS_BUILD_TESTS=ON -DDSS_BUILD_SAMPLES=ON \
-     -DDSS_BUILD_BENCHMARKS=ON -DCMAKE_CUDA_ARCHITECTURES=90 >"$OUT/configure.log" 2>&1 &&
-   cmake --build "$B" -j"$J" --target $targets >"$OUT/build.log" 2>&1; then
-  ok=1; echo "build: whole tree (official configure)" | tee -a "$OUT/env.txt"
-else
-  echo "build: whole tree failed (see configure.log/build.log), falling back to bench/tsdf_gpu" | tee -a "$OUT/env.txt"
-  tail -30 "$OUT/configure.log" "$OUT/build.log" 2>/dev/null | tail -40
-  B=$ROOT/build-gpu-tsdf-min
-  cmake -S "$ROOT/bench/tsdf_gpu" -B "$B" -G Ninja -DCMAKE_CUDA_ARCHITECTURES=90 >"$OUT/configure_min.log" 2>&1 &&
-    cmake --build "$B" -j"$J" >"$OUT/build_min.log" 2>&1 && ok=1
-  [ $ok = 1 ] || { tail -40 "$OUT/configure_min.log" "$OUT/build_min.log"; exit 1; }
+FLAGS="-G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CUDA_ARCHITECTURES=90"
+A=$ROOT/build-gpu-tsdf     # official tree
+B=$ROOT/build-gpu-tsdf-min # bench/tsdf_gpu
+(cmake -S "$ROOT" -B "$A" $FLAGS -DDSS_WITH_CUDA=ON -DDSS_WITH_PCL=OFF -DDSS_WITH_OPENCV=OFF -DDSS_WITH_ONEDNN=OFF \
+   -DDSS_BUILD_TESTS=ON -DDSS_BUILD_SAMPLES=OFF -DDSS_BUILD_BENCHMARKS=OFF >"$OUT/build_official.log" 2>&1 &&
+   cmake --build "$A" -j"$J" --target test_features_cuda test_features_core >>"$OUT/build_official.log" 2>&1) &
+pa=$!
+(cmake -S "$ROOT/bench/tsdf_gpu" -B "$B" $FLAGS >"$OUT/build_min.log" 2>&1 &&
+   cmake --build "$B" -j"$J" >>"$OUT/build_min.log" 2>&1) &
+pb=$!
+wait $pa && oka=1 || oka=0
+wait $pb && okb=1 || okb=0
+echo "build: official tree ok=$oka, bench/tsdf_gpu ok=$okb, $(($(date +%s) - t0)) s" | tee -a "$OUT/env.txt"
+[ $oka = 1 ] || tail -30 "$OUT/build_official.log"
+[ $okb = 1 ] || tail -30 "$OUT/build_min.log"
+grep -hE "warning" "$OUT"/build_*.log | grep -E "features|tsdf" | sort -u | head -20
+
+LIB=$(find "$B" -name tsdf_kernels.cu.o | head -1)
+[ -n "$LIB" ] && cuobjdump --dump-resource-usage "$LIB" 2>&1 | grep -A1 -E "tsdfKernel|depthKeyKernel|offsetsKernel|gatherKernel" |
+  grep -oE "(Function [^:]*|REG:[0-9]+|STACK:[0-9]+|SHARED:[0-9]+|LOCAL:[0-9]+)" | paste -sd' ' |
+  sed 's/Function /\n/g' | tee -a "$OUT/env.txt"
+echo
+if [ $oka = 1 ]; then T=$A/test/features/test_features_cuda C=$A/test/features/test_features_core
+else T=$B/test_features_cuda C=$B/test_features_core; fi
+[ -x "$T" ] || { echo "no test binary"; exit 1; }
+"$T" --gtest_output=xml:"$OUT/test_features_cuda.xml" >"$OUT/test_cuda.log" 2>&1
+echo "test_features_cuda rc=$? ($T)" | tee -a "$OUT/env.txt"
+grep -E "^\[  (FAILED|PASSED|SKIPPED) |Failure|max abs|error" "$OUT/test_cuda.log" | head -30
+grep -oE 'name="[^"]*" .*max_abs_diff[^/]*' "$OUT/test_features_cuda.xml" | sed -E 's/ (status|result|time|timestamp|classname)="[^"]*"//g' |
+  head -20
+"$C" >"$OUT/test_core.log" 2>&1
+echo "test_features_core rc=$? ($C): $(grep -E '^\[  (PASSED|FAILED)' "$OUT/test_core.log" | paste -sd' ')" |
+  tee -a "$OUT/env.txt"
+rm -f "$OUT/test_core.log"
+
+BEN=$B/dss_bench
+if [ -x "$BEN" ]; then
+  "$BEN" --benchmark_filter='TSDFCuda' --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
+    --benchmark_out="$OUT/bench_cuda.json" --benchmark_out_format=json >"$OUT/bench_cuda.txt" 2>&1
+  echo "bench rc=$?"
+  OMP_NUM_THREADS=$(nproc) "$BEN" --benchmark_filter='TSDFCpu' >"$OUT/bench_cpu_device.txt" 2>&1
 fi
-grep -E "warning" "$OUT"/build*.log | grep -E "features|tsdf" | head -20
-T=$(find "$B" -name test_features_cuda -type f | head -1)
-C=$(find "$B" -name test_features_core -type f | head -1)
-BEN=$(find "$B" -name dss_bench -type f | head -1)
-"$T" --gtest_output=xml:"$OUT/test_features_cuda.xml" 2>&1 | tee "$OUT/test_cuda.log" | tail -25
-"$C" 2>&1 | tail -3 | tee "$OUT/test_core.log"
-if [ "${1:-}" = "--sanitize" ]; then
-  compute-sanitizer --tool memcheck "$T" --gtest_filter='*SceneAndBoxes*directional_float*:*InvalidInput*' 2>&1 |
-    tail -15 | tee "$OUT/memcheck.log"
+if [ "${1:-}" = "--sanitize" ] || [ "${2:-}" = "--sanitize" ]; then
+  timeout 75 compute-sanitizer --tool memcheck "$T" \
+    --gtest_filter='*SceneAndBoxes*directional_float*:*InvalidInput*:*TwoThousand*' \
+    >"$OUT/memcheck.log" 2>&1
+  echo "memcheck rc=$?: $(grep -E 'ERROR SUMMARY' "$OUT/memcheck.log" | tail -1)" | tee -a "$OUT/env.txt"
+  { echo "=== compute-sanitizer memcheck"; cat "$OUT/memcheck.log"; } >>"$OUT/test_cuda.log" && rm -f "$OUT/memcheck.log"
 fi
-"$BEN" --benchmark_filter='TSDFCuda' --benchmark_out="$OUT/bench_cuda.json" --benchmark_out_format=json 2>&1 |
-  tee "$OUT/bench_cuda.txt"
+if [ "${1:-}" = "--ncu" ] || [ "${2:-}" = "--ncu" ]; then
+  timeout 150 ncu --kernel-name regex:tsdfKernel --launch-skip 2 --launch-count 1 --section SpeedOfLight \
+    --section MemoryWorkloadAnalysis --section Occupancy --section LaunchStats --section WarpStateStats \
+    --section SchedulerStats --section ComputeWorkloadAnalysis "$BEN" --benchmark_filter='BM_TSDFCudaBoxes/2000/0/50/1' \
+    >"$OUT/ncu.txt" 2>&1
+  echo "ncu rc=$?"
+fi
+cat "$OUT"/build_official.log "$OUT"/build_min.log >"$OUT/builds.log" 2>/dev/null && rm -f "$OUT"/build_official.log "$OUT"/build_min.log
+echo "total: $(($(date +%s) - t0)) s" | tee -a "$OUT/env.txt"
+echo "=== GPU: $(nvidia-smi --query-gpu=name --format=csv,noheader | head -1)"
+grep -E "^BM_.*(median|mean)" "$OUT/bench_cuda.txt" | grep median | awk '{printf "%-40s %10s %s   %s\n", $1, $2, $3, $NF}'
+grep -E "^BM_" "$OUT/bench_cpu_device.txt" 2>/dev/null | awk '{printf "device CPU: %-30s %10s %s\n", $1, $2, $3}'

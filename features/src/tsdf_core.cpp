@@ -77,6 +77,8 @@ validateTSDFInputNoScan (const TSDFFrame& frame, const TSDFGridVector& grids, co
                    std::to_string (dims.z ()) + " out of range [1, " + std::to_string (kMaxTSDFDim) + "]");
   if (!(std::isfinite (opt.truncation) && opt.truncation > 0.f && opt.truncation <= 1000.f))
     DSS_THROW (InvalidInput, where, "truncation " + std::to_string (opt.truncation) + " not in (0, 1000] voxels");
+  if (!(std::isfinite (opt.cell_fraction) && opt.cell_fraction >= 0.05f && opt.cell_fraction <= 4.f))
+    DSS_THROW (InvalidInput, where, "cell_fraction " + std::to_string (opt.cell_fraction) + " not in [0.05, 4]");
   const int ch = numChannels (opt.encoding);
   const std::size_t values = grids.size () * static_cast<std::size_t> (ch) * dims.x () * dims.y () * dims.z ();
   if (values > kMaxValues)
@@ -160,6 +162,7 @@ makeTSDFPlan (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::
   for (int a = 0; a < 3; ++a)
     plan.params.dims[a] = dims[a];
   plan.params.truncation = opt.truncation;
+  plan.params.batched = opt.batched_search ? 1 : 0;
   plan.voxels_per_grid = static_cast<std::size_t> (dims.x ()) * dims.y () * dims.z ();
 
   const CameraModel& c = frame.camera;
@@ -201,7 +204,7 @@ makeTSDFPlan (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::
     }
   }
   std::nth_element (mus.begin (), mus.begin () + mus.size () / 2, mus.end ());
-  float cell = 0.5f * mus[mus.size () / 2]; // half the median truncation radius: tighter pruning, rows stay short
+  float cell = opt.cell_fraction * mus[mus.size () / 2]; // default half the median truncation radius
   const Eigen::Vector3f ext = hi - lo;
   const double vol = static_cast<double> (ext.x ()) * ext.y () * ext.z ();
   cell = std::max (cell, static_cast<float> (std::cbrt (vol / static_cast<double> (kMaxCells))) * 1.01f);
@@ -219,9 +222,50 @@ makeTSDFPlan (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::
     cell *= 1.1f;
   }
   plan.cells.cell = cell;
+  plan.cells.inv = 1.f / cell;
   for (int a = 0; a < 3; ++a)
     plan.cells.lo[a] = lo[a];
   return plan;
+}
+
+/** Summed-area table of the cell counts (satIndex layout) from the CSR offsets: three running sums, along z, y, x. */
+std::vector<int>
+cellCountTable (const TSDFCellGridPOD& cg, const std::vector<int>& cell_start, int threads)
+{
+  const int n0 = cg.n[0], n1 = cg.n[1], n2 = cg.n[2];
+  std::vector<int> sat (static_cast<std::size_t> (n0 + 1) * (n1 + 1) * (n2 + 1), 0);
+#ifdef _OPENMP
+  const int nt = threads > 0 ? threads : omp_get_max_threads ();
+#else
+  (void)threads;
+#endif
+#ifdef _OPENMP
+#pragma omp parallel for num_threads(nt)
+#endif
+  for (int x = 0; x < n0; ++x)
+    for (int y = 0; y < n1; ++y) {
+      int run = 0;
+      const int base = (x * n1 + y) * n2;
+      for (int z = 0; z < n2; ++z) {
+        run += cell_start[base + z + 1] - cell_start[base + z];
+        sat[satIndex (cg, x + 1, y + 1, z + 1)] = run;
+      }
+    }
+#ifdef _OPENMP
+#pragma omp parallel for num_threads(nt)
+#endif
+  for (int x = 1; x <= n0; ++x)
+    for (int y = 2; y <= n1; ++y)
+      for (int z = 1; z <= n2; ++z)
+        sat[satIndex (cg, x, y, z)] += sat[satIndex (cg, x, y - 1, z)];
+#ifdef _OPENMP
+#pragma omp parallel for num_threads(nt)
+#endif
+  for (int y = 1; y <= n1; ++y)
+    for (int x = 2; x <= n0; ++x)
+      for (int z = 1; z <= n2; ++z)
+        sat[satIndex (cg, x, y, z)] += sat[satIndex (cg, x - 1, y, z)];
+  return sat;
 }
 
 } // namespace detail
@@ -263,6 +307,9 @@ computeTSDF (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::V
       }
   }
 
+  const bool projective = opt.encoding == TSDFEncoding::PROJECTIVE_DIRECTIONAL;
+  const std::vector<int> sat = projective ? std::vector<int> () : cellCountTable (plan.cells, cell_start, opt.threads);
+
   prepareTSDFVolume (grids, dims, opt, out);
   const int nx = dims.x (), ny = dims.y (), nz = dims.z ();
   const int ch = plan.params.channels;
@@ -271,7 +318,6 @@ computeTSDF (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::V
   const bool half = opt.half;
   float* outf = half ? nullptr : out.data.data ();
   std::uint16_t* outh = half ? out.half_data.data () : nullptr;
-  const bool projective = opt.encoding == TSDFEncoding::PROJECTIVE_DIRECTIONAL;
   const float* P = frame.points;
   const std::uint8_t* rgb = frame.rgb;
 
@@ -304,7 +350,9 @@ computeTSDF (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::V
         }
         else {
           float d2;
-          const int b = nearestPoint (v, mu, plan.cells, cell_start.data (), pts.data (), d2);
+          const int b = plan.params.batched
+                            ? nearestPointBatched (v, mu, plan.cells, cell_start.data (), pts.data (), sat.data (), d2)
+                            : nearestPoint (v, mu, plan.cells, cell_start.data (), pts.data (), sat.data (), d2);
           if (b >= 0) {
             found = true;
             q[0] = pts[b].x, q[1] = pts[b].y, q[2] = pts[b].z;

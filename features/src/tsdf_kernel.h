@@ -46,11 +46,13 @@ struct TSDFCameraPOD
   float t[3]; ///< world -> camera translation
 };
 
-/** \brief The uniform cell grid that buckets the points (cells of edge \a cell, origin \a lo). */
+/** \brief The uniform cell grid that buckets the points (cells of edge \a cell, origin \a lo). A position's cell
+ * is floor((p - lo) * inv) on both CPU and GPU (a multiply, not a division: same float, monotonic in p). */
 struct TSDFCellGridPOD
 {
   float lo[3];
   float cell;
+  float inv; ///< 1 / cell
   int n[3];
 };
 
@@ -61,6 +63,7 @@ struct TSDFParamsPOD
   int channels;
   int dims[3];
   float truncation; ///< in voxels (the paper: 2)
+  int batched;      ///< nearestPointBatched (1) or nearestPoint (0)
 };
 
 /** \brief A point as stored in the sorted cell arrays: x, y, z and the original (pixel) index. */
@@ -99,9 +102,9 @@ voxelCenter (const TSDFGridPOD& g, int i, int j, int k, float* v)
 
 /** \brief Cell coordinate of a position along one axis (may be outside [0, n)). */
 DSS_HD int
-cellCoord (float p, float lo, float cell)
+cellCoord (float p, float lo, float inv)
 {
-  return static_cast<int> (floorf ((p - lo) / cell));
+  return static_cast<int> (floorf ((p - lo) * inv));
 }
 
 /** \brief Sign of a voxel: -1 if it projects onto a pixel with an observed depth smaller than its own, else +1
@@ -137,30 +140,53 @@ dist2 (float dx, float dy, float dz)
 #endif
 }
 
+/** \brief Index into the summed-area table of the cell counts: (n0 + 1) x (n1 + 1) x (n2 + 1) ints, entry (x, y, z)
+ * = number of points in the cells [0, x) x [0, y) x [0, z). */
+DSS_HD int
+satIndex (const TSDFCellGridPOD& cg, int x, int y, int z)
+{
+  return (x * (cg.n[1] + 1) + y) * (cg.n[2] + 1) + z;
+}
+
+/** \brief Number of points in the cells [lo, hi] (inclusive) from the summed-area table \a sat. */
+DSS_HD int
+pointsInCells (const TSDFCellGridPOD& cg, const int* sat, const int* lo, const int* hi)
+{
+  const int x0 = lo[0], y0 = lo[1], z0 = lo[2], x1 = hi[0] + 1, y1 = hi[1] + 1, z1 = hi[2] + 1;
+  return sat[satIndex (cg, x1, y1, z1)] - sat[satIndex (cg, x0, y1, z1)] - sat[satIndex (cg, x1, y0, z1)] -
+         sat[satIndex (cg, x1, y1, z0)] + sat[satIndex (cg, x0, y0, z1)] + sat[satIndex (cg, x0, y1, z0)] +
+         sat[satIndex (cg, x1, y0, z0)] - sat[satIndex (cg, x0, y0, z0)];
+}
+
 /** \brief Nearest point to \a v within \a mu among the bucketed points (ties: lowest index).
  *
  * \a offsets has num_cells + 1 entries (CSR: the points of cell c are sorted[offsets[c] .. offsets[c+1])), so the
  * cells of one row along the cell grid's z are one contiguous range. Rows (x, y cell columns) are visited in rings
  * of growing Chebyshev distance around the voxel's column; a row is skipped when its xy distance exceeds the best
  * distance so far, its z range is cut to the best distance, and the rings stop once the next ring is further than
- * the best point. The pruning is conservative (strict comparisons and a small margin), so the result is the exact
- * nearest point. Returns the index in the sorted array or -1. */
+ * the best point. With the summed-area table \a sat of the cell counts (may be null), a voxel whose whole search box
+ * of cells is empty returns at once. The pruning is conservative (strict comparisons and a small margin), so the
+ * result is the exact nearest point, whatever the cell size or the visiting order. Returns the index in the sorted
+ * array or -1. */
 DSS_HD int
 nearestPoint (const float* v, float mu, const TSDFCellGridPOD& cg, const int* offsets, const TSDFPoint* pts,
-              float& best_d2)
+              const int* sat, float& best_d2)
 {
   int lo[3], hi[3], c0[3];
+  best_d2 = mu * mu;
   for (int a = 0; a < 3; ++a) {
-    lo[a] = cellCoord (v[a] - mu, cg.lo[a], cg.cell);
-    hi[a] = cellCoord (v[a] + mu, cg.lo[a], cg.cell);
+    lo[a] = cellCoord (v[a] - mu, cg.lo[a], cg.inv);
+    hi[a] = cellCoord (v[a] + mu, cg.lo[a], cg.inv);
     lo[a] = lo[a] < 0 ? 0 : lo[a];
     hi[a] = hi[a] >= cg.n[a] ? cg.n[a] - 1 : hi[a];
     if (lo[a] > hi[a])
       return -1;
-    c0[a] = cellCoord (v[a], cg.lo[a], cg.cell);
+    c0[a] = cellCoord (v[a], cg.lo[a], cg.inv);
     c0[a] = c0[a] < lo[a] ? lo[a] : c0[a] > hi[a] ? hi[a] : c0[a];
   }
-  best_d2 = mu * mu;
+  // no point in any cell the search could visit (most voxels of a scene or box grid): done in 8 loads
+  if (sat && pointsInCells (cg, sat, lo, hi) == 0)
+    return -1;
   int best = -1, best_idx = 0x7fffffff;
   const float C = cg.cell;
   int kmax = c0[0] - lo[0];
@@ -168,8 +194,10 @@ nearestPoint (const float* v, float mu, const TSDFCellGridPOD& cg, const int* of
   kmax = c0[1] - lo[1] > kmax ? c0[1] - lo[1] : kmax;
   kmax = hi[1] - c0[1] > kmax ? hi[1] - c0[1] : kmax;
   for (int k = 0; k <= kmax; ++k) {
-    // everything outside rings 0 .. k-1 is at least (k - 1) * C + (distance to the own column's faces) away
-    if (k >= 2 && (static_cast<float> (k - 1) * C) * (static_cast<float> (k - 1) * C) > best_d2)
+    // everything outside rings 0 .. k-1 is at least (k - 1) * C + (distance to the own column's faces) away (less a
+    // margin for the rounding of the cell assignment)
+    const float ring = static_cast<float> (k - 1) * C * 0.9999f;
+    if (k >= 2 && ring * ring > best_d2)
       break;
     const int x0 = c0[0] - k < lo[0] ? lo[0] : c0[0] - k, x1 = c0[0] + k > hi[0] ? hi[0] : c0[0] + k;
     const int y0 = c0[1] - k < lo[1] ? lo[1] : c0[1] - k, y1 = c0[1] + k > hi[1] ? hi[1] : c0[1] + k;
@@ -180,19 +208,22 @@ nearestPoint (const float* v, float mu, const TSDFCellGridPOD& cg, const int* of
       const float dx2 = v[0] - (ax + C);
       dx = dx > dx2 ? dx : dx2;
       dx = dx > 0.f ? dx : 0.f;
-      for (int cy = y0; cy <= y1; ++cy) {
-        if (!xedge && cy != c0[1] - k && cy != c0[1] + k)
-          continue; // inside the ring: done in an earlier ring
+      // on the ring's x edges every row of [y0, y1]; between them only the rows c0 - k and c0 + k (the inside was
+      // done in earlier rings)
+      const int ystep = xedge ? 1 : 2 * k;
+      for (int cy = xedge ? y0 : c0[1] - k; cy <= y1; cy += ystep) {
+        if (cy < y0)
+          continue;
         const float ay = cg.lo[1] + static_cast<float> (cy) * C;
         float dy = ay - v[1];
         const float dy2 = v[1] - (ay + C);
         dy = dy > dy2 ? dy : dy2;
         dy = dy > 0.f ? dy : 0.f;
-        const float dxy2 = dist2 (dx, dy, 0.f);
+        const float dxy2 = dist2 (dx, dy, 0.f) * 0.9998f; // margin as above
         if (dxy2 > best_d2)
           continue;
         const float rz = sqrtf (best_d2 - dxy2) * 1.0001f + 1e-6f;
-        int z0 = cellCoord (v[2] - rz, cg.lo[2], cg.cell), z1 = cellCoord (v[2] + rz, cg.lo[2], cg.cell);
+        int z0 = cellCoord (v[2] - rz, cg.lo[2], cg.inv), z1 = cellCoord (v[2] + rz, cg.lo[2], cg.inv);
         z0 = z0 < lo[2] ? lo[2] : z0;
         z1 = z1 > hi[2] ? hi[2] : z1;
         if (z0 > z1)
@@ -209,6 +240,127 @@ nearestPoint (const float* v, float mu, const TSDFCellGridPOD& cg, const int* of
           }
         }
       }
+    }
+  }
+  return best;
+}
+
+/** \brief Test the points sorted[s .. e) against \a v (two loads in flight per step). */
+DSS_HD void
+testPoints (const float* v, const TSDFPoint* pts, int s, int e, float& best_d2, int& best, int& best_idx)
+{
+  int p = s;
+  for (; p + 1 < e; p += 2) {
+    const TSDFPoint a = pts[p], b = pts[p + 1];
+    const float da = dist2 (a.x - v[0], a.y - v[1], a.z - v[2]);
+    const float db = dist2 (b.x - v[0], b.y - v[1], b.z - v[2]);
+    if (da < best_d2 || (da == best_d2 && a.idx < best_idx)) {
+      best_d2 = da;
+      best = p;
+      best_idx = a.idx;
+    }
+    if (db < best_d2 || (db == best_d2 && b.idx < best_idx)) {
+      best_d2 = db;
+      best = p + 1;
+      best_idx = b.idx;
+    }
+  }
+  if (p < e) {
+    const TSDFPoint a = pts[p];
+    const float da = dist2 (a.x - v[0], a.y - v[1], a.z - v[2]);
+    if (da < best_d2 || (da == best_d2 && a.idx < best_idx)) {
+      best_d2 = da;
+      best = p;
+      best_idx = a.idx;
+    }
+  }
+}
+
+/** \brief nearestPoint with the rows of a ring in batches of 4 (an experiment, TSDFOptions::batched_search; the same
+ * result): the bounds of a batch's rows are loaded together (one memory round trip instead of four), then their
+ * points are tested (testPoints). Rows are pruned with the best distance from before their batch. Slower than
+ * nearestPoint on the H100 (more registers, half the occupancy, more integer work: bench/NOTES.md). */
+DSS_HD int
+nearestPointBatched (const float* v, float mu, const TSDFCellGridPOD& cg, const int* offsets, const TSDFPoint* pts,
+              const int* sat, float& best_d2)
+{
+  int lo[3], hi[3], c0[3];
+  best_d2 = mu * mu;
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = cellCoord (v[a] - mu, cg.lo[a], cg.inv);
+    hi[a] = cellCoord (v[a] + mu, cg.lo[a], cg.inv);
+    lo[a] = lo[a] < 0 ? 0 : lo[a];
+    hi[a] = hi[a] >= cg.n[a] ? cg.n[a] - 1 : hi[a];
+    if (lo[a] > hi[a])
+      return -1;
+    c0[a] = cellCoord (v[a], cg.lo[a], cg.inv);
+    c0[a] = c0[a] < lo[a] ? lo[a] : c0[a] > hi[a] ? hi[a] : c0[a];
+  }
+  // no point in any cell the search could visit (most voxels of a scene or box grid): done in 8 loads
+  if (sat && pointsInCells (cg, sat, lo, hi) == 0)
+    return -1;
+  int best = -1, best_idx = 0x7fffffff;
+  const float C = cg.cell;
+  int kmax = c0[0] - lo[0];
+  kmax = hi[0] - c0[0] > kmax ? hi[0] - c0[0] : kmax;
+  kmax = c0[1] - lo[1] > kmax ? c0[1] - lo[1] : kmax;
+  kmax = hi[1] - c0[1] > kmax ? hi[1] - c0[1] : kmax;
+  constexpr int kBatch = 4;
+  for (int k = 0; k <= kmax; ++k) {
+    // everything outside rings 0 .. k-1 is at least (k - 1) * C + (distance to the own column's faces) away (less a
+    // margin for the rounding of the cell assignment)
+    const float ring = static_cast<float> (k - 1) * C * 0.9999f;
+    if (k >= 2 && ring * ring > best_d2)
+      break;
+    // ring k has 8k rows (1 for k = 0): the two y edges (2k + 1 each), then the two x edges without corners
+    const int count = k == 0 ? 1 : 8 * k;
+    for (int t0 = 0; t0 < count; t0 += kBatch) {
+      int rs[kBatch], re[kBatch];
+#if defined(__CUDA_ARCH__)
+#pragma unroll
+#endif
+      for (int u = 0; u < kBatch; ++u) {
+        rs[u] = re[u] = 0;
+        const int t = t0 + u;
+        if (t >= count)
+          continue;
+        int cx, cy;
+        if (t < 2 * k + 1)
+          cx = c0[0] - k + t, cy = c0[1] - k;
+        else if (t < 4 * k + 2)
+          cx = c0[0] - k + (t - 2 * k - 1), cy = c0[1] + k;
+        else if (t < 6 * k + 1)
+          cx = c0[0] - k, cy = c0[1] - k + 1 + (t - 4 * k - 2);
+        else
+          cx = c0[0] + k, cy = c0[1] - k + 1 + (t - 6 * k - 1);
+        if (cx < lo[0] || cx > hi[0] || cy < lo[1] || cy > hi[1])
+          continue;
+        const float ax = cg.lo[0] + static_cast<float> (cx) * C;
+        const float ay = cg.lo[1] + static_cast<float> (cy) * C;
+        float dx = ax - v[0], dy = ay - v[1];
+        const float dx2 = v[0] - (ax + C), dy2 = v[1] - (ay + C);
+        dx = dx > dx2 ? dx : dx2;
+        dx = dx > 0.f ? dx : 0.f;
+        dy = dy > dy2 ? dy : dy2;
+        dy = dy > 0.f ? dy : 0.f;
+        const float dxy2 = dist2 (dx, dy, 0.f) * 0.9998f; // margin as above
+        if (dxy2 > best_d2)
+          continue;
+        const float rz = sqrtf (best_d2 - dxy2) * 1.0001f + 1e-6f;
+        int z0 = cellCoord (v[2] - rz, cg.lo[2], cg.inv), z1 = cellCoord (v[2] + rz, cg.lo[2], cg.inv);
+        z0 = z0 < lo[2] ? lo[2] : z0;
+        z1 = z1 > hi[2] ? hi[2] : z1;
+        if (z0 > z1)
+          continue;
+        const int base = (cx * cg.n[1] + cy) * cg.n[2];
+        rs[u] = offsets[base + z0];
+        re[u] = offsets[base + z1 + 1];
+      }
+#if defined(__CUDA_ARCH__)
+#pragma unroll
+#endif
+      for (int u = 0; u < kBatch; ++u)
+        testPoints (v, pts, rs[u], re[u], best_d2, best, best_idx);
     }
   }
   return best;

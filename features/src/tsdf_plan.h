@@ -28,8 +28,8 @@ struct TSDFPlan
 };
 
 /** \brief Validate (throws InvalidInput naming \a where) and flatten. The cell grid covers the union of the grids'
- * bounds grown by their truncation radius; its cell edge is half the median truncation radius (grown if there would be
- * more than 2^24 cells). Points outside it cannot be within the truncation radius of any voxel. */
+ * bounds grown by their truncation radius; its cell edge is opt.cell_fraction x the median truncation radius (grown if
+ * there would be more than 2^24 cells). Points outside it cannot be within the truncation radius of any voxel. */
 TSDFPlan
 makeTSDFPlan (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::Vector3i& dims,
               const TSDFOptions& opt, const char* where, bool scan_points = true);
@@ -56,7 +56,7 @@ pointCell (const float* p, const TSDFCellGridPOD& cg)
     return -1;
   int c[3];
   for (int a = 0; a < 3; ++a) {
-    const float f = floorf ((p[a] - cg.lo[a]) / cg.cell);
+    const float f = floorf ((p[a] - cg.lo[a]) * cg.inv);
     if (!(f >= 0.f && f < static_cast<float> (cg.n[a])))
       return -1;
     c[a] = static_cast<int> (f);

@@ -62,10 +62,12 @@ runBatch (benchmark::State& st, const TSDFGridVector& grids, const Eigen::Vector
   st.counters["voxels/s"] = benchmark::Counter (voxels, benchmark::Counter::kIsIterationInvariantRate);
   st.counters["out_GB/s"] = benchmark::Counter (voxels * numChannels (opt.encoding) * (opt.half ? 2 : 4) * 1e-9,
                                                 benchmark::Counter::kIsIterationInvariantRate);
-  st.SetLabel (encodingName (opt.encoding) + (opt.half ? " half" : " float"));
+  st.SetLabel (encodingName (opt.encoding) + (opt.half ? " half" : " float") + " cell " +
+               std::to_string (opt.cell_fraction).substr (0, 4) + (opt.batched_search ? " batched" : " row-wise"));
 }
 
-/** Scene volume 208 x 208 x 100 at 2.5 cm from the 640x480 frame. Args: encoding, half. */
+/** Scene volume 208 x 208 x 100 at 2.5 cm from the 640x480 frame. Args: encoding, half, cell edge in percent of the
+ * truncation radius (TSDFOptions::cell_fraction; 50 is the default), batched search (1, the default) or row-wise. */
 void
 BM_TSDFCudaScene (benchmark::State& st)
 {
@@ -73,19 +75,26 @@ BM_TSDFCudaScene (benchmark::State& st)
   TSDFOptions opt;
   opt.encoding = static_cast<TSDFEncoding> (st.range (0));
   opt.half = st.range (1) != 0;
+  opt.cell_fraction = static_cast<float> (st.range (2)) / 100.f;
+  opt.batched_search = st.range (3) != 0;
   runBatch (st, {TSDFGrid::fromVoxelGrid (g)}, g.dims, opt);
 }
 BENCHMARK (BM_TSDFCudaScene)
-    ->Args ({0, 0})
-    ->Args ({0, 1})
-    ->Args ({1, 0})
-    ->Args ({2, 0})
-    ->Args ({3, 1})
+    ->Args ({0, 0, 50, 1})
+    ->Args ({0, 1, 50, 1})
+    ->Args ({1, 0, 50, 1})
+    ->Args ({2, 0, 50, 1})
+    ->Args ({3, 1, 50, 1})
+    ->Args ({0, 0, 50, 0})
+    ->Args ({0, 0, 35, 1})
+    ->Args ({0, 0, 70, 1})
+    ->Args ({0, 0, 100, 1})
     ->UseManualTime ()
     ->Unit (benchmark::kMillisecond)
     ->Iterations (30);
 
-/** N proposal boxes x 30^3, padded x1.25. Args: N, half. */
+/** N proposal boxes x 30^3, padded x1.25. Args: N, half, cell edge in percent of the median truncation radius,
+ * batched search (1) or row-wise (0). */
 void
 BM_TSDFCudaBoxes (benchmark::State& st)
 {
@@ -93,13 +102,19 @@ BM_TSDFCudaBoxes (benchmark::State& st)
   const Eigen::Vector3i dims (30, 30, 30);
   TSDFOptions opt;
   opt.half = st.range (1) != 0;
+  opt.cell_fraction = static_cast<float> (st.range (2)) / 100.f;
+  opt.batched_search = st.range (3) != 0;
   runBatch (st, gridsFromBoxes (dss_bench_tsdf::makeProposals (fr, static_cast<int> (st.range (0))), 1.25f, dims),
             dims, opt);
 }
 BENCHMARK (BM_TSDFCudaBoxes)
-    ->Args ({2000, 0})
-    ->Args ({2000, 1})
-    ->Args ({200, 0})
+    ->Args ({2000, 0, 50, 1})
+    ->Args ({2000, 1, 50, 1})
+    ->Args ({200, 0, 50, 1})
+    ->Args ({2000, 0, 50, 0})
+    ->Args ({2000, 0, 35, 1})
+    ->Args ({2000, 0, 70, 1})
+    ->Args ({2000, 0, 100, 1})
     ->UseManualTime ()
     ->Unit (benchmark::kMillisecond)
     ->Iterations (20);

@@ -183,6 +183,53 @@ TEST (TSDFCore, ThreadCountDoesNotChangeTheResult)
   EXPECT_EQ (a.data, b.data);
 }
 
+TEST (TSDFCore, CellSizeDoesNotChangeTheResult)
+{
+  // the cell grid only prunes the search: any cell edge and either search order gives the same nearest point, bit for
+  // bit (ties included: lowest pixel index), for the scene grid and for boxes of mixed sizes
+  const unsigned seed = testSeed (405);
+  const SyntheticFrame s = makeSyntheticFrame (80, 60, seed);
+  std::mt19937 rng (seed);
+  const Eigen::Vector3i dims (12, 12, 12);
+  const TSDFGridVector boxes = gridsFromBoxes (randomBoxes (s.points, 12, rng), 1.25f, dims);
+  VoxelGrid vg;
+  vg.voxel_size = 0.06f;
+  vg.dims = Eigen::Vector3i (40, 40, 24);
+  vg.origin = Eigen::Vector3f (-1.2f, 0.5f, -1.3f);
+  const TSDFGridVector scene = {TSDFGrid::fromVoxelGrid (vg, 0.3f)};
+  for (const TSDFEncoding enc : {TSDFEncoding::DIRECTIONAL_RGB}) { // distances and the nearest point's colour
+    for (int which = 0; which < 2; ++which) {
+      const TSDFGridVector& grids = which ? boxes : scene;
+      const Eigen::Vector3i d = which ? dims : vg.dims;
+      TSDFOptions opt;
+      opt.encoding = enc;
+      TSDFVolume ref;
+      computeTSDF (s.frame (), grids, d, opt, ref);
+      std::size_t near = 0;
+      for (std::size_t i = 0; i < ref.size (); ++i)
+        near += std::abs (ref.data[i]) < ref.truncation && std::abs (ref.data[i]) > 0.f;
+      EXPECT_GT (near, 100u);
+      for (const bool batched : {true, false})
+        for (const float f : {0.13f, 0.5f, 1.7f, 4.f}) {
+          if (!batched && f > 1.f)
+            continue;
+          opt.cell_fraction = f;
+          opt.batched_search = batched;
+          TSDFVolume v;
+          computeTSDF (s.frame (), grids, d, opt, v);
+          EXPECT_EQ (v.data, ref.data) << "cell_fraction " << f << (batched ? " batched" : " row-wise")
+                                       << (which ? " boxes" : " scene") << " seed " << seed;
+        }
+    }
+  }
+  TSDFOptions bad;
+  TSDFVolume v;
+  for (const float f : {0.f, 0.01f, 5.f, std::numeric_limits<float>::quiet_NaN ()}) {
+    bad.cell_fraction = f;
+    EXPECT_THROW (computeTSDF (s.frame (), scene, vg.dims, bad, v), InvalidInput) << f;
+  }
+}
+
 TEST (TSDFCore, KnownGeometrySinglePoint)
 {
   // one point straight ahead of the camera at 1 m; a voxel just in front of it and one just behind

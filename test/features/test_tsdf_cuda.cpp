@@ -61,12 +61,14 @@ TEST_P (TSDFCudaEncodings, SceneAndBoxesEqualCPU)
   const bool half = std::get<1> (GetParam ());
   const unsigned seed = testSeed (77);
   const SyntheticFrame s = makeSyntheticFrame (160, 120, seed);
+  // a second frame whose result pre-fills the device's output buffer (same size, so the buffer is reused): a voxel
+  // the kernel failed to write would keep the other frame's value and show up as a difference
+  const SyntheticFrame other = makeSyntheticFrame (160, 120, seed + 1000);
   std::mt19937 rng (seed);
   TSDFOptions opt;
   opt.encoding = enc;
   opt.half = half;
   TSDFCudaContext ctx;
-  ctx.upload (s.frame ());
 
   // scene grid (room-turned) and a batch of boxes, poisoned outputs in between
   VoxelGrid vg;
@@ -79,11 +81,19 @@ TEST_P (TSDFCudaEncodings, SceneAndBoxesEqualCPU)
   for (int which = 0; which < 2; ++which) {
     const TSDFGridVector& grids = which == 0 ? scene : boxes;
     const Eigen::Vector3i dims = which == 0 ? vg.dims : bdims;
-    TSDFVolume cpu, gpu;
+    TSDFVolume cpu, gpu, poison;
     computeTSDF (s.frame (), grids, dims, opt, cpu);
-    gpu.data.assign (cpu.size (), std::numeric_limits<float>::quiet_NaN ());
+    ctx.upload (other.frame ());
+    ctx.run (grids, dims, opt);
+    ctx.download (poison);
+    ctx.upload (s.frame ());
     ctx.run (grids, dims, opt);
     ctx.download (gpu);
+    // the poison must differ from the answer in a good share of the values, or it proves nothing
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < cpu.size (); ++i)
+      differ += poison.at (i) != cpu.at (i);
+    EXPECT_GT (differ, cpu.size () / 100) << "the poison frame gives nearly the same volume";
     ASSERT_EQ (gpu.half, half);
     ASSERT_EQ (gpu.channels, cpu.channels);
     ASSERT_EQ (gpu.size (), cpu.size ());
@@ -126,6 +136,40 @@ TEST (TSDFCuda, FullSizeSceneGridEqualsCPU)
   computeTSDFCuda (s.frame (), grids, vg.dims, opt, gpu);
   const auto r = compare (gpu, cpu, 1e-4, 0.0);
   EXPECT_EQ (r.second, 0u) << "max abs diff " << r.first;
+}
+
+TEST (TSDFCuda, TwoThousandBoxesInOneCallEqualCPU)
+{
+  // N = 2000 proposals in one launch (the RPN's count), small grids so that the CPU reference stays fast
+  DSS_SKIP_WITHOUT_GPU ();
+  const unsigned seed = testSeed (99);
+  const SyntheticFrame s = makeSyntheticFrame (320, 240, seed);
+  std::mt19937 rng (seed);
+  const Eigen::Vector3i dims (8, 8, 8);
+  const TSDFGridVector grids = gridsFromBoxes (randomBoxes (s.points, 2000, rng), 1.25f, dims);
+  for (const int variant : {0, 1, 2}) { // float, half, float with the batched search
+    const bool half = variant == 1;
+    TSDFOptions opt;
+    opt.half = half;
+    opt.batched_search = variant == 2;
+    TSDFVolume cpu, gpu;
+    computeTSDF (s.frame (), grids, dims, opt, cpu);
+    computeTSDFCuda (s.frame (), grids, dims, opt, gpu);
+    ASSERT_EQ (gpu.numGrids (), 2000u);
+    const auto r = half ? compare (gpu, cpu, 1e-3, 1e-3) : compare (gpu, cpu, 1e-4, 0.0);
+    const char* name[] = {"float", "half", "float_batched"};
+    EXPECT_EQ (r.second, 0u) << name[variant] << ": max abs diff " << r.first << " seed " << seed;
+    RecordProperty (std::string ("max_abs_diff_") + name[variant], std::to_string (r.first));
+    // many boxes must hold surface voxels, or equality says little
+    std::size_t boxes_near = 0;
+    for (std::size_t g = 0; g < cpu.numGrids (); ++g) {
+      bool any = false;
+      for (std::size_t i = cpu.index (g, 0, 0, 0, 0); i < cpu.index (g, 1, 0, 0, 0) && !any; ++i)
+        any = std::abs (cpu.at (i)) < cpu.truncation;
+      boxes_near += any;
+    }
+    EXPECT_GT (boxes_near, 200u);
+  }
 }
 
 TEST (TSDFCuda, InvalidInputThrows)

@@ -2,14 +2,15 @@
  * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
  * SPDX-License-Identifier: BSD-3-Clause
  *
- * CUDA TSDF: cell grid built on the GPU (cub radix sort of the points by cell), then one thread per voxel running
- * the per-voxel code shared with the CPU core (tsdf_kernel.h). Built with -fmad=false so both give the same floats.
+ * CUDA TSDF: cell grid built on the GPU (counting sort: atomic cell counts, cub exclusive scan, scatter), then one
+ * thread per voxel running the per-voxel code shared with the CPU core (tsdf_kernel.h). Built with -fmad=false so
+ * both give the same floats.
  */
 #include "tsdf_launch.h"
 
 #include <pcl/dss/common/error.h>
 
-#include <cub/device/device_radix_sort.cuh>
+#include <cub/device/device_scan.cuh>
 #include <cuda_fp16.h>
 #include <cuda_runtime.h>
 
@@ -64,9 +65,12 @@ struct DevBuf
   }
 };
 
+/** Depth of every pixel (camera z of its point, 0 where missing) and, when \a cells is set, the cell of every point
+ * with its rank inside the cell (atomicAdd on the cell's counter: a counting sort, the order inside a cell is
+ * arbitrary, which the nearest-point search does not see: ties go to the lowest pixel index). */
 __global__ void
-depthKeyKernel (const float* __restrict__ pts, std::size_t n, TSDFCameraPOD cam, TSDFCellGridPOD cg,
-                unsigned invalid, float* __restrict__ depth, unsigned* __restrict__ keys, int* __restrict__ vals)
+depthKeyKernel (const float* __restrict__ pts, std::size_t n, TSDFCameraPOD cam, TSDFCellGridPOD cg, bool cells,
+                float* __restrict__ depth, int* __restrict__ keys, int* __restrict__ ranks, int* __restrict__ counts)
 {
   const std::size_t i = blockIdx.x * static_cast<std::size_t> (blockDim.x) + threadIdx.x;
   if (i >= n)
@@ -74,55 +78,81 @@ depthKeyKernel (const float* __restrict__ pts, std::size_t n, TSDFCameraPOD cam,
   const float x = pts[3 * i], y = pts[3 * i + 1], z = pts[3 * i + 2];
   const bool ok = isfinite (x) && isfinite (y) && isfinite (z);
   depth[i] = ok ? cam.R[6] * x + cam.R[7] * y + cam.R[8] * z + cam.t[2] : 0.f;
-  unsigned key = invalid;
+  if (!cells)
+    return;
+  int key = -1;
   if (ok) {
     const float p[3] = {x, y, z};
     int c[3];
     bool inside = true;
     for (int a = 0; a < 3; ++a) {
-      const float f = floorf ((p[a] - cg.lo[a]) / cg.cell);
+      const float f = floorf ((p[a] - cg.lo[a]) * cg.inv);
       inside = inside && f >= 0.f && f < static_cast<float> (cg.n[a]);
       c[a] = inside ? static_cast<int> (f) : 0;
     }
     if (inside)
-      key = (static_cast<unsigned> (c[0]) * cg.n[1] + c[1]) * cg.n[2] + c[2];
+      key = (c[0] * cg.n[1] + c[1]) * cg.n[2] + c[2];
   }
   keys[i] = key;
-  vals[i] = static_cast<int> (i);
+  if (key >= 0)
+    ranks[i] = atomicAdd (counts + key, 1);
 }
 
+/** sorted[offsets[key] + rank] = the point (CSR: the points of cell c are sorted[offsets[c] .. offsets[c + 1])). */
 __global__ void
-gatherKernel (const int* __restrict__ vals, const float* __restrict__ pts, std::size_t n,
-              TSDFPoint* __restrict__ sorted)
+scatterKernel (const float* __restrict__ pts, std::size_t n, const int* __restrict__ keys,
+               const int* __restrict__ ranks, const int* __restrict__ offsets, TSDFPoint* __restrict__ sorted)
 {
   const std::size_t i = blockIdx.x * static_cast<std::size_t> (blockDim.x) + threadIdx.x;
   if (i >= n)
     return;
-  const int src = vals[i];
+  const int key = keys[i];
+  if (key < 0)
+    return;
   TSDFPoint q;
-  q.x = pts[3 * static_cast<std::size_t> (src)];
-  q.y = pts[3 * static_cast<std::size_t> (src) + 1];
-  q.z = pts[3 * static_cast<std::size_t> (src) + 2];
-  q.idx = src;
-  sorted[i] = q;
+  q.x = pts[3 * i];
+  q.y = pts[3 * i + 1];
+  q.z = pts[3 * i + 2];
+  q.idx = static_cast<int> (i);
+  sorted[offsets[key] + ranks[i]] = q;
 }
 
-/** offsets[c] = first sorted position whose key is >= c (CSR row pointers; c in [0, num_cells]). */
+/** Summed-area table of the cell counts (satIndex layout, zero planes at x, y or z = 0 from a memset), pass 1: the
+ * running sum along z of one (x, y) row of counts. */
 __global__ void
-offsetsKernel (const unsigned* __restrict__ keys, std::size_t n, std::size_t num_cells, int* __restrict__ offsets)
+satZKernel (const int* __restrict__ counts, TSDFCellGridPOD cg, int* __restrict__ sat)
 {
-  const std::size_t c = blockIdx.x * static_cast<std::size_t> (blockDim.x) + threadIdx.x;
-  if (c > num_cells)
+  const int t = blockIdx.x * blockDim.x + threadIdx.x;
+  if (t >= cg.n[0] * cg.n[1])
     return;
-  std::size_t lo = 0, hi = n;
-  while (lo < hi) {
-    const std::size_t mid = (lo + hi) / 2;
-    if (keys[mid] < c)
-      lo = mid + 1;
-    else
-      hi = mid;
+  const int x = t / cg.n[1], y = t - x * cg.n[1];
+  const int* c = counts + static_cast<std::size_t> (t) * cg.n[2];
+  int* o = sat + satIndex (cg, x + 1, y + 1, 1);
+  int run = 0;
+  for (int z = 0; z < cg.n[2]; ++z) {
+    run += c[z];
+    o[z] = run;
   }
-  offsets[c] = static_cast<int> (lo);
+}
+
+/** Pass 2 (\a axis 1, one thread per (x, z)) and pass 3 (\a axis 0, one thread per (y, z)): running sums along y or
+ * x, z fastest across threads (coalesced). */
+__global__ void
+satXYKernel (TSDFCellGridPOD cg, int axis, int* __restrict__ sat)
+{
+  const int t = blockIdx.x * blockDim.x + threadIdx.x;
+  const int other = axis == 1 ? cg.n[0] : cg.n[1];
+  if (t >= other * cg.n[2])
+    return;
+  const int a = t / cg.n[2] + 1, z = t - (a - 1) * cg.n[2] + 1;
+  const int len = axis == 1 ? cg.n[1] : cg.n[0];
+  const int stride = axis == 1 ? cg.n[2] + 1 : (cg.n[1] + 1) * (cg.n[2] + 1);
+  int* p = sat + (axis == 1 ? satIndex (cg, a, 1, z) : satIndex (cg, 1, a, z));
+  int run = 0;
+  for (int i = 0; i < len; ++i, p += stride) {
+    run += *p;
+    *p = run;
+  }
 }
 
 template <typename OutT>
@@ -152,12 +182,12 @@ struct Store<__half>
   }
 };
 
-template <typename OutT>
+template <typename OutT, bool Batched>
 __global__ void __launch_bounds__ (256)
 tsdfKernel (const TSDFGridPOD* __restrict__ grids, std::size_t total, TSDFParamsPOD prm, TSDFCameraPOD cam,
             TSDFCellGridPOD cg, const float* __restrict__ depth, const float* __restrict__ pts,
             const std::uint8_t* __restrict__ rgb, const int* __restrict__ offsets,
-            const TSDFPoint* __restrict__ sorted, OutT* __restrict__ out)
+            const TSDFPoint* __restrict__ sorted, const int* __restrict__ sat, OutT* __restrict__ out)
 {
   const std::size_t t = blockIdx.x * static_cast<std::size_t> (blockDim.x) + threadIdx.x;
   if (t >= total)
@@ -189,7 +219,8 @@ tsdfKernel (const TSDFGridPOD* __restrict__ grids, std::size_t total, TSDFParams
   }
   else {
     float d2;
-    const int b = nearestPoint (v, mu, cg, offsets, sorted, d2);
+    const int b = Batched ? nearestPointBatched (v, mu, cg, offsets, sorted, sat, d2)
+                          : nearestPoint (v, mu, cg, offsets, sorted, sat, d2);
     if (b >= 0) {
       const TSDFPoint s = sorted[b];
       found = true;
@@ -216,7 +247,7 @@ struct TSDFCudaState
 {
   std::size_t npix = 0;
   bool has_rgb = false;
-  DevBuf points, rgb, depth, keys_in, keys_out, vals_in, vals_out, sorted, offsets, grids, temp, out;
+  DevBuf points, rgb, depth, keys, ranks, counts, sorted, offsets, sat, grids, temp, out;
   std::size_t out_bytes = 0;
 };
 
@@ -268,40 +299,51 @@ tsdfCudaRun (TSDFCudaState* s, const TSDFCameraPOD& cam, const TSDFCellGridPOD& 
   const std::size_t n = s->npix;
   if (n == 0)
     throw Exception ("[pcl::dss::TSDFCudaContext::run] no frame uploaded");
-  const unsigned invalid = static_cast<unsigned> (num_cells);
+  if (num_cells + 1 > static_cast<std::size_t> (0x7fffffff))
+    throw Exception ("[pcl::dss::TSDFCudaContext::run] too many cells");
+  // the projective encoding reads the voxel's own pixel only: no cell grid
+  const bool need_cells = prm.encoding != kEncProjectiveDirectional;
   s->depth.reserve (n * sizeof (float), "cudaMalloc(depth)");
-  s->keys_in.reserve (n * sizeof (unsigned), "cudaMalloc(keys)");
-  s->keys_out.reserve (n * sizeof (unsigned), "cudaMalloc(keys)");
-  s->vals_in.reserve (n * sizeof (int), "cudaMalloc(values)");
-  s->vals_out.reserve (n * sizeof (int), "cudaMalloc(values)");
+  s->keys.reserve (n * sizeof (int), "cudaMalloc(keys)");
+  s->ranks.reserve (n * sizeof (int), "cudaMalloc(ranks)");
   s->sorted.reserve (n * sizeof (TSDFPoint), "cudaMalloc(sorted points)");
+  s->counts.reserve ((num_cells + 1) * sizeof (int), "cudaMalloc(cell counts)");
   s->offsets.reserve ((num_cells + 1) * sizeof (int), "cudaMalloc(cell offsets)");
   s->grids.reserve (num_grids * sizeof (TSDFGridPOD), "cudaMalloc(grids)");
   check (cudaMemcpyAsync (s->grids.ptr, grids, num_grids * sizeof (TSDFGridPOD), cudaMemcpyHostToDevice, 0),
          "upload grids");
-
-  depthKeyKernel<<<blocksFor (n), kBlock>>> (s->points.as<float> (), n, cam, cells, invalid, s->depth.as<float> (),
-                                             s->keys_in.as<unsigned> (), s->vals_in.as<int> ());
+  if (need_cells)
+    check (cudaMemsetAsync (s->counts.ptr, 0, (num_cells + 1) * sizeof (int), 0), "clear cell counts");
+  depthKeyKernel<<<blocksFor (n), kBlock>>> (s->points.as<float> (), n, cam, cells, need_cells,
+                                             s->depth.as<float> (), s->keys.as<int> (), s->ranks.as<int> (),
+                                             s->counts.as<int> ());
   checkLaunch ("depthKeyKernel");
-  int bits = 1;
-  while (bits < 32 && (static_cast<unsigned long long> (1) << bits) <= invalid)
-    ++bits;
-  std::size_t temp_bytes = 0;
-  check (cub::DeviceRadixSort::SortPairs (nullptr, temp_bytes, s->keys_in.as<unsigned> (),
-                                          s->keys_out.as<unsigned> (), s->vals_in.as<int> (),
-                                          s->vals_out.as<int> (), static_cast<int> (n), 0, bits, 0),
-         "cub sort (size query)");
-  s->temp.reserve (temp_bytes, "cudaMalloc(sort temp)");
-  check (cub::DeviceRadixSort::SortPairs (s->temp.ptr, temp_bytes, s->keys_in.as<unsigned> (),
-                                          s->keys_out.as<unsigned> (), s->vals_in.as<int> (),
-                                          s->vals_out.as<int> (), static_cast<int> (n), 0, bits, 0),
-         "cub sort");
-  gatherKernel<<<blocksFor (n), kBlock>>> (s->vals_out.as<int> (), s->points.as<float> (), n,
-                                           s->sorted.as<TSDFPoint> ());
-  checkLaunch ("gatherKernel");
-  offsetsKernel<<<blocksFor (num_cells + 1), kBlock>>> (s->keys_out.as<unsigned> (), n, num_cells,
-                                                        s->offsets.as<int> ());
-  checkLaunch ("offsetsKernel");
+  if (need_cells) {
+    std::size_t temp_bytes = 0;
+    const int items = static_cast<int> (num_cells + 1);
+    check (cub::DeviceScan::ExclusiveSum (nullptr, temp_bytes, s->counts.as<int> (), s->offsets.as<int> (), items, 0),
+           "cub scan (size query)");
+    s->temp.reserve (temp_bytes, "cudaMalloc(scan temp)");
+    check (cub::DeviceScan::ExclusiveSum (s->temp.ptr, temp_bytes, s->counts.as<int> (), s->offsets.as<int> (), items,
+                                          0),
+           "cub scan");
+    scatterKernel<<<blocksFor (n), kBlock>>> (s->points.as<float> (), n, s->keys.as<int> (), s->ranks.as<int> (),
+                                              s->offsets.as<int> (), s->sorted.as<TSDFPoint> ());
+    checkLaunch ("scatterKernel");
+    // summed-area table of the counts: voxels whose whole search box is empty skip the search
+    const std::size_t sat_n = static_cast<std::size_t> (cells.n[0] + 1) * (cells.n[1] + 1) * (cells.n[2] + 1);
+    s->sat.reserve (sat_n * sizeof (int), "cudaMalloc(cell count table)");
+    check (cudaMemsetAsync (s->sat.ptr, 0, sat_n * sizeof (int), 0), "clear cell count table");
+    satZKernel<<<blocksFor (static_cast<std::size_t> (cells.n[0]) * cells.n[1]), kBlock>>> (
+        s->counts.as<int> (), cells, s->sat.as<int> ());
+    checkLaunch ("satZKernel");
+    satXYKernel<<<blocksFor (static_cast<std::size_t> (cells.n[0]) * cells.n[2]), kBlock>>> (cells, 1,
+                                                                                             s->sat.as<int> ());
+    checkLaunch ("satXYKernel(y)");
+    satXYKernel<<<blocksFor (static_cast<std::size_t> (cells.n[1]) * cells.n[2]), kBlock>>> (cells, 0,
+                                                                                             s->sat.as<int> ());
+    checkLaunch ("satXYKernel(x)");
+  }
 
   const std::size_t vpg = static_cast<std::size_t> (prm.dims[0]) * prm.dims[1] * prm.dims[2];
   const std::size_t total = num_grids * vpg;
@@ -310,14 +352,21 @@ tsdfCudaRun (TSDFCudaState* s, const TSDFCameraPOD& cam, const TSDFCellGridPOD& 
   s->out.reserve (s->out_bytes, "cudaMalloc(output)");
   const std::uint8_t* rgb =
       prm.encoding == kEncDirectionalRGB && s->has_rgb ? s->rgb.as<std::uint8_t> () : nullptr;
-  if (half)
-    tsdfKernel<__half><<<blocksFor (total), kBlock>>> (
-        s->grids.as<TSDFGridPOD> (), total, prm, cam, cells, s->depth.as<float> (), s->points.as<float> (), rgb,
-        s->offsets.as<int> (), s->sorted.as<TSDFPoint> (), s->out.as<__half> ());
+  const unsigned nb = blocksFor (total);
+  const TSDFGridPOD* g = s->grids.as<TSDFGridPOD> ();
+  const float* dep = s->depth.as<float> ();
+  const float* pts = s->points.as<float> ();
+  const int* off = s->offsets.as<int> ();
+  const TSDFPoint* srt = s->sorted.as<TSDFPoint> ();
+  const int* sat = s->sat.as<int> ();
+  if (half && prm.batched)
+    tsdfKernel<__half, true><<<nb, kBlock>>> (g, total, prm, cam, cells, dep, pts, rgb, off, srt, sat, s->out.as<__half> ());
+  else if (half)
+    tsdfKernel<__half, false><<<nb, kBlock>>> (g, total, prm, cam, cells, dep, pts, rgb, off, srt, sat, s->out.as<__half> ());
+  else if (prm.batched)
+    tsdfKernel<float, true><<<nb, kBlock>>> (g, total, prm, cam, cells, dep, pts, rgb, off, srt, sat, s->out.as<float> ());
   else
-    tsdfKernel<float><<<blocksFor (total), kBlock>>> (
-        s->grids.as<TSDFGridPOD> (), total, prm, cam, cells, s->depth.as<float> (), s->points.as<float> (), rgb,
-        s->offsets.as<int> (), s->sorted.as<TSDFPoint> (), s->out.as<float> ());
+    tsdfKernel<float, false><<<nb, kBlock>>> (g, total, prm, cam, cells, dep, pts, rgb, off, srt, sat, s->out.as<float> ());
   checkLaunch ("tsdfKernel");
 }
 

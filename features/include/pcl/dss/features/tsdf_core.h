@@ -49,6 +49,12 @@ struct TSDFOptions
   float truncation = 2.f;                            ///< truncation in voxels (the paper: 2 x voxel size)
   bool half = false;                                 ///< store IEEE half instead of float
   int threads = 0;                                   ///< CPU threads (0 = OpenMP default)
+  /** Edge of the cells that bucket the points, as a fraction of the median truncation radius of the grids (a
+   * speed knob in [0.05, 4]: the result is the exact nearest point whatever its value; see docs/tsdf.md). */
+  float cell_fraction = 0.5f;
+  /** Nearest-point search: one row of cells at a time (default), or rows in batches of 4 with their bounds loaded
+   * together (an experiment: slower on the H100, see bench/NOTES.md; kept for the benchmarks). Same result. */
+  bool batched_search = false;
 };
 
 /** \brief Largest number of grids in one call (the RPN gives 2000 proposals). */

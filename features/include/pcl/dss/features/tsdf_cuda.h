@@ -12,8 +12,9 @@
 namespace pcl {
 namespace dss {
 
-/** \brief The CUDA TSDF: the same function as computeTSDF (bit-for-bit in float, up to rounding in half), with the
- * cell grid built on the GPU (points sorted by cell with cub) and one thread per voxel, z fastest (coalesced).
+/** \brief The CUDA TSDF: the same function as computeTSDF (bit-for-bit in float and in half), with the cell grid
+ * built on the GPU (counting sort of the points by cell: atomic counts, cub scan, scatter; a summed-area table of
+ * the counts lets empty search boxes return at once) and one thread per voxel, z fastest (coalesced).
  *
  * Keeps its device buffers between calls: upload a frame once, then run any number of grid batches. Work is
  * queued on the legacy default stream; \ref run returns without waiting. Throws pcl::dss::Exception on a CUDA
