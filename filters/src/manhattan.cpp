@@ -78,8 +78,7 @@ estimateUpDirection (const std::vector<Eigen::Vector3f>& normals, const Eigen::V
     const double step = static_cast<double> (all.size ()) / static_cast<double> (cap);
     for (std::size_t i = 0; i < cap; ++i)
       sub.push_back (all[static_cast<std::size_t> (i * step)]);
-  }
-  else
+  } else
     sub = all;
 
   const float max_tilt = std::clamp (params.max_tilt_deg, 0.f, 90.f) * kDeg;
@@ -95,8 +94,7 @@ estimateUpDirection (const std::vector<Eigen::Vector3f>& normals, const Eigen::V
     const int nphi = std::max (6, static_cast<int> (std::ceil (2.0 * kPi * std::sin (theta) / cstep)));
     for (int k = 0; k < nphi; ++k) {
       const float phi = static_cast<float> (2.0 * kPi * k / nphi);
-      const Eigen::Vector3f u =
-          std::cos (theta) * prior + std::sin (theta) * (std::cos (phi) * a + std::sin (phi) * b);
+      const Eigen::Vector3f u = std::cos (theta) * prior + std::sin (theta) * (std::cos (phi) * a + std::sin (phi) * b);
       const float s = score (sub, u, params.coarse_inlier_deg, w);
       if (s > best_score) {
         best_score = s;
@@ -137,8 +135,7 @@ estimateUpDirection (const std::vector<Eigen::Vector3f>& normals, const Eigen::V
       if (c > cos_h) {
         M += Eigen::Matrix3d::Identity () - nd * nd.transpose ();
         ++nh;
-      }
-      else if (c < sin_v) {
+      } else if (c < sin_v) {
         M += static_cast<double> (w) * nd * nd.transpose ();
         ++nv;
       }
@@ -161,8 +158,7 @@ estimateUpDirection (const std::vector<Eigen::Vector3f>& normals, const Eigen::V
         break;
       u = p.normalized ();
       constrained = false;
-    }
-    else {
+    } else {
       u = V.col (0).cast<float> ().normalized ();
       constrained = true;
     }
@@ -177,6 +173,79 @@ estimateUpDirection (const std::vector<Eigen::Vector3f>& normals, const Eigen::V
   out.horizontal_support = s.h;
   out.vertical_support = s.v;
   return out;
+}
+
+Eigen::Vector3f
+refineUpFromPlanes (const std::vector<Eigen::Vector3f>& plane_normals, const std::vector<float>& weights,
+                    const Eigen::Vector3f& up_in, float inlier_deg, bool* constrained)
+{
+  if (constrained)
+    *constrained = false;
+  if (!up_in.allFinite () || up_in.norm () < 1e-12f)
+    return up_in;
+  const Eigen::Vector3f up = up_in.normalized ();
+  const float cos_h = std::cos (inlier_deg * kDeg), sin_v = std::sin (inlier_deg * kDeg);
+  Eigen::Matrix3d M = Eigen::Matrix3d::Zero ();
+  double total = 0.0;
+  for (std::size_t i = 0; i < plane_normals.size (); ++i) {
+    const double w = i < weights.size () ? static_cast<double> (weights[i]) : 1.0;
+    const Eigen::Vector3f& n0 = plane_normals[i];
+    if (!n0.allFinite () || n0.norm () < 1e-6f || !(w > 0.0) || !std::isfinite (w))
+      continue;
+    const Eigen::Vector3f n = n0.normalized ();
+    const float c = std::abs (n.dot (up));
+    const Eigen::Vector3d nd = n.cast<double> ();
+    if (c > cos_h)
+      M += w * (Eigen::Matrix3d::Identity () - nd * nd.transpose ());
+    else if (c < sin_v)
+      M += w * nd * nd.transpose ();
+    else
+      continue;
+    total += w;
+  }
+  if (!(total > 0.0))
+    return up;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es (M);
+  const Eigen::Vector3d ev = es.eigenvalues ();
+  // a direction is free when the second smallest eigenvalue is tiny against the total weight
+  if (!(ev (1) > 1e-3 * total))
+    return up;
+  Eigen::Vector3f u = es.eigenvectors ().col (0).cast<float> ().normalized ();
+  if (u.dot (up) < 0.f)
+    u = -u;
+  if (constrained)
+    *constrained = true;
+  return u;
+}
+
+float
+refineYawFromPlanes (const std::vector<Eigen::Vector3f>& plane_normals, const std::vector<float>& weights, float yaw,
+                     float window_deg, int* used)
+{
+  const double q = kPi / 2.0;
+  double C = 0.0, S = 0.0;
+  int n_used = 0;
+  for (std::size_t i = 0; i < plane_normals.size (); ++i) {
+    const double w = i < weights.size () ? static_cast<double> (weights[i]) : 1.0;
+    const Eigen::Vector3f& n = plane_normals[i];
+    if (!n.allFinite () || !(w > 0.0) || !std::isfinite (w) || n.head<2> ().norm () < 1e-6f)
+      continue;
+    const double psi = std::atan2 (static_cast<double> (n.y ()), static_cast<double> (n.x ()));
+    double d = std::fmod (psi - yaw + q / 2.0, q);
+    if (d < 0.0)
+      d += q;
+    d -= q / 2.0;
+    if (std::abs (d) > window_deg * kPi / 180.0)
+      continue;
+    C += w * std::cos (4.0 * d);
+    S += w * std::sin (4.0 * d);
+    ++n_used;
+  }
+  if (used)
+    *used = n_used;
+  if (n_used == 0)
+    return wrapYawQuarter (yaw);
+  return wrapYawQuarter (static_cast<float> (yaw + std::atan2 (S, C) / 4.0));
 }
 
 Eigen::Matrix3f
@@ -237,17 +306,25 @@ yawDifferenceMod90 (float a, float b)
 }
 
 YawEstimate
-estimateRoomYaw (const std::vector<Eigen::Vector3f>& normals, const YawEstimationParams& params)
+estimateRoomYaw (const std::vector<Eigen::Vector3f>& normals, const YawEstimationParams& params,
+                 const std::vector<float>* weights)
 {
+  if (weights && weights->size () != normals.size ())
+    weights = nullptr;
   YawEstimate out;
   const double q = kPi / 2.0;
   const double bin = std::clamp (static_cast<double> (params.bin_deg), 0.05, 45.0) * kPi / 180.0;
   const int nb = std::max (1, static_cast<int> (std::lround (q / bin)));
   const double binw = q / nb;
-  std::vector<double> angles;
+  std::vector<double> angles, wts;
   angles.reserve (normals.size ());
+  wts.reserve (normals.size ());
   std::vector<double> hist (static_cast<std::size_t> (nb), 0.0);
-  for (const auto& n : normals) {
+  for (std::size_t ni = 0; ni < normals.size (); ++ni) {
+    const Eigen::Vector3f& n = normals[ni];
+    const double w = weights ? static_cast<double> ((*weights)[ni]) : 1.0;
+    if (!(w > 0.0) || !std::isfinite (w))
+      continue;
     if (!n.allFinite ())
       continue;
     const float len = n.norm ();
@@ -261,8 +338,9 @@ estimateRoomYaw (const std::vector<Eigen::Vector3f>& normals, const YawEstimatio
       psi += q;
     int bi = static_cast<int> (psi / binw);
     bi = std::clamp (bi, 0, nb - 1);
-    hist[static_cast<std::size_t> (bi)] += 1.0;
+    hist[static_cast<std::size_t> (bi)] += w;
     angles.push_back (psi);
+    wts.push_back (w);
   }
   out.num_wall_normals = static_cast<int> (angles.size ());
   if (angles.empty ())
@@ -287,15 +365,15 @@ estimateRoomYaw (const std::vector<Eigen::Vector3f>& normals, const YawEstimatio
   for (int it = 0; it < 3; ++it) {
     double C = 0.0, S = 0.0;
     support = 0;
-    for (const double psi : angles) {
-      double d = std::fmod (psi - psi0 + q / 2.0, q);
+    for (std::size_t ai = 0; ai < angles.size (); ++ai) {
+      double d = std::fmod (angles[ai] - psi0 + q / 2.0, q);
       if (d < 0.0)
         d += q;
       d -= q / 2.0;
       if (std::abs (d) > win)
         continue;
-      C += std::cos (4.0 * d);
-      S += std::sin (4.0 * d);
+      C += wts[ai] * std::cos (4.0 * d);
+      S += wts[ai] * std::sin (4.0 * d);
       ++support;
     }
     if (support == 0)

@@ -2,8 +2,8 @@
  * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include <pcl/dss/filters/room_orientation.h>
 #include <pcl/dss/filters/impl/room_orientation.hpp>
+#include <pcl/dss/filters/room_orientation.h>
 
 #include "surface_normals.h"
 
@@ -45,8 +45,8 @@ estimateRoomLayout (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud,
   out.num_points = static_cast<int> (all_z.size ());
   if (out.num_points < params.min_points)
     DSS_THROW (InvalidInput, where,
-               "only " + std::to_string (out.num_points) + " valid points (need " +
-                   std::to_string (params.min_points) + ")");
+               "only " + std::to_string (out.num_points) + " valid points (need " + std::to_string (params.min_points)
+                   + ")");
 
   auto pts = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
   auto nrm = pcl::make_shared<pcl::PointCloud<pcl::Normal>> ();
@@ -65,21 +65,22 @@ estimateRoomLayout (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud,
       const std::size_t i = ok[static_cast<std::size_t> (k)];
       pts->push_back ((*cloud)[i]);
       pcl::Normal n = (*given)[i];
-      const Eigen::Vector3f nv = n.getNormalVector3fMap ().normalized ();
+      Eigen::Vector3f nv = n.getNormalVector3fMap ().normalized ();
+      if (nv.dot ((*cloud)[i].getVector3fMap ()) > 0.f) // face the viewpoint at the origin, as computed ones do
+        nv = -nv;
       n.normal_x = nv.x ();
       n.normal_y = nv.y ();
       n.normal_z = nv.z ();
       nrm->push_back (n);
     }
-  }
-  else {
+  } else {
     detail::NormalSampleParams np;
     np.voxel_leaf = params.voxel_leaf;
     np.normal_radius = params.normal_radius;
     np.smoothing = params.normal_smoothing;
     np.threads = params.threads;
-    const bool organised = cloud->height >= 8 && cloud->width >= 8 &&
-                           static_cast<std::size_t> (cloud->width) * cloud->height == cloud->size ();
+    const bool organised = cloud->height >= 8 && cloud->width >= 8
+                           && static_cast<std::size_t> (cloud->width) * cloud->height == cloud->size ();
     if (organised) {
       // integral-image normals want z = depth: go to a camera-like frame (x, -z, y) and back
       auto cam = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> (*cloud);
@@ -87,31 +88,73 @@ estimateRoomLayout (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud,
       for (auto& p : *cam)
         p.getVector3fMap () = back * p.getVector3fMap ();
       detail::computeSampleNormals (cam, np, flipYZ (), *pts, *nrm);
-    }
-    else
+    } else
       detail::computeSampleNormals (cloud, np, Eigen::Matrix3f::Identity (), *pts, *nrm);
   }
   out.num_normals = static_cast<int> (nrm->size ());
 
   // yaw
   const std::vector<Eigen::Vector3f> normals = detail::toEigen (*nrm);
-  const YawEstimate ye = estimateRoomYaw (normals, params.yaw);
+  // area weights: a sample stands for a patch growing with the squared range (camera at the origin), so distant
+  // walls are not outvoted by the sides of nearby furniture turned off the room's axes
+  std::vector<float> area;
+  if (params.yaw_area_weights && normals.size () == pts->size ()) {
+    area.reserve (pts->size ());
+    for (const auto& p : *pts) {
+      const float r = std::clamp (p.getVector3fMap ().norm (), params.yaw_min_range, params.yaw_max_range);
+      area.push_back (r * r);
+    }
+  }
+  const YawEstimate ye = estimateRoomYaw (normals, params.yaw, area.empty () ? nullptr : &area);
   out.yaw_valid = ye.valid;
   out.yaw = ye.valid ? ye.yaw : 0.f;
+  if (ye.valid && params.max_planes > 0) {
+    // refine with RANSAC wall planes: point fits are not biased by depth noise the way local normals are
+    std::vector<int> cand;
+    const double win = 15.0 * kDeg, q = 3.14159265358979323846 / 2.0;
+    for (std::size_t i = 0; i < nrm->size (); ++i) {
+      const auto& n = (*nrm)[i];
+      if (!(std::abs (n.normal_z) < params.yaw.max_normal_z))
+        continue;
+      double d = std::fmod (std::atan2 (n.normal_y, n.normal_x) - ye.yaw + q / 2.0, q);
+      if (d < 0.0)
+        d += q;
+      if (std::abs (d - q / 2.0) <= win)
+        cand.push_back (static_cast<int> (i));
+    }
+    const auto planes = detail::extractVerticalPlanes (
+        pts, cand, Eigen::Vector3f::UnitZ (), 10.f * kDeg, params.plane_distance, params.max_planes,
+        std::max (params.plane_min_points, static_cast<int> (0.03f * out.num_normals)));
+    std::vector<Eigen::Vector3f> pn;
+    std::vector<float> pw;
+    for (const auto& p : planes) {
+      pn.push_back (p.plane.head<3> ());
+      pw.push_back (static_cast<float> (p.inliers));
+    }
+    int used = 0;
+    const float refined = refineYawFromPlanes (pn, pw, ye.yaw, 8.f, &used);
+    if (used > 0) {
+      out.yaw = refined;
+      out.yaw_planes = used;
+    }
+  }
   out.yaw_confidence = ye.confidence;
   out.yaw_support = ye.support;
 
-  // floor
+  // floor: the lowest horizontal plane of upward-facing points below the camera, accepted only where next to no
+  // point of the scene lies below it (a table top or a bed seen over a hidden floor has legs, walls and furniture
+  // sides below it; then the floor is no visible plane and the estimate falls back to a flagged percentile)
   const float cos_floor = std::cos (params.floor_normal_deg * kDeg);
   std::vector<int> hidx;
   std::vector<float> heights;
+  // upward-facing (normals face the camera, which stands above the floor) and below the camera: no ceilings
   for (std::size_t i = 0; i < pts->size (); ++i)
-    if (std::abs ((*nrm)[i].normal_z) > cos_floor) {
+    if ((*nrm)[i].normal_z > cos_floor && (*pts)[i].z < -params.floor_min_below) {
       hidx.push_back (static_cast<int> (i));
       heights.push_back ((*pts)[i].z);
     }
-  const int floor_min =
-      std::max (params.floor_min_points, static_cast<int> (params.floor_min_fraction * out.num_normals));
+  const int floor_min
+      = std::max (params.floor_min_points, static_cast<int> (params.floor_min_fraction * out.num_normals));
   LevelParams lp;
   lp.bin = params.floor_bin;
   lp.min_fraction = 0.f;
@@ -124,19 +167,25 @@ estimateRoomLayout (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud,
         cand.push_back (hidx[k]);
     Eigen::Vector4f plane;
     std::vector<int> inliers;
-    const int n = detail::fitPlaneAlongAxis (pts, nrm, cand, Eigen::Vector3f::UnitZ (),
-                                             params.floor_eps_deg * kDeg, params.floor_distance, plane, &inliers);
+    const int n = detail::fitPlaneAlongAxis (pts, nrm, cand, Eigen::Vector3f::UnitZ (), params.floor_eps_deg * kDeg,
+                                             params.floor_distance, plane, &inliers);
     if (n >= floor_min) {
-      std::vector<float> z;
-      z.reserve (inliers.size ());
-      for (const int i : inliers)
-        z.push_back ((*pts)[static_cast<std::size_t> (i)].z);
-      auto mid = z.begin () + static_cast<std::ptrdiff_t> (z.size () / 2);
-      std::nth_element (z.begin (), mid, z.end ());
-      out.floor_height = *mid;
-      out.floor_from_plane = true;
-      out.floor_inliers = n;
-      out.floor_plane = plane;
+      // the camera's distance to the plane: unlike the inliers' z it does not depend on a small residual tilt of
+      // the upright frame (1 degree moves floor points 5 m away by 9 cm)
+      const float h = -plane (3);
+      // points of the whole sample (with or without normals) clearly below the plane
+      std::size_t below = 0;
+      for (const auto& p : *cloud)
+        below += plane.head<3> ().dot (p.getVector3fMap ()) + plane (3) < -params.floor_below_margin; // NaN: false
+      out.floor_points_below = static_cast<int> (below);
+      const double allowed = std::max (static_cast<double> (params.floor_max_below_points),
+                                       static_cast<double> (params.floor_max_below_fraction) * all_z.size ());
+      if (static_cast<double> (below) <= allowed) {
+        out.floor_height = h;
+        out.floor_from_plane = true;
+        out.floor_inliers = n;
+        out.floor_plane = plane;
+      }
     }
   }
   if (!out.floor_from_plane) {
@@ -151,6 +200,5 @@ estimateRoomLayout (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud,
 } // namespace dss
 } // namespace pcl
 
-PCL_INSTANTIATE_RoomOrientation (pcl::PointXYZ)
-PCL_INSTANTIATE_RoomOrientation (pcl::PointXYZRGB)
-PCL_INSTANTIATE_RoomOrientation (pcl::PointXYZRGBA)
+PCL_INSTANTIATE_RoomOrientation (pcl::PointXYZ) PCL_INSTANTIATE_RoomOrientation (pcl::PointXYZRGB)
+    PCL_INSTANTIATE_RoomOrientation (pcl::PointXYZRGBA)

@@ -22,7 +22,7 @@ struct NormalSampleParams
 {
   float voxel_leaf = 0.05f;       ///< unorganised clouds: pcl::VoxelGrid leaf (m) before normal estimation
   float normal_radius = 0.12f;    ///< unorganised clouds: pcl::NormalEstimationOMP radius (m)
-  float smoothing = 4.f;          ///< organised clouds: integral-image smoothing size (pixels of the sample)
+  float smoothing = 6.f;          ///< organised clouds: integral-image smoothing size (pixels of the sample)
   float max_depth_change = 0.05f; ///< organised clouds: depth-change factor (border detection)
   int threads = 1;
 };
@@ -46,6 +46,21 @@ fitPlaneAlongAxis (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& points,
                    const pcl::PointCloud<pcl::Normal>::ConstPtr& normals, const std::vector<int>& candidates,
                    const Eigen::Vector3f& axis, float eps_angle, float distance, Eigen::Vector4f& plane,
                    std::vector<int>* inliers = nullptr);
+
+/** \brief One plane found by \ref extractVerticalPlanes. */
+struct PlaneFit
+{
+  Eigen::Vector4f plane = Eigen::Vector4f::Zero (); ///< unit normal, offset
+  int inliers = 0;
+};
+
+/** \brief Up to \a max_planes planes parallel to \a axis (vertical planes for axis = up) among \a candidates, by
+ * sequential RANSAC (pcl::SACSegmentation, SACMODEL_PARALLEL_PLANE, least-squares refined), each with at least
+ * \a min_inliers inliers. At most \a max_candidates candidates (evenly strided) are used. */
+std::vector<PlaneFit>
+extractVerticalPlanes (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& points, const std::vector<int>& candidates,
+                       const Eigen::Vector3f& axis, float eps_angle, float distance, int max_planes, int min_inliers,
+                       int max_candidates = 6000);
 
 /** \brief The normals of \a normals as Eigen vectors (finite ones, in order). */
 std::vector<Eigen::Vector3f>

@@ -29,7 +29,7 @@ struct UpEstimationParams
 struct UpEstimate
 {
   Eigen::Vector3f up = Eigen::Vector3f::UnitZ (); ///< unit up direction, in the frame of the normals
-  int num_normals = 0;        ///< finite unit normals used
+  int num_normals = 0;                            ///< finite unit normals used
   int horizontal_support = 0; ///< normals within fine_inlier_deg of +-up (floors, table tops, ceilings)
   int vertical_support = 0;   ///< normals within fine_inlier_deg of the horizon (walls, cabinet fronts)
   bool constrained = false;   ///< true when the normals pin up down in all directions (not a single wall only)
@@ -57,6 +57,14 @@ UpEstimate
 estimateUpDirection (const std::vector<Eigen::Vector3f>& normals, const Eigen::Vector3f& prior,
                      const UpEstimationParams& params = UpEstimationParams ());
 
+/** \brief Refines \a up from weighted plane normals (e.g. RANSAC planes weighted by inliers): the smallest
+ * eigenvector of sum_h w (I - n n^T) + sum_v w n n^T over planes within \a inlier_deg of +-up (h) or of the horizon
+ * (v). Returns \a up unchanged, with \a constrained false, when those planes leave a direction free (e.g. only
+ * parallel walls); the result is oriented along \a up. */
+Eigen::Vector3f
+refineUpFromPlanes (const std::vector<Eigen::Vector3f>& plane_normals, const std::vector<float>& weights,
+                    const Eigen::Vector3f& up, float inlier_deg = 10.f, bool* constrained = nullptr);
+
 /** \brief The minimal rotation (axis perpendicular to both, no yaw) taking the unit vector \a up to +z.
  * This is the form of SUN RGB-D's Rtilt when \a up is expressed in the (x, z, -y) frame. */
 Eigen::Matrix3f
@@ -77,28 +85,38 @@ rotationAngleBetween (const Eigen::Matrix3f& Ra, const Eigen::Matrix3f& Rb);
 /** \brief Parameters of \ref estimateRoomYaw. Angles in degrees. */
 struct YawEstimationParams
 {
-  float max_normal_z = 0.2f;    ///< a normal counts as a wall normal when |n_z| is below this (about 11.5 degrees)
-  float bin_deg = 1.f;          ///< histogram bin over [0, 90)
-  int smooth_bins = 2;          ///< circular triangular smoothing half-width, in bins
+  float max_normal_z = 0.2f;     ///< a normal counts as a wall normal when |n_z| is below this (about 11.5 degrees)
+  float bin_deg = 1.f;           ///< histogram bin over [0, 90)
+  int smooth_bins = 2;           ///< circular triangular smoothing half-width, in bins
   float refine_window_deg = 5.f; ///< normals within this of the peak enter the circular-mean refinement
-  int min_support = 30;         ///< fewer wall normals near the peak: yaw invalid
+  int min_support = 30;          ///< fewer wall normals near the peak: yaw invalid
 };
 
 /** \brief Result of \ref estimateRoomYaw. */
 struct YawEstimate
 {
-  float yaw = 0.f;        ///< radians in [-pi/4, pi/4): the room's axes are yaw + k * pi/2 about z
-  bool valid = false;     ///< false when too few wall normals support the peak
-  int support = 0;        ///< wall normals within refine_window_deg of the result
+  float yaw = 0.f;    ///< radians in [-pi/4, pi/4): the room's axes are yaw + k * pi/2 about z
+  bool valid = false; ///< false when too few wall normals support the peak
+  int support = 0;    ///< wall normals within refine_window_deg of the result
   int num_wall_normals = 0;
   float confidence = 0.f; ///< support / num_wall_normals
 };
 
 /** \brief Room yaw from normals of an upright cloud: a histogram of the horizontal normals' angles modulo 90
- * degrees, smoothed, its peak refined by the circular mean of 4 * angle over the normals near it. */
+ * degrees, smoothed, its peak refined by the circular mean of 4 * angle over the normals near it.
+ * \param[in] weights optional per-normal weights (same size; e.g. the surface area a sample stands for, so that
+ * large walls outweigh the sides of furniture turned off the room's axes); support counts stay unweighted */
 YawEstimate
 estimateRoomYaw (const std::vector<Eigen::Vector3f>& upright_normals,
-                 const YawEstimationParams& params = YawEstimationParams ());
+                 const YawEstimationParams& params = YawEstimationParams (),
+                 const std::vector<float>* weights = nullptr);
+
+/** \brief Refines a room yaw with weighted vertical-plane normals: the weighted circular mean of 4 * angle over
+ * the planes whose angle lies within \a window_deg of \a yaw (modulo 90 degrees). \a used (optional) gets the
+ * number of planes that entered; with none, \a yaw comes back wrapped. */
+float
+refineYawFromPlanes (const std::vector<Eigen::Vector3f>& plane_normals, const std::vector<float>& weights, float yaw,
+                     float window_deg = 10.f, int* used = nullptr);
 
 /** \brief Wraps an angle (radians) to [-pi/4, pi/4) modulo pi/2. */
 float

@@ -6,6 +6,7 @@
 
 #include <pcl/dss/common/error.h>
 #include <pcl/dss/filters/gravity_alignment.h>
+#include <pcl/dss/filters/impl/sampling.hpp>
 
 #include <pcl/common/transforms.h>
 
@@ -20,8 +21,8 @@ template <typename PointT>
 void
 GravityAlignment<PointT>::setRtilt (const Eigen::Matrix3f& Rtilt)
 {
-  if (!Rtilt.allFinite () ||
-      !(Rtilt * Rtilt.transpose ()).isApprox (Eigen::Matrix3f::Identity (), 1e-3f) || Rtilt.determinant () < 0.f)
+  if (!Rtilt.allFinite () || !(Rtilt * Rtilt.transpose ()).isApprox (Eigen::Matrix3f::Identity (), 1e-3f)
+      || Rtilt.determinant () < 0.f)
     DSS_THROW (InvalidInput, "pcl::dss::GravityAlignment::setRtilt", "Rtilt is not a rotation matrix");
   fixed_rtilt_ = true;
   estimate_ = GravityEstimate ();
@@ -39,36 +40,15 @@ GravityAlignment<PointT>::makeSample () const
   auto sample = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
   const PointCloud& in = *input_;
   const float r2 = params_.max_range * params_.max_range;
-  const float nan = std::numeric_limits<float>::quiet_NaN ();
   // Points stay in the camera frame here: the organised normal estimation wants z = depth. estimateGravity gets
   // (x, z, -y) through the rotation it applies to its sampled points and normals.
   auto keep = [&] (const PointT& p) {
-    return std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z) &&
-           p.x * p.x + p.y * p.y + p.z * p.z <= r2;
+    return std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z) && p.x * p.x + p.y * p.y + p.z * p.z <= r2;
   };
-  const bool organised = fake_indices_ && in.height > 1 &&
-                         static_cast<std::size_t> (in.width) * in.height == in.size ();
-  if (organised) {
-    const int stride = std::max (1, static_cast<int> (std::lround (static_cast<double> (in.width) /
-                                                                   std::max (1, params_.target_width))));
-    const std::uint32_t sw = (in.width + stride - 1) / stride, sh = (in.height + stride - 1) / stride;
-    sample->resize (static_cast<std::size_t> (sw) * sh);
-    sample->width = sw;
-    sample->height = sh;
-    sample->is_dense = false;
-    for (std::uint32_t v = 0; v < sh; ++v)
-      for (std::uint32_t u = 0; u < sw; ++u) {
-        const PointT& p = in.at (u * stride, v * stride);
-        auto& q = (*sample)[static_cast<std::size_t> (v) * sw + u];
-        if (keep (p)) {
-          q.x = p.x;
-          q.y = p.y;
-          q.z = p.z;
-        }
-        else
-          q.x = q.y = q.z = nan;
-      }
-  }
+  const bool organised
+      = fake_indices_ && in.height > 1 && static_cast<std::size_t> (in.width) * in.height == in.size ();
+  if (organised)
+    detail::blockMedianSample (in, detail::sampleStride (in.width, params_.target_width), params_.max_range, *sample);
   else {
     sample->reserve (indices_->size ());
     for (const auto i : *indices_) {

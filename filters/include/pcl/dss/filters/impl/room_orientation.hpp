@@ -5,6 +5,7 @@
 #pragma once
 
 #include <pcl/dss/common/error.h>
+#include <pcl/dss/filters/impl/sampling.hpp>
 #include <pcl/dss/filters/room_orientation.h>
 
 #include <algorithm>
@@ -22,8 +23,8 @@ RoomOrientation<PointT>::compute (RoomLayout& layout)
     DSS_THROW (InvalidInput, "pcl::dss::RoomOrientation::compute", "no input cloud");
   if (normals_ && normals_->size () != input_->size ())
     DSS_THROW (InvalidInput, "pcl::dss::RoomOrientation::compute",
-               "normals (" + std::to_string (normals_->size ()) + ") do not match the cloud (" +
-                   std::to_string (input_->size ()) + " points)");
+               "normals (" + std::to_string (normals_->size ()) + ") do not match the cloud ("
+                   + std::to_string (input_->size ()) + " points)");
   if (!this->initCompute ())
     DSS_THROW (InvalidInput, "pcl::dss::RoomOrientation::compute", "invalid input or indices");
   const PointCloud& in = *input_;
@@ -38,25 +39,14 @@ RoomOrientation<PointT>::compute (RoomLayout& layout)
       q.x = p.x;
       q.y = p.y;
       q.z = p.z;
-    }
-    else
+    } else
       q.x = q.y = q.z = nan;
   };
-  const bool organised =
-      !normals_ && fake_indices_ && in.height > 1 && static_cast<std::size_t> (in.width) * in.height == in.size ();
-  if (organised) {
-    const int stride = std::max (1, static_cast<int> (std::lround (static_cast<double> (in.width) /
-                                                                   std::max (1, params_.target_width))));
-    const std::uint32_t sw = (in.width + stride - 1) / stride, sh = (in.height + stride - 1) / stride;
-    sample->resize (static_cast<std::size_t> (sw) * sh);
-    sample->width = sw;
-    sample->height = sh;
-    sample->is_dense = false;
-    for (std::uint32_t v = 0; v < sh; ++v)
-      for (std::uint32_t u = 0; u < sw; ++u)
-        copy (static_cast<std::size_t> (v) * stride * in.width + static_cast<std::size_t> (u) * stride,
-              (*sample)[static_cast<std::size_t> (v) * sw + u]);
-  }
+  const bool organised
+      = !normals_ && fake_indices_ && in.height > 1 && static_cast<std::size_t> (in.width) * in.height == in.size ();
+  if (organised)
+    detail::blockMedianSample (in, detail::sampleStride (in.width, params_.target_width),
+                               std::numeric_limits<float>::max (), *sample);
   else {
     sample->reserve (indices_->size ());
     for (const auto i : *indices_) {
