@@ -2,7 +2,8 @@
 /*
  * pcl_dss: libFuzzer target for net specs: JSON text -> pcl::dss::Net on the CPU backend (shape inference,
  * topological sort, parameter creation), then one forward pass. Any failure must be a pcl::dss::Exception.
- * Specs with large numbers are skipped so that the fuzzer explores structure, not out-of-memory.
+ * Specs with numbers above 16 (16 channels reach oneDNN's blocked layouts and the test phase's native-layout path)
+ * or nets over 5e7 FLOPs are skipped, so that the fuzzer explores structure, not out-of-memory or slow convolutions.
  * SPDX-License-Identifier: BSD-3-Clause
  */
 #include <pcl/dss/common/error.h>
@@ -24,7 +25,7 @@ small (const nlohmann::json& j, int depth, int& nodes)
     return false;
   if (j.is_number ()) {
     const double v = j.get<double> ();
-    return std::isfinite (v) && std::fabs (v) <= 12.0;
+    return std::isfinite (v) && std::fabs (v) <= 16.0;
   }
   if (j.is_array () || j.is_object ()) {
     for (const auto& e : j)
@@ -52,6 +53,8 @@ LLVMFuzzerTestOneInput (const std::uint8_t* data, std::size_t size)
   static const pcl::dss::Backend::Ptr backend = pcl::dss::makeCPUBackend (1);
   try {
     pcl::dss::Net net (spec, backend, pcl::dss::Phase::Test, 1);
+    if (net.flops () > 5e7)
+      return 0;
     net.forward ();
   }
   catch (const pcl::dss::Exception&) {
