@@ -46,24 +46,27 @@ namespace {
 bool quiet = false;
 std::mutex say_mutex;
 
-void say(const std::string& s)
+void
+say (const std::string& s)
 {
   if (quiet)
     return;
-  std::lock_guard<std::mutex> lock(say_mutex);
+  std::lock_guard<std::mutex> lock (say_mutex);
   std::cerr << "dss_3dss: " << s << std::endl;
 }
 
-double now()
+double
+now ()
 {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  return std::chrono::duration<double> (std::chrono::steady_clock::now ().time_since_epoch ()).count ();
 }
 
-std::string fmt(double v, int prec = 3)
+std::string
+fmt (double v, int prec = 3)
 {
   std::ostringstream os;
-  os << std::fixed << std::setprecision(prec) << v;
-  return os.str();
+  os << std::fixed << std::setprecision (prec) << v;
+  return os.str ();
 }
 
 /** One method's row: a name and its proposals per image. */
@@ -82,124 +85,127 @@ struct FrameSource
 };
 
 /** The recall-vs-IoU curves as a PNG plot (one line per method). */
-cv::Mat plotRecallCurves(const std::vector<std::string>& names, const std::vector<std::vector<float>>& curves,
-                         const std::vector<float>& thresholds)
+cv::Mat
+plotRecallCurves (const std::vector<std::string>& names, const std::vector<std::vector<float>>& curves,
+                  const std::vector<float>& thresholds)
 {
   const int W = 640, H = 480, L = 60, R = 20, T = 30, B = 50;
-  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
-  auto px = [&](float iou, float rec) {
-    return cv::Point(L + static_cast<int>(iou * (W - L - R)), H - B - static_cast<int>(rec * (H - T - B)));
+  cv::Mat img (H, W, CV_8UC3, cv::Scalar (255, 255, 255));
+  auto px = [&] (float iou, float rec) {
+    return cv::Point (L + static_cast<int> (iou * (W - L - R)), H - B - static_cast<int> (rec * (H - T - B)));
   };
   for (int k = 0; k <= 10; ++k) {
     const float f = k / 10.f;
-    cv::line(img, px(f, 0.f), px(f, 1.f), cv::Scalar(225, 225, 225), 1);
-    cv::line(img, px(0.f, f), px(1.f, f), cv::Scalar(225, 225, 225), 1);
-    cv::putText(img, fmt(f, 1), px(f, 0.f) + cv::Point(-10, 18), cv::FONT_HERSHEY_SIMPLEX, 0.4,
-                cv::Scalar(0, 0, 0), 1);
-    cv::putText(img, fmt(f, 1), px(0.f, f) + cv::Point(-35, 4), cv::FONT_HERSHEY_SIMPLEX, 0.4,
-                cv::Scalar(0, 0, 0), 1);
+    cv::line (img, px (f, 0.f), px (f, 1.f), cv::Scalar (225, 225, 225), 1);
+    cv::line (img, px (0.f, f), px (1.f, f), cv::Scalar (225, 225, 225), 1);
+    cv::putText (img, fmt (f, 1), px (f, 0.f) + cv::Point (-10, 18), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                 cv::Scalar (0, 0, 0), 1);
+    cv::putText (img, fmt (f, 1), px (0.f, f) + cv::Point (-35, 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar (0, 0, 0),
+                 1);
   }
-  cv::rectangle(img, px(0.f, 0.f), px(1.f, 1.f), cv::Scalar(0, 0, 0), 1);
-  cv::putText(img, "3D IoU threshold", cv::Point(W / 2 - 60, H - 12), cv::FONT_HERSHEY_SIMPLEX, 0.5,
-              cv::Scalar(0, 0, 0), 1);
-  cv::putText(img, "recall", cv::Point(5, T - 10), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1);
+  cv::rectangle (img, px (0.f, 0.f), px (1.f, 1.f), cv::Scalar (0, 0, 0), 1);
+  cv::putText (img, "3D IoU threshold", cv::Point (W / 2 - 60, H - 12), cv::FONT_HERSHEY_SIMPLEX, 0.5,
+               cv::Scalar (0, 0, 0), 1);
+  cv::putText (img, "recall", cv::Point (5, T - 10), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar (0, 0, 0), 1);
   const cv::Scalar colours[] = {{200, 60, 20}, {30, 30, 220}, {40, 160, 40}, {160, 40, 160}, {20, 150, 200}};
-  for (std::size_t m = 0; m < curves.size(); ++m) {
+  for (std::size_t m = 0; m < curves.size (); ++m) {
     const cv::Scalar c = colours[m % 5];
-    for (std::size_t k = 1; k < thresholds.size(); ++k)
-      if (std::isfinite(curves[m][k - 1]) && std::isfinite(curves[m][k]))
-        cv::line(img, px(thresholds[k - 1], curves[m][k - 1]), px(thresholds[k], curves[m][k]), c, 2,
-                 cv::LINE_AA);
-    cv::line(img, cv::Point(W - 190, T + 10 + 20 * static_cast<int>(m)),
-             cv::Point(W - 160, T + 10 + 20 * static_cast<int>(m)), c, 2);
-    cv::putText(img, names[m], cv::Point(W - 150, T + 15 + 20 * static_cast<int>(m)),
-                cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1);
+    for (std::size_t k = 1; k < thresholds.size (); ++k)
+      if (std::isfinite (curves[m][k - 1]) && std::isfinite (curves[m][k]))
+        cv::line (img, px (thresholds[k - 1], curves[m][k - 1]), px (thresholds[k], curves[m][k]), c, 2, cv::LINE_AA);
+    cv::line (img, cv::Point (W - 190, T + 10 + 20 * static_cast<int> (m)),
+              cv::Point (W - 160, T + 10 + 20 * static_cast<int> (m)), c, 2);
+    cv::putText (img, names[m], cv::Point (W - 150, T + 15 + 20 * static_cast<int> (m)), cv::FONT_HERSHEY_SIMPLEX, 0.5,
+                 cv::Scalar (0, 0, 0), 1);
   }
   return img;
 }
 
 /** SelectiveSearchParams from a JSON object of field names (the --model file); unknown keys are errors. */
-SelectiveSearchParams loadParams(const std::string& path)
+SelectiveSearchParams
+loadParams (const std::string& path)
 {
   SelectiveSearchParams p;
-  if (path.empty())
+  if (path.empty ())
     return p;
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(readFileToString(path));
+    j = nlohmann::json::parse (readFileToString (path));
   } catch (const nlohmann::json::exception& e) {
-    throw IOError(path, std::string("malformed JSON: ") + e.what());
+    throw IOError (path, std::string ("malformed JSON: ") + e.what ());
   }
-  if (!j.is_object())
-    throw IOError(path, "expected a JSON object of SelectiveSearchParams fields");
-  for (auto it = j.begin(); it != j.end(); ++it) {
-    const std::string& k = it.key();
+  if (!j.is_object ())
+    throw IOError (path, "expected a JSON object of SelectiveSearchParams fields");
+  for (auto it = j.begin (); it != j.end (); ++it) {
+    const std::string& k = it.key ();
     try {
-#define DSS_PARAM(name)                                                                                      \
-  if (k == #name) {                                                                                          \
-    p.name = it.value().get<decltype(p.name)>();                                                             \
-    continue;                                                                                                \
+#define DSS_PARAM(name)                                                                                                \
+  if (k == #name) {                                                                                                    \
+    p.name = it.value ().get<decltype (p.name)> ();                                                                    \
+    continue;                                                                                                          \
   }
-      DSS_PARAM(hole_fill_radius)
-      DSS_PARAM(normal_covariance) DSS_PARAM(normal_smoothing) DSS_PARAM(normal_max_depth_change)
-          DSS_PARAM(plane_min_pixels) DSS_PARAM(plane_angular_deg) DSS_PARAM(plane_distance)
-              DSS_PARAM(plane_max_curvature) DSS_PARAM(large_plane_fraction) DSS_PARAM(graph_sigma)
-                  DSS_PARAM(graph_k) DSS_PARAM(graph_min_pixels) DSS_PARAM(graph_depth_scale)
-                      DSS_PARAM(cluster_distance) DSS_PARAM(cluster_depth_dependent)
-                          DSS_PARAM(min_segment_pixels) DSS_PARAM(adjacency_radius) DSS_PARAM(color_bins)
-                              DSS_PARAM(min_box_size) DSS_PARAM(duplicate_iou) DSS_PARAM(max_proposals)
-                                  DSS_PARAM(min_valid_points)
+      DSS_PARAM (hole_fill_radius)
+      DSS_PARAM (normal_covariance)
+      DSS_PARAM (normal_smoothing) DSS_PARAM (normal_max_depth_change) DSS_PARAM (plane_min_pixels)
+          DSS_PARAM (plane_angular_deg) DSS_PARAM (plane_distance) DSS_PARAM (plane_max_curvature)
+              DSS_PARAM (plane_grow_pixels) DSS_PARAM (plane_grow_distance) DSS_PARAM (large_plane_fraction)
+                  DSS_PARAM (graph_sigma) DSS_PARAM (graph_k) DSS_PARAM (graph_min_pixels) DSS_PARAM (graph_depth_scale)
+                      DSS_PARAM (cluster_distance) DSS_PARAM (cluster_depth_dependent) DSS_PARAM (min_segment_pixels)
+                          DSS_PARAM (adjacency_radius) DSS_PARAM (color_bins) DSS_PARAM (min_box_size)
+                              DSS_PARAM (duplicate_iou) DSS_PARAM (max_proposals) DSS_PARAM (min_valid_points)
 #undef DSS_PARAM
     } catch (const nlohmann::json::exception& e) {
-      throw IOError(path, "\"" + k + "\": " + e.what());
+      throw IOError (path, "\"" + k + "\": " + e.what ());
     }
-    throw IOError(path, "unknown parameter \"" + k + "\"");
+    throw IOError (path, "unknown parameter \"" + k + "\"");
   }
   return p;
 }
 
 /** The initial segmentation as a picture: a random colour per segment, black where there is none. */
-cv::Mat segmentsPicture(const LabelImage& seg)
+cv::Mat
+segmentsPicture (const LabelImage& seg)
 {
-  cv::Mat img(seg.height, seg.width, CV_8UC3, cv::Scalar(0, 0, 0));
+  cv::Mat img (seg.height, seg.width, CV_8UC3, cv::Scalar (0, 0, 0));
   for (int v = 0; v < seg.height; ++v)
     for (int u = 0; u < seg.width; ++u) {
-      const int l = seg.at(u, v);
+      const int l = seg.at (u, v);
       if (l < 0)
         continue;
-      const unsigned hsh = static_cast<unsigned>(l) * 2654435761u;
-      img.at<cv::Vec3b>(v, u)
-          = cv::Vec3b(64 + (hsh & 191), 64 + ((hsh >> 8) & 191), 64 + ((hsh >> 16) & 191));
+      const unsigned hsh = static_cast<unsigned> (l) * 2654435761u;
+      img.at<cv::Vec3b> (v, u) = cv::Vec3b (64 + (hsh & 191), 64 + ((hsh >> 8) & 191), 64 + ((hsh >> 16) & 191));
     }
   return img;
 }
 
 /** The paper's proposal table: per-class recall, then recall, ABO and #box per method. */
-std::string proposalTable(const std::vector<std::string>& names, const std::vector<ProposalStats>& stats)
+std::string
+proposalTable (const std::vector<std::string>& names, const std::vector<ProposalStats>& stats)
 {
   std::vector<std::vector<float>> rows;
   for (const ProposalStats& s : stats)
-    rows.emplace_back(s.class_recall.begin() + 1, s.class_recall.end());
-  for (std::size_t r = 0; r < rows.size(); ++r)
-    rows[r].push_back(stats[r].recall);
-  std::istringstream table(formatClassTable(names, rows, "recall"));
+    rows.emplace_back (s.class_recall.begin () + 1, s.class_recall.end ());
+  for (std::size_t r = 0; r < rows.size (); ++r)
+    rows[r].push_back (stats[r].recall);
+  std::istringstream table (formatClassTable (names, rows, "recall"));
   std::ostringstream out;
   std::string line;
-  for (int r = -1; std::getline(table, line); ++r) {
+  for (int r = -1; std::getline (table, line); ++r) {
     out << line;
     if (r < 0)
       out << "    ABO  #box";
-    else if (r < static_cast<int>(stats.size()))
-      out << "  " << fmt(stats[static_cast<std::size_t>(r)].abo) << ' ' << std::setw(5)
-          << static_cast<int>(std::lround(stats[static_cast<std::size_t>(r)].mean_proposals));
+    else if (r < static_cast<int> (stats.size ()))
+      out << "  " << fmt (stats[static_cast<std::size_t> (r)].abo) << ' ' << std::setw (5)
+          << static_cast<int> (std::lround (stats[static_cast<std::size_t> (r)].mean_proposals));
     out << '\n';
   }
-  return out.str();
+  return out.str ();
 }
 
 } // namespace
 
-int main(int argc, char** argv)
+int
+main (int argc, char** argv)
 {
   CLI::App app{"dss_3dss: 3D Selective Search proposals (the Deep Sliding Shapes baseline) and the proposal "
                "evaluation (recall at IoU 0.25 / 0.5, ABO, recall-vs-IoU curve, per class)"};
@@ -216,58 +222,52 @@ int main(int argc, char** argv)
   bool evaluate = false, no_compute = false;
   std::string method_name = "3D-SS";
   std::vector<std::string> extra;
-  float yaw = std::numeric_limits<float>::quiet_NaN();
-  app.add_option("-i,--input", input,
-                 "a SUN RGB-D frame folder, or a dataset folder of frames (searched recursively)");
-  app.add_option("-o,--output", output, "output folder: <frame>.json, <frame>_top.png, evaluation.*")
-      ->required();
+  float yaw = std::numeric_limits<float>::quiet_NaN ();
+  app.add_option ("-i,--input", input,
+                  "a SUN RGB-D frame folder, or a dataset folder of frames (searched recursively)");
+  app.add_option ("-o,--output", output, "output folder: <frame>.json, <frame>_top.png, evaluation.*")->required ();
 #ifdef DSS_HAVE_SYNTHETIC
-  app.add_option(
-         "--synthetic", synthetic,
-         "instead of --input: the first N held-out (test split) synthetic scenes, generated in memory")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--synthetic-scale", synthetic_scale,
-                 "image scale of the synthetic scenes (1 = sensor size)")
-      ->check(CLI::Range(0.1f, 2.f));
+  app.add_option ("--synthetic", synthetic,
+                  "instead of --input: the first N held-out (test split) synthetic scenes, generated in memory")
+      ->check (CLI::PositiveNumber);
+  app.add_option ("--synthetic-scale", synthetic_scale, "image scale of the synthetic scenes (1 = sensor size)")
+      ->check (CLI::Range (0.1f, 2.f));
 #endif
-  app.add_option("--seed", seed, "seed of the synthetic scenes and of the proposal ranking");
-  app.add_option(
-         "-m,--model", model,
-         "JSON file of SelectiveSearchParams fields to override (e.g. {\"graph_k\": 500}); default: built-in")
-      ->check(CLI::ExistingFile);
-  app.add_option("--device", device, "cpu (3D Selective Search runs on the CPU only)")
-      ->check(CLI::IsMember({"cpu", "cuda"}));
-  app.add_option("-j,--threads", threads, "frames processed in parallel")->check(CLI::PositiveNumber);
-  app.add_option("--max-proposals", max_proposals, "proposals kept (and evaluated) per frame")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--top", top, "proposals drawn in the pictures")->check(CLI::NonNegativeNumber);
-  app.add_option("--pictures", pictures, "pictures for the first N frames (0: none, -1: all)");
-  app.add_option("--room-yaw", yaw, "room yaw in radians (default: estimated per frame)");
-  app.add_flag("--evaluate", evaluate, "evaluate the proposals against the frames' ground truth");
-  app.add_option("--name", method_name, "name of this run's row in the table");
-  app.add_option(
-      "--proposals", extra,
-      "another method's proposals, NAME=FOLDER with FOLDER/<frame>.json (detections schema); adds a row");
-  app.add_flag("--no-compute", no_compute,
-               "do not run 3D Selective Search: evaluate the --proposals folders only");
-  app.add_flag("-q,--quiet", quiet, "no progress messages");
-  CLI11_PARSE(app, argc, argv);
+  app.add_option ("--seed", seed, "seed of the synthetic scenes and of the proposal ranking");
+  app.add_option ("-m,--model", model,
+                  "JSON file of SelectiveSearchParams fields to override (e.g. {\"graph_k\": 500}); default: built-in")
+      ->check (CLI::ExistingFile);
+  app.add_option ("--device", device, "cpu (3D Selective Search runs on the CPU only)")
+      ->check (CLI::IsMember ({"cpu", "cuda"}));
+  app.add_option ("-j,--threads", threads, "frames processed in parallel")->check (CLI::PositiveNumber);
+  app.add_option ("--max-proposals", max_proposals, "proposals kept (and evaluated) per frame")
+      ->check (CLI::PositiveNumber);
+  app.add_option ("--top", top, "proposals drawn in the pictures")->check (CLI::NonNegativeNumber);
+  app.add_option ("--pictures", pictures, "pictures for the first N frames (0: none, -1: all)");
+  app.add_option ("--room-yaw", yaw, "room yaw in radians (default: estimated per frame)");
+  app.add_flag ("--evaluate", evaluate, "evaluate the proposals against the frames' ground truth");
+  app.add_option ("--name", method_name, "name of this run's row in the table");
+  app.add_option ("--proposals", extra,
+                  "another method's proposals, NAME=FOLDER with FOLDER/<frame>.json (detections schema); adds a row");
+  app.add_flag ("--no-compute", no_compute, "do not run 3D Selective Search: evaluate the --proposals folders only");
+  app.add_flag ("-q,--quiet", quiet, "no progress messages");
+  CLI11_PARSE (app, argc, argv);
   (void)synthetic_scale;
 
   try {
     if (device != "cpu")
-      throw InvalidInput("--device cuda: 3D Selective Search has no GPU implementation; use --device cpu");
-    if (input.empty() == (synthetic == 0))
-      throw InvalidInput("give exactly one of --input and --synthetic");
-    if (no_compute && extra.empty())
-      throw InvalidInput("--no-compute needs at least one --proposals NAME=FOLDER");
-    SelectiveSearchParams base_params = loadParams(model);
-    if (app.count("--max-proposals") || model.empty())
+      throw InvalidInput ("--device cuda: 3D Selective Search has no GPU implementation; use --device cpu");
+    if (input.empty () == (synthetic == 0))
+      throw InvalidInput ("give exactly one of --input and --synthetic");
+    if (no_compute && extra.empty ())
+      throw InvalidInput ("--no-compute needs at least one --proposals NAME=FOLDER");
+    SelectiveSearchParams base_params = loadParams (model);
+    if (app.count ("--max-proposals") || model.empty ())
       base_params.max_proposals = max_proposals;
     else
       max_proposals = base_params.max_proposals;
     base_params.seed = seed;
-    fs::create_directories(output);
+    fs::create_directories (output);
 
     // ---- frames
     std::vector<FrameSource> sources;
@@ -275,123 +275,120 @@ int main(int argc, char** argv)
     SyntheticSceneGenerator::Params gp;
     gp.seed = seed;
     gp.image_scale = synthetic_scale;
-    const SyntheticSceneGenerator gen(gp);
-    for (std::uint64_t k = 0; static_cast<int>(sources.size()) < synthetic; ++k)
-      if (gen.isTestScene(k))
-        sources.push_back({std::string(), k});
+    const SyntheticSceneGenerator gen (gp);
+    for (std::uint64_t k = 0; static_cast<int> (sources.size ()) < synthetic; ++k)
+      if (gen.isTestScene (k))
+        sources.push_back ({std::string (), k});
 #endif
-    if (!input.empty()) {
-      if (!fs::is_directory(input))
-        throw IOError(input, "not a folder");
-      if (fs::exists(fs::path(input) / "intrinsics.txt"))
-        sources.push_back({input, 0});
+    if (!input.empty ()) {
+      if (!fs::is_directory (input))
+        throw IOError (input, "not a folder");
+      if (fs::exists (fs::path (input) / "intrinsics.txt"))
+        sources.push_back ({input, 0});
       else
-        for (const std::string& f : listSUNRGBDFrames(input))
-          sources.push_back({f, 0});
-      if (sources.empty())
-        throw IOError(input, "no SUN RGB-D frame folders (intrinsics.txt + depth/) below it");
+        for (const std::string& f : listSUNRGBDFrames (input))
+          sources.push_back ({f, 0});
+      if (sources.empty ())
+        throw IOError (input, "no SUN RGB-D frame folders (intrinsics.txt + depth/) below it");
     }
-    const std::size_t nf = sources.size();
-    say(std::to_string(nf) + " frame(s)");
+    const std::size_t nf = sources.size ();
+    say (std::to_string (nf) + " frame(s)");
 
     std::vector<Method> methods;
     if (!no_compute)
-      methods.push_back({method_name, std::string(), BoxesPerImage(nf)});
+      methods.push_back ({method_name, std::string (), BoxesPerImage (nf)});
     for (const std::string& e : extra) {
-      const auto eq = e.find('=');
-      if (eq == std::string::npos || eq == 0 || eq + 1 == e.size())
-        throw InvalidInput("--proposals " + e + ": expected NAME=FOLDER");
-      methods.push_back({e.substr(0, eq), e.substr(eq + 1), BoxesPerImage(nf)});
-      if (!fs::is_directory(methods.back().folder))
-        throw IOError(methods.back().folder, "not a folder (--proposals " + e + ")");
+      const auto eq = e.find ('=');
+      if (eq == std::string::npos || eq == 0 || eq + 1 == e.size ())
+        throw InvalidInput ("--proposals " + e + ": expected NAME=FOLDER");
+      methods.push_back ({e.substr (0, eq), e.substr (eq + 1), BoxesPerImage (nf)});
+      if (!fs::is_directory (methods.back ().folder))
+        throw IOError (methods.back ().folder, "not a folder (--proposals " + e + ")");
     }
-    BoxesPerImage ground_truth(nf);
-    std::vector<std::string> names(nf);
+    BoxesPerImage ground_truth (nf);
+    std::vector<std::string> names (nf);
 
     // ---- run
     std::atomic<std::size_t> next{0}, done{0};
     std::mutex err_mutex;
     std::string first_error;
     double seg_s = 0.0, group_s = 0.0;
-    const double t0 = now();
-    auto worker = [&]() {
+    const double t0 = now ();
+    auto worker = [&] () {
       for (std::size_t i = next++; i < nf; i = next++) {
         try {
-          const double tf = now();
+          const double tf = now ();
           RGBDFrame frame;
-          if (!sources[i].folder.empty())
-            frame = loadSUNRGBDFrame(sources[i].folder);
+          if (!sources[i].folder.empty ())
+            frame = loadSUNRGBDFrame (sources[i].folder);
 #ifdef DSS_HAVE_SYNTHETIC
           else
-            frame = gen.generate(sources[i].scene);
+            frame = gen.generate (sources[i].scene);
 #endif
           names[i] = frame.name;
           ground_truth[i] = frame.boxes;
           std::size_t np = 0;
           std::string detail;
           if (!no_compute) {
-            const auto cloud = frameToCloud(frame, PointFrame::UPRIGHT);
+            const auto cloud = frameToCloud (frame, PointFrame::UPRIGHT);
             SelectiveSearch3D<pcl::PointXYZRGB> ss;
-            ss.setParams(base_params);
-            if (std::isfinite(yaw))
-              ss.setRoomYaw(yaw);
-            ss.setInputCloud(cloud);
-            ss.compute(methods[0].boxes[i]);
-            np = methods[0].boxes[i].size();
-            writeDetectionsJSON((fs::path(output) / (frame.name + ".json")).string(), frame.name,
-                                methods[0].boxes[i], "proposals");
-            if (pictures < 0 || static_cast<int>(i) < pictures) {
-              const OrientedBox3DVector shown(methods[0].boxes[i].begin(),
-                                              methods[0].boxes[i].begin()
-                                                  + std::min<std::size_t>(np, static_cast<std::size_t>(top)));
+            ss.setParams (base_params);
+            if (std::isfinite (yaw))
+              ss.setRoomYaw (yaw);
+            ss.setInputCloud (cloud);
+            ss.compute (methods[0].boxes[i]);
+            np = methods[0].boxes[i].size ();
+            writeDetectionsJSON ((fs::path (output) / (frame.name + ".json")).string (), frame.name,
+                                 methods[0].boxes[i], "proposals");
+            if (pictures < 0 || static_cast<int> (i) < pictures) {
+              const OrientedBox3DVector shown (methods[0].boxes[i].begin (),
+                                               methods[0].boxes[i].begin ()
+                                                   + std::min<std::size_t> (np, static_cast<std::size_t> (top)));
               RenderOptions ro;
               ro.draw_labels = false;
-              writeOverlayPNG((fs::path(output) / (frame.name + "_top.png")).string(), frame, shown,
-                              &frame.boxes, ro);
-              writePNG((fs::path(output) / (frame.name + "_segments.png")).string(),
-                       segmentsPicture(ss.getResult().segments));
+              writeOverlayPNG ((fs::path (output) / (frame.name + "_top.png")).string (), frame, shown, &frame.boxes,
+                               ro);
+              writePNG ((fs::path (output) / (frame.name + "_segments.png")).string (),
+                        segmentsPicture (ss.getResult ().segments));
             }
-            const SelectiveSearchResult& r = ss.getResult();
-            detail = " (" + std::to_string(r.num_valid_points) + " points, " + std::to_string(r.num_normals)
-                     + " normals, " + std::to_string(r.num_planes) + " planes, "
-                     + std::to_string(r.num_large_planes) + " large, " + std::to_string(r.segments.num_labels)
-                     + " segments)";
-            std::lock_guard<std::mutex> lock(err_mutex);
-            seg_s += ss.getResult().seconds_segmentation;
-            group_s += ss.getResult().seconds_grouping;
+            const SelectiveSearchResult& r = ss.getResult ();
+            detail = " (" + std::to_string (r.num_valid_points) + " points, " + std::to_string (r.num_normals)
+                     + " normals, " + std::to_string (r.num_planes) + " planes, " + std::to_string (r.num_large_planes)
+                     + " large, " + std::to_string (r.segments.num_labels) + " segments)";
+            std::lock_guard<std::mutex> lock (err_mutex);
+            seg_s += ss.getResult ().seconds_segmentation;
+            group_s += ss.getResult ().seconds_grouping;
           }
-          for (std::size_t m = no_compute ? 0 : 1; m < methods.size(); ++m) {
-            const fs::path f = fs::path(methods[m].folder) / (frame.name + ".json");
-            const DetectionsFile d = readDetectionsJSON(f.string());
+          for (std::size_t m = no_compute ? 0 : 1; m < methods.size (); ++m) {
+            const fs::path f = fs::path (methods[m].folder) / (frame.name + ".json");
+            const DetectionsFile d = readDetectionsJSON (f.string ());
             methods[m].boxes[i] = d.boxes;
-            std::stable_sort(
-                methods[m].boxes[i].begin(), methods[m].boxes[i].end(),
-                [](const OrientedBox3D& a, const OrientedBox3D& b) { return a.score > b.score; });
+            std::stable_sort (methods[m].boxes[i].begin (), methods[m].boxes[i].end (),
+                              [] (const OrientedBox3D& a, const OrientedBox3D& b) { return a.score > b.score; });
           }
           const std::size_t k = ++done;
-          const double el = now() - t0;
-          say("[" + std::to_string(k) + "/" + std::to_string(nf) + "] " + frame.name + ": "
-              + std::to_string(np) + " proposals" + detail + ", " + fmt(now() - tf, 2) + " s; ETA "
-              + fmt(el / k * (nf - k), 0) + " s");
+          const double el = now () - t0;
+          say ("[" + std::to_string (k) + "/" + std::to_string (nf) + "] " + frame.name + ": " + std::to_string (np)
+               + " proposals" + detail + ", " + fmt (now () - tf, 2) + " s; ETA " + fmt (el / k * (nf - k), 0) + " s");
         } catch (const std::exception& e) {
-          std::lock_guard<std::mutex> lock(err_mutex);
-          if (first_error.empty())
-            first_error = e.what();
+          std::lock_guard<std::mutex> lock (err_mutex);
+          if (first_error.empty ())
+            first_error = e.what ();
           next = nf;
         }
       }
     };
     std::vector<std::thread> pool;
-    for (int t = 1; t < std::min<int>(threads, static_cast<int>(nf)); ++t)
-      pool.emplace_back(worker);
-    worker();
+    for (int t = 1; t < std::min<int> (threads, static_cast<int> (nf)); ++t)
+      pool.emplace_back (worker);
+    worker ();
     for (auto& t : pool)
-      t.join();
-    if (!first_error.empty())
-      throw Exception(first_error);
+      t.join ();
+    if (!first_error.empty ())
+      throw Exception (first_error);
     if (!no_compute)
-      say("3D-SS: " + fmt((seg_s + group_s) / nf, 2) + " s per frame (segmentation " + fmt(seg_s / nf, 2)
-          + " s, grouping " + fmt(group_s / nf, 2) + " s), " + fmt(now() - t0, 1) + " s in all");
+      say ("3D-SS: " + fmt ((seg_s + group_s) / nf, 2) + " s per frame (segmentation " + fmt (seg_s / nf, 2)
+           + " s, grouping " + fmt (group_s / nf, 2) + " s), " + fmt (now () - t0, 1) + " s in all");
 
     if (!evaluate)
       return 0;
@@ -401,44 +398,44 @@ int main(int argc, char** argv)
     const std::vector<float> thresholds = [] {
       std::vector<float> t;
       for (int k = 0; k <= 20; ++k)
-        t.push_back(k * 0.05f);
+        t.push_back (k * 0.05f);
       return t;
     }();
     std::vector<std::vector<float>> curves;
     for (const Method& m : methods) {
-      row_names.push_back(m.name);
-      s25.push_back(evaluateProposals(m.boxes, ground_truth, 0.25f, max_proposals));
-      s50.push_back(evaluateProposals(m.boxes, ground_truth, 0.5f, max_proposals));
-      curves.push_back(recallCurve(s25.back().best_iou, thresholds));
+      row_names.push_back (m.name);
+      s25.push_back (evaluateProposals (m.boxes, ground_truth, 0.25f, max_proposals));
+      s50.push_back (evaluateProposals (m.boxes, ground_truth, 0.5f, max_proposals));
+      curves.push_back (recallCurve (s25.back ().best_iou, thresholds));
     }
-    if (s25.front().num_gt == 0)
-      throw InvalidInput("--evaluate: the frames have no ground truth of the 19 classes");
+    if (s25.front ().num_gt == 0)
+      throw InvalidInput ("--evaluate: the frames have no ground truth of the 19 classes");
     std::ostringstream rep;
-    rep << "Proposal recall at 3D IoU 0.25 per class (" << nf << " frames, " << s25.front().num_gt
+    rep << "Proposal recall at 3D IoU 0.25 per class (" << nf << " frames, " << s25.front ().num_gt
         << " ground-truth boxes, at most " << max_proposals << " proposals per frame)\n";
-    rep << proposalTable(row_names, s25) << '\n';
-    rep << "Proposal recall at 3D IoU 0.5 per class\n" << proposalTable(row_names, s50) << '\n';
+    rep << proposalTable (row_names, s25) << '\n';
+    rep << "Proposal recall at 3D IoU 0.5 per class\n" << proposalTable (row_names, s50) << '\n';
     {
       std::vector<std::vector<float>> abo;
       for (const ProposalStats& s : s25) {
-        abo.emplace_back(s.class_abo.begin() + 1, s.class_abo.end());
-        abo.back().push_back(s.abo);
+        abo.emplace_back (s.class_abo.begin () + 1, s.class_abo.end ());
+        abo.back ().push_back (s.abo);
       }
-      std::string t = formatClassTable(row_names, abo, "ABO");
+      std::string t = formatClassTable (row_names, abo, "ABO");
       rep << "Average best overlap per class (x100)\n" << t << '\n';
     }
     rep << "ground truth per class:";
     for (int l = 1; l <= kNumClasses; ++l)
-      if (s25.front().class_num_gt[static_cast<std::size_t>(l)] > 0)
-        rep << ' ' << className(l) << ' ' << s25.front().class_num_gt[static_cast<std::size_t>(l)];
+      if (s25.front ().class_num_gt[static_cast<std::size_t> (l)] > 0)
+        rep << ' ' << className (l) << ' ' << s25.front ().class_num_gt[static_cast<std::size_t> (l)];
     rep << '\n';
-    std::cout << rep.str();
-    atomicWriteString((fs::path(output) / "evaluation.txt").string(), rep.str());
+    std::cout << rep.str ();
+    atomicWriteString ((fs::path (output) / "evaluation.txt").string (), rep.str ());
     nlohmann::json j;
     j["frames"] = nf;
     j["max_proposals"] = max_proposals;
     j["thresholds"] = thresholds;
-    for (std::size_t m = 0; m < methods.size(); ++m) {
+    for (std::size_t m = 0; m < methods.size (); ++m) {
       nlohmann::json r;
       r["name"] = row_names[m];
       r["num_gt"] = s25[m].num_gt;
@@ -447,22 +444,21 @@ int main(int argc, char** argv)
       r["abo"] = s25[m].abo;
       r["mean_proposals"] = s25[m].mean_proposals;
       r["recall_curve"] = curves[m];
-      nlohmann::json pc = nlohmann::json::object();
+      nlohmann::json pc = nlohmann::json::object ();
       for (int l = 1; l <= kNumClasses; ++l)
-        if (s25[m].class_num_gt[static_cast<std::size_t>(l)] > 0)
-          pc[className(l)] = {{"num_gt", s25[m].class_num_gt[static_cast<std::size_t>(l)]},
-                              {"recall_25", s25[m].class_recall[static_cast<std::size_t>(l)]},
-                              {"recall_50", s50[m].class_recall[static_cast<std::size_t>(l)]},
-                              {"abo", s25[m].class_abo[static_cast<std::size_t>(l)]}};
+        if (s25[m].class_num_gt[static_cast<std::size_t> (l)] > 0)
+          pc[className (l)] = {{"num_gt", s25[m].class_num_gt[static_cast<std::size_t> (l)]},
+                               {"recall_25", s25[m].class_recall[static_cast<std::size_t> (l)]},
+                               {"recall_50", s50[m].class_recall[static_cast<std::size_t> (l)]},
+                               {"abo", s25[m].class_abo[static_cast<std::size_t> (l)]}};
       r["per_class"] = pc;
-      j["methods"].push_back(r);
+      j["methods"].push_back (r);
     }
-    atomicWriteString((fs::path(output) / "evaluation.json").string(), j.dump(2) + "\n");
-    writePNG((fs::path(output) / "recall_curve.png").string(),
-             plotRecallCurves(row_names, curves, thresholds));
-    say("wrote " + (fs::path(output) / "evaluation.txt").string() + ", evaluation.json, recall_curve.png");
+    atomicWriteString ((fs::path (output) / "evaluation.json").string (), j.dump (2) + "\n");
+    writePNG ((fs::path (output) / "recall_curve.png").string (), plotRecallCurves (row_names, curves, thresholds));
+    say ("wrote " + (fs::path (output) / "evaluation.txt").string () + ", evaluation.json, recall_curve.png");
   } catch (const std::exception& e) {
-    std::cerr << "dss_3dss: " << e.what() << std::endl;
+    std::cerr << "dss_3dss: " << e.what () << std::endl;
     return 1;
   }
   return 0;

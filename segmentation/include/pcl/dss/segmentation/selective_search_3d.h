@@ -23,16 +23,18 @@ namespace dss {
 struct SelectiveSearchParams
 {
   // --- initial segmentation: planes (pcl::OrganizedMultiPlaneSegmentation on integral-image normals)
-  int hole_fill_radius = 2; ///< missing pixels with enough valid neighbours within this window get their
-                            ///< mean point for normal estimation and plane fitting only (0: off);
-                            ///< scattered dropouts otherwise leave most pixels without a normal
-  bool normal_covariance = false; ///< integral-image COVARIANCE_MATRIX normals instead of AVERAGE_3D_GRADIENT
-  float normal_smoothing = 10.f;  ///< integral-image normal smoothing size (pixels at 640 wide)
+  int hole_fill_radius = 2;              ///< missing pixels with enough valid neighbours within this window get their
+                                         ///< mean point for normal estimation and plane fitting only (0: off);
+                                         ///< scattered dropouts otherwise leave most pixels without a normal
+  bool normal_covariance = false;        ///< integral-image COVARIANCE_MATRIX normals instead of AVERAGE_3D_GRADIENT
+  float normal_smoothing = 10.f;         ///< integral-image normal smoothing size (pixels at 640 wide)
   float normal_max_depth_change = 0.02f; ///< integral-image max depth change factor
   int plane_min_pixels = 800;            ///< a plane needs this many inliers
   float plane_angular_deg = 4.f;         ///< neighbouring normals within this angle join a plane
   float plane_distance = 0.03f;          ///< ... and plane offsets within this (m)
   float plane_max_curvature = 0.02f;     ///< points with higher curvature are not planar
+  int plane_grow_pixels = 6;             ///< planes grow this many pixels into unassigned neighbours ...
+  float plane_grow_distance = 0.015f;    ///< ... that lie within this (m, times depth^2 beyond 1 m) of the plane
   float large_plane_fraction = 0.1f;     ///< planes over this share of the image are split by colour + depth
   // --- graph-based colour + depth segmentation of large planes (Felzenszwalb; cv::ximgproc
   // GraphSegmentation)
@@ -41,14 +43,13 @@ struct SelectiveSearchParams
   int graph_min_pixels = 400;      ///< minimum graph segment size (pixels at 640 x 480)
   float graph_depth_scale = 100.f; ///< depth channel = metres x this, next to RGB in 0..255
   // --- the non-planar rest: organised Euclidean clustering (pcl::OrganizedConnectedComponentSegmentation)
-  float cluster_distance = 0.01f; ///< neighbouring pixels closer than this (m) join a cluster ...
-  bool cluster_depth_dependent
-      = true;                  ///< ... times depth^2 (m^-1: 1 cm at 1 m, 9 cm at 3 m; depth quantisation)
-  int min_segment_pixels = 60; ///< segments smaller than this are dropped (pixels at 640 x 480)
+  float cluster_distance = 0.01f;      ///< neighbouring pixels closer than this (m) join a cluster ...
+  bool cluster_depth_dependent = true; ///< ... times depth^2 (m^-1: 1 cm at 1 m, 9 cm at 3 m; depth quantisation)
+  int min_segment_pixels = 60;         ///< segments smaller than this are dropped (pixels at 640 x 480)
   // --- grouping
   int adjacency_radius = 2; ///< segments within this many pixels are adjacent (bridges missing depth)
   int color_bins = 25;      ///< histogram bins per colour channel
-  std::vector<SimilarityWeights> weightings = defaultWeightings(); ///< one hierarchy per weighting
+  std::vector<SimilarityWeights> weightings = defaultWeightings (); ///< one hierarchy per weighting
   // --- boxes
   float min_box_size = 0.02f; ///< thinner box extents are grown to this (m)
   float duplicate_iou = 0.9f; ///< boxes above this 3D IoU with a better one are dropped
@@ -60,12 +61,12 @@ struct SelectiveSearchParams
 /** \brief What one run produced besides the boxes (for pictures, tests and tuning). */
 struct SelectiveSearchResult
 {
-  LabelImage segments;             ///< initial segmentation (labels per pixel)
-  std::vector<int> segment_source; ///< per segment: 0 plane, 1 split large plane, 2 cluster
-  int num_valid_points = 0;        ///< finite input points
-  int num_normals = 0;             ///< of those, with a finite normal
-  int num_planes = 0;              ///< planes found
-  int num_large_planes = 0;        ///< of those, split by the graph segmentation
+  LabelImage segments;                                  ///< initial segmentation (labels per pixel)
+  std::vector<int> segment_source;                      ///< per segment: 0 plane, 1 split large plane, 2 cluster
+  int num_valid_points = 0;                             ///< finite input points
+  int num_normals = 0;                                  ///< of those, with a finite normal
+  int num_planes = 0;                                   ///< planes found
+  int num_large_planes = 0;                             ///< of those, split by the graph segmentation
   std::vector<std::vector<GroupingRegion>> hierarchies; ///< one per weighting
   std::vector<std::pair<int, int>> proposal_region;     ///< per proposal: (hierarchy, region)
   std::vector<char> proposal_floor;                     ///< per proposal: 1 = the floor-extended box
@@ -77,9 +78,9 @@ struct SelectiveSearchResult
 
 /** \brief The PCL-free body of \ref SelectiveSearch3D on an organised XYZRGB cloud in the upright frame.
  * \throws InvalidInput (not organised, too few valid points, bad parameters). */
-std::vector<OrientedBox3D> selectiveSearch3D(const pcl::PointCloud<pcl::PointXYZRGB>& upright, float room_yaw,
-                                             float floor_height, const SelectiveSearchParams& params,
-                                             SelectiveSearchResult* result = nullptr);
+std::vector<OrientedBox3D>
+selectiveSearch3D (const pcl::PointCloud<pcl::PointXYZRGB>& upright, float room_yaw, float floor_height,
+                   const SelectiveSearchParams& params, SelectiveSearchResult* result = nullptr);
 
 /** \brief 3D Selective Search (the Deep Sliding Shapes paper's proposal baseline).
  *
@@ -111,44 +112,68 @@ public:
   using Ptr = pcl::shared_ptr<SelectiveSearch3D<PointT>>;
   using ConstPtr = pcl::shared_ptr<const SelectiveSearch3D<PointT>>;
 
-  SelectiveSearch3D() = default;
+  SelectiveSearch3D () = default;
 
   /** \brief Parameters. */
-  void setParams(const SelectiveSearchParams& params) { params_ = params; }
+  void
+  setParams (const SelectiveSearchParams& params)
+  {
+    params_ = params;
+  }
   /** \brief Parameters. */
-  const SelectiveSearchParams& getParams() const { return params_; }
+  const SelectiveSearchParams&
+  getParams () const
+  {
+    return params_;
+  }
 
   /** \brief Yaw of the room's axes about z (radians); boxes are oriented by it. */
-  void setRoomYaw(float yaw)
+  void
+  setRoomYaw (float yaw)
   {
     room_yaw_ = yaw;
     has_yaw_ = true;
   }
   /** \brief Height of the floor (z, m) that floor-extended boxes reach down to. */
-  void setFloorHeight(float z)
+  void
+  setFloorHeight (float z)
   {
     floor_height_ = z;
     has_floor_ = true;
   }
   /** \brief Room yaw and floor height from a \ref RoomOrientation result. */
-  void setRoomLayout(const RoomLayout& layout)
+  void
+  setRoomLayout (const RoomLayout& layout)
   {
-    setRoomYaw(layout.yaw);
-    setFloorHeight(layout.floor_height);
+    setRoomYaw (layout.yaw);
+    setFloorHeight (layout.floor_height);
   }
   /** \brief Forget a given yaw / floor height: compute() estimates them again. */
-  void resetRoomLayout() { has_yaw_ = has_floor_ = false; }
+  void
+  resetRoomLayout ()
+  {
+    has_yaw_ = has_floor_ = false;
+  }
 
   /** \brief Maximum number of proposals (default 2000; < 0: all). */
-  void setMaxProposals(int n) { params_.max_proposals = n; }
+  void
+  setMaxProposals (int n)
+  {
+    params_.max_proposals = n;
+  }
 
   /** \brief Run 3D Selective Search. \a proposals: boxes in the upright frame, best first, label 0, score in
    * (0, 1] descending. \throws InvalidInput for no, empty, unorganised or all-NaN input (fewer than
    * min_valid_points finite points). */
-  void compute(std::vector<OrientedBox3D>& proposals);
+  void
+  compute (std::vector<OrientedBox3D>& proposals);
 
   /** \brief Details of the last compute(). */
-  const SelectiveSearchResult& getResult() const { return result_; }
+  const SelectiveSearchResult&
+  getResult () const
+  {
+    return result_;
+  }
 
 protected:
   SelectiveSearchParams params_;

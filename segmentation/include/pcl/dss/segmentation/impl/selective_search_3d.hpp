@@ -16,30 +16,32 @@
 namespace pcl {
 namespace dss {
 
-template <typename PointT> void SelectiveSearch3D<PointT>::compute(std::vector<OrientedBox3D>& proposals)
+template <typename PointT>
+void
+SelectiveSearch3D<PointT>::compute (std::vector<OrientedBox3D>& proposals)
 {
   static const char* where = "pcl::dss::SelectiveSearch3D::compute";
-  proposals.clear();
+  proposals.clear ();
   if (!input_)
-    DSS_THROW(InvalidInput, where, "no input cloud");
-  if (input_->empty())
-    DSS_THROW(InvalidInput, where, "empty input cloud");
-  if (input_->height < 2 || static_cast<std::size_t>(input_->width) * input_->height != input_->size())
-    DSS_THROW(InvalidInput, where,
-              "the input cloud is not organised (" + std::to_string(input_->width) + " x "
-                  + std::to_string(input_->height) + ", " + std::to_string(input_->size())
-                  + " points); 3D Selective Search needs the depth image's grid");
-  const float nan = std::numeric_limits<float>::quiet_NaN();
+    DSS_THROW (InvalidInput, where, "no input cloud");
+  if (input_->empty ())
+    DSS_THROW (InvalidInput, where, "empty input cloud");
+  if (input_->height < 2 || static_cast<std::size_t> (input_->width) * input_->height != input_->size ())
+    DSS_THROW (InvalidInput, where,
+               "the input cloud is not organised (" + std::to_string (input_->width) + " x "
+                   + std::to_string (input_->height) + ", " + std::to_string (input_->size ())
+                   + " points); 3D Selective Search needs the depth image's grid");
+  const float nan = std::numeric_limits<float>::quiet_NaN ();
   pcl::PointCloud<pcl::PointXYZRGB> cloud;
-  cloud.resize(input_->size());
+  cloud.resize (input_->size ());
   cloud.width = input_->width;
   cloud.height = input_->height;
   cloud.is_dense = false;
   std::size_t valid = 0;
-  for (std::size_t i = 0; i < input_->size(); ++i) {
+  for (std::size_t i = 0; i < input_->size (); ++i) {
     const PointT& p = (*input_)[i];
     pcl::PointXYZRGB& q = cloud[i];
-    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) {
+    if (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z)) {
       q.x = p.x;
       q.y = p.y;
       q.z = p.z;
@@ -53,24 +55,24 @@ template <typename PointT> void SelectiveSearch3D<PointT>::compute(std::vector<O
     } else
       q.r = q.g = q.b = 128;
   }
-  if (valid < static_cast<std::size_t>(std::max(1, params_.min_valid_points)))
-    DSS_THROW(InvalidInput, where,
-              "only " + std::to_string(valid) + " finite points of " + std::to_string(input_->size())
-                  + " (need " + std::to_string(std::max(1, params_.min_valid_points)) + ")");
+  if (valid < static_cast<std::size_t> (std::max (1, params_.min_valid_points)))
+    DSS_THROW (InvalidInput, where,
+               "only " + std::to_string (valid) + " finite points of " + std::to_string (input_->size ()) + " (need "
+                   + std::to_string (std::max (1, params_.min_valid_points)) + ")");
   float yaw = room_yaw_, floor = floor_height_;
   if (!has_yaw_ || !has_floor_) {
-    auto xyz = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-    pcl::copyPointCloud(cloud, *xyz);
+    auto xyz = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
+    pcl::copyPointCloud (cloud, *xyz);
     RoomOrientation<pcl::PointXYZ> ro;
-    ro.setInputCloud(xyz);
+    ro.setInputCloud (xyz);
     RoomLayout layout;
-    ro.compute(layout);
+    ro.compute (layout);
     if (!has_yaw_)
       yaw = layout.yaw;
     if (!has_floor_)
       floor = layout.floor_height;
   }
-  proposals = selectiveSearch3D(cloud, yaw, floor, params_, &result_);
+  proposals = selectiveSearch3D (cloud, yaw, floor, params_, &result_);
 }
 
 } // namespace dss

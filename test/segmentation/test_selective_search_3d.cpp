@@ -1,0 +1,331 @@
+/*
+ * pcl_dss: tests of SelectiveSearch3D on small ray-cast rooms and on the real SUN RGB-D frame.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#include <pcl/common/io.h>
+#include <pcl/dss/common/error.h>
+#include <pcl/dss/common/evaluation.h>
+#include <pcl/dss/common/iou.h>
+#include <pcl/dss/segmentation/selective_search_3d.h>
+#ifdef DSS_HAVE_IO
+#include <pcl/dss/io/depth_image_to_point_cloud.h>
+#include <pcl/dss/io/sunrgbd.h>
+#endif
+
+#include "dss_test_utils.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <random>
+#include <set>
+
+using namespace pcl::dss;
+using Cloud = pcl::PointCloud<pcl::PointXYZRGB>;
+
+namespace {
+
+constexpr float kFloor = -1.2f;
+
+/** A room-frame axis-aligned box with a colour. */
+struct SolidBox
+{
+  Eigen::Vector3f lo, hi;
+  Eigen::Vector3i rgb;
+};
+
+/** A small room (floor, three walls) with furniture boxes, ray-cast from a camera at the origin looking along
+ * +y of the upright frame, the room turned by \a yaw about z. \a gt gets the boxes in the upright frame. */
+Cloud::Ptr
+renderRoom (int w, int h, float yaw, const std::vector<SolidBox>& solids, OrientedBox3DVector* gt, float noise = 0.f,
+            unsigned seed = 1)
+{
+  const float f = 0.6f * w, cx = 0.5f * w, cy = 0.5f * h;
+  const float c = std::cos (yaw), s = std::sin (yaw);
+  std::mt19937 rng (seed);
+  std::normal_distribution<float> gauss (0.f, 1.f);
+  auto cloud = pcl::make_shared<Cloud> (w, h);
+  cloud->is_dense = false;
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      const Eigen::Vector3f d_up ((u + 0.5f - cx) / f, 1.f, -(v + 0.5f - cy) / f);
+      const Eigen::Vector3f d (c * d_up.x () + s * d_up.y (), -s * d_up.x () + c * d_up.y (), d_up.z ()); // room
+      float best = std::numeric_limits<float>::infinity ();
+      Eigen::Vector3i col (0, 0, 0);
+      auto plane = [&] (int axis, float value, const Eigen::Vector3i& rgb) {
+        if (std::abs (d[axis]) < 1e-6f)
+          return;
+        const float t = value / d[axis];
+        if (t > 0.f && t < best) {
+          best = t;
+          col = rgb;
+        }
+      };
+      plane (2, kFloor, {90, 140, 90});  // floor
+      plane (1, 4.0f, {230, 230, 220});  // back wall
+      plane (0, -2.2f, {210, 190, 160}); // left wall
+      plane (0, 2.4f, {200, 200, 230});  // right wall
+      for (const SolidBox& b : solids) { // slab test
+        float t0 = 0.f, t1 = std::numeric_limits<float>::infinity ();
+        for (int k = 0; k < 3; ++k) {
+          if (std::abs (d[k]) < 1e-9f) {
+            if (0.f < b.lo[k] || 0.f > b.hi[k])
+              t0 = t1 + 1.f;
+            continue;
+          }
+          float a = b.lo[k] / d[k], e = b.hi[k] / d[k];
+          if (a > e)
+            std::swap (a, e);
+          t0 = std::max (t0, a);
+          t1 = std::min (t1, e);
+        }
+        if (t0 <= t1 && t0 > 0.f && t0 < best) {
+          best = t0;
+          col = b.rgb;
+        }
+      }
+      auto& p = (*cloud) (u, v);
+      if (!std::isfinite (best)) {
+        p.x = p.y = p.z = std::numeric_limits<float>::quiet_NaN ();
+        continue;
+      }
+      const float t = best * (1.f + noise * gauss (rng));
+      p.getVector3fMap () = t * d_up;
+      p.r = static_cast<std::uint8_t> (col.x ());
+      p.g = static_cast<std::uint8_t> (col.y ());
+      p.b = static_cast<std::uint8_t> (col.z ());
+    }
+  if (gt) {
+    gt->clear ();
+    for (const SolidBox& b : solids) {
+      const Eigen::Vector3f m = 0.5f * (b.lo + b.hi);
+      const Eigen::Vector3f m_up (c * m.x () - s * m.y (), s * m.x () + c * m.y (), m.z ());
+      gt->push_back (OrientedBox3D::fromYaw (m_up, yaw, 0.5f * (b.hi - b.lo), 5));
+    }
+  }
+  return cloud;
+}
+
+std::vector<SolidBox>
+furniture ()
+{
+  return {{{0.2f, 2.0f, kFloor}, {0.8f, 2.6f, kFloor + 0.6f}, {200, 40, 40}},
+          {{-1.3f, 2.4f, kFloor}, {-0.4f, 3.2f, kFloor + 0.75f}, {40, 60, 200}}};
+}
+
+float
+bestIoU (const OrientedBox3D& gt, const OrientedBox3DVector& boxes)
+{
+  float best = 0.f;
+  for (const OrientedBox3D& b : boxes)
+    best = std::max (best, iou3d (gt, b));
+  return best;
+}
+
+} // namespace
+
+TEST (SelectiveSearch3D, FindsTheFurnitureOfARayCastRoom)
+{
+  for (const float yaw : {0.f, 0.25f}) {
+    OrientedBox3DVector gt;
+    const auto cloud = renderRoom (160, 120, yaw, furniture (), &gt);
+    SelectiveSearch3D<pcl::PointXYZRGB> ss;
+    ss.setInputCloud (cloud);
+    ss.setRoomYaw (yaw);
+    ss.setFloorHeight (kFloor);
+    OrientedBox3DVector props;
+    ss.compute (props);
+    ASSERT_FALSE (props.empty ());
+    for (const OrientedBox3D& g : gt) {
+      const float best = bestIoU (g, props);
+      EXPECT_GT (best, 0.7f) << "yaw " << yaw << ", " << props.size () << " proposals, "
+                             << ss.getResult ().segments.num_labels << " segments, " << ss.getResult ().num_planes
+                             << " planes";
+    }
+    for (std::size_t k = 0; k < props.size (); ++k) {
+      EXPECT_TRUE (props[k].isValid ());
+      EXPECT_TRUE (props[k].isGravityAligned (1e-5f));
+      EXPECT_NEAR (std::remainder (props[k].yaw () - yaw, 2.0 * M_PI), 0.0, 1e-5);
+      EXPECT_EQ (props[k].label, 0);
+      EXPECT_GT (props[k].score, 0.f);
+      EXPECT_LE (props[k].score, 1.f);
+      if (k > 0) {
+        EXPECT_LT (props[k].score, props[k - 1].score);
+      }
+    }
+  }
+}
+
+TEST (SelectiveSearch3D, BoxesContainTheirRegionsAndFloorBoxesReachTheFloor)
+{
+  const float yaw = 0.2f;
+  const auto cloud = renderRoom (80, 60, yaw, furniture (), nullptr, 0.002f, 7);
+  SelectiveSearch3D<pcl::PointXYZRGB> ss;
+  ss.setInputCloud (cloud);
+  ss.setRoomYaw (yaw);
+  ss.setFloorHeight (kFloor);
+  OrientedBox3DVector props;
+  ss.compute (props);
+  const SelectiveSearchResult& r = ss.getResult ();
+  ASSERT_EQ (r.proposal_region.size (), props.size ());
+  ASSERT_GT (r.segments.num_labels, 3);
+  int floor_boxes = 0;
+  for (std::size_t k = 0; k < props.size (); ++k) {
+    const auto [hi, ri] = r.proposal_region[k];
+    const GroupingRegion& reg = r.hierarchies[static_cast<std::size_t> (hi)][static_cast<std::size_t> (ri)];
+    const std::set<int> segs (reg.segments.begin (), reg.segments.end ());
+    float top = -1e30f, bottom = 1e30f;
+    for (std::size_t i = 0; i < cloud->size (); ++i)
+      if (segs.count (r.segments.labels[i])) {
+        const Eigen::Vector3f p = (*cloud)[i].getVector3fMap ();
+        ASSERT_TRUE (props[k].contains (p, 1e-4f)) << "proposal " << k;
+        top = std::max (top, p.z ());
+        bottom = std::min (bottom, p.z ());
+      }
+    const float zmin = props[k].centroid.z () - props[k].half_size.z ();
+    const float zmax = props[k].centroid.z () + props[k].half_size.z ();
+    const float want_min = r.proposal_floor[k] ? std::min (bottom, kFloor) : bottom;
+    if (top - want_min >= 0.02f) { // not grown to the minimum size: the box is tight in z
+      EXPECT_NEAR (zmax, top, 1e-4f) << "proposal " << k;
+      EXPECT_NEAR (zmin, want_min, 1e-4f) << "proposal " << k << (r.proposal_floor[k] ? " (floor box)" : "");
+    }
+    if (r.proposal_floor[k] && bottom > kFloor + 0.02f)
+      ++floor_boxes;
+  }
+  EXPECT_GT (floor_boxes, 0);
+}
+
+TEST (SelectiveSearch3D, NoTwoProposalsAboveTheDuplicateThreshold)
+{
+  const auto cloud = renderRoom (80, 60, 0.1f, furniture (), nullptr, 0.003f, 3);
+  SelectiveSearch3D<pcl::PointXYZRGB> ss;
+  ss.setInputCloud (cloud);
+  ss.setRoomYaw (0.1f);
+  ss.setFloorHeight (kFloor);
+  OrientedBox3DVector props;
+  ss.compute (props);
+  ASSERT_GT (props.size (), 10u);
+  const Eigen::MatrixXf m = iou3dMatrix (props, props);
+  for (Eigen::Index a = 0; a < m.rows (); ++a)
+    for (Eigen::Index b = a + 1; b < m.cols (); ++b)
+      ASSERT_LE (m (a, b), 0.9f) << a << ", " << b;
+  // with a lower threshold fewer survive, and still none above it
+  SelectiveSearchParams p;
+  p.duplicate_iou = 0.5f;
+  ss.setParams (p);
+  OrientedBox3DVector fewer;
+  ss.compute (fewer);
+  EXPECT_LT (fewer.size (), props.size ());
+  for (std::size_t a = 0; a < fewer.size (); ++a)
+    for (std::size_t b = a + 1; b < fewer.size (); ++b)
+      ASSERT_LE (iou3d (fewer[a], fewer[b]), 0.5f);
+}
+
+TEST (SelectiveSearch3D, LimitKeepsTheBestRankedPrefix)
+{
+  const auto cloud = renderRoom (80, 60, 0.f, furniture (), nullptr, 0.002f, 5);
+  SelectiveSearch3D<pcl::PointXYZRGB> ss;
+  ss.setInputCloud (cloud);
+  ss.setRoomYaw (0.f);
+  ss.setFloorHeight (kFloor);
+  ss.setMaxProposals (-1);
+  OrientedBox3DVector all, few;
+  ss.compute (all);
+  ASSERT_GT (all.size (), 8u);
+  ss.setMaxProposals (8);
+  ss.compute (few);
+  ASSERT_EQ (few.size (), 8u);
+  for (std::size_t k = 0; k < few.size (); ++k) {
+    EXPECT_TRUE (few[k].centroid.isApprox (all[k].centroid, 1e-6f)) << k;
+    EXPECT_TRUE (few[k].half_size.isApprox (all[k].half_size, 1e-6f)) << k;
+  }
+  // the same seed gives the same ranking, another seed another one
+  OrientedBox3DVector again;
+  ss.compute (again);
+  ASSERT_EQ (again.size (), few.size ());
+  for (std::size_t k = 0; k < few.size (); ++k)
+    EXPECT_EQ (again[k].centroid, few[k].centroid);
+}
+
+TEST (SelectiveSearch3D, EstimatesTheRoomWhenNotGiven)
+{
+  const auto cloud = renderRoom (120, 90, 0.f, furniture (), nullptr, 0.001f, 9);
+  SelectiveSearch3D<pcl::PointXYZRGB> ss;
+  ss.setInputCloud (cloud);
+  OrientedBox3DVector props;
+  ss.compute (props);
+  EXPECT_FALSE (props.empty ());
+  EXPECT_NEAR (ss.getResult ().floor_height, kFloor, 0.05f);
+  EXPECT_NEAR (std::remainder (ss.getResult ().room_yaw, M_PI / 2), 0.0, 2.0 * M_PI / 180.0);
+}
+
+TEST (SelectiveSearch3D, BadInputGivesClearErrors)
+{
+  SelectiveSearch3D<pcl::PointXYZRGB> ss;
+  OrientedBox3DVector props;
+  ss.setRoomYaw (0.f);
+  ss.setFloorHeight (kFloor);
+  auto expectError = [&] (const Cloud::Ptr& c, const std::string& words) {
+    ss.setInputCloud (c);
+    try {
+      ss.compute (props);
+      ADD_FAILURE () << "no error for " << words;
+    } catch (const InvalidInput& e) {
+      EXPECT_NE (std::string (e.what ()).find (words), std::string::npos) << e.what ();
+      EXPECT_NE (std::string (e.what ()).find ("SelectiveSearch3D"), std::string::npos) << e.what ();
+    }
+    EXPECT_TRUE (props.empty ());
+  };
+  expectError (pcl::make_shared<Cloud> (), "empty");
+  auto flat = renderRoom (40, 30, 0.f, furniture (), nullptr);
+  flat->width = static_cast<std::uint32_t> (flat->size ());
+  flat->height = 1;
+  expectError (flat, "not organised");
+  auto nan = pcl::make_shared<Cloud> (40, 30);
+  for (auto& p : *nan)
+    p.x = p.y = p.z = std::numeric_limits<float>::quiet_NaN ();
+  expectError (nan, "finite points");
+  SelectiveSearch3D<pcl::PointXYZ> none;
+  EXPECT_THROW (none.compute (props), InvalidInput);
+  // bad parameters
+  SelectiveSearchParams p;
+  p.weightings.clear ();
+  ss.setParams (p);
+  ss.setInputCloud (renderRoom (40, 30, 0.f, furniture (), nullptr));
+  EXPECT_THROW (ss.compute (props), InvalidInput);
+}
+
+TEST (SelectiveSearch3D, PointTypesWithoutColourWork)
+{
+  const auto rgb = renderRoom (64, 48, 0.f, furniture (), nullptr);
+  auto xyz = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
+  pcl::copyPointCloud (*rgb, *xyz);
+  SelectiveSearch3D<pcl::PointXYZ> ss;
+  ss.setInputCloud (xyz);
+  ss.setRoomYaw (0.f);
+  ss.setFloorHeight (kFloor);
+  OrientedBox3DVector props;
+  ss.compute (props);
+  EXPECT_FALSE (props.empty ());
+}
+
+#ifdef DSS_HAVE_IO
+TEST (SelectiveSearch3D, RealSUNRGBDFrame)
+{
+  const auto folder = test::dataDir () / "sunrgbd" / "b3do_img_0063";
+  if (!std::filesystem::exists (folder))
+    GTEST_SKIP () << folder << " missing";
+  const RGBDFrame f = loadSUNRGBDFrame (folder.string ());
+  SelectiveSearch3D<pcl::PointXYZRGB> ss;
+  ss.setInputCloud (frameToCloud (f, PointFrame::UPRIGHT));
+  OrientedBox3DVector props;
+  ss.compute (props);
+  ASSERT_FALSE (props.empty ());
+  EXPECT_LE (props.size (), 2000u);
+  const ProposalStats st = evaluateProposals ({props}, {f.boxes}, 0.25f);
+  ASSERT_GT (st.num_gt, 0);
+  EXPECT_GT (st.abo, 0.1f) << "the proposals should overlap the annotated furniture";
+}
+#endif
