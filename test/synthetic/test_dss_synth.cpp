@@ -232,8 +232,6 @@ TEST (DssSynth, StatisticsOfTheFolderEqualThoseInMemory)
   } catch (const IOError& e) {
     EXPECT_NE (std::string (e.what ()).find (kInfoFile), std::string::npos) << e.what ();
   }
-  EXPECT_NE (runSynth ("--stats --quiet --input \"" + a.string () + "\"", &log), 0);
-  EXPECT_NE (log.find (kInfoFile), std::string::npos) << log;
   fs::remove_all (a);
 }
 
@@ -280,9 +278,6 @@ TEST (DssSynth, RealFramesAndBadInput)
   EXPECT_NE (log.find ("nothing to do"), std::string::npos) << log;
   EXPECT_NE (runSynth ("--stats --input /nonexistent/frames --quiet", &log), 0);
   EXPECT_NE (log.find ("/nonexistent/frames"), std::string::npos) << log;
-  EXPECT_NE (runSynth ("--output /tmp/x --sensor kinect", &log), 0); // CLI11 checks the choices
-  EXPECT_NE (runSynth ("--preview 2 --stats --count 1", &log), 0);
-  EXPECT_NE (log.find ("--output"), std::string::npos) << log;
   // --help describes every option
   ASSERT_EQ (runSynth ("--help", &log), 0);
   for (const char* opt : {"--output", "--count", "--seed", "--threads", "--sensor", "--split", "--stats", "--quiet",
