@@ -245,7 +245,9 @@ TEST (Tensor, CudaWithoutCudaThrowsCleanly)
     FAIL ();
   }
   catch (const InvalidInput& e) {
-    EXPECT_NE (std::string (e.what ()).find ("without CUDA"), std::string::npos) << e.what ();
+    // built without CUDA: "... without CUDA"; built with CUDA on a machine without a GPU: "... no CUDA device ..."
+    const std::string m = e.what ();
+    EXPECT_TRUE (m.find ("without CUDA") != std::string::npos || m.find ("no CUDA device") != std::string::npos) << m;
   }
 }
 
