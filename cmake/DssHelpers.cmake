@@ -1,6 +1,14 @@
 # Helpers shared by every module: one way to declare a library, a test binary and a sample.
 include(GNUInstallDirs)
 
+# Under AddressSanitizer Eigen stops assuming that glibc's malloc is 16-byte aligned (Memory.h checks
+# __SANITIZE_ADDRESS__) and frees with its own aligned_free, while the distribution's PCL libraries (built without
+# ASan) allocate point-cloud storage with plain malloc: a cloud filled inside libpcl_* and freed in our code then
+# looks like a heap-buffer-overflow. Keep Eigen's allocation scheme the same as PCL's in sanitizer and fuzz builds.
+if(DSS_SANITIZE OR DSS_BUILD_FUZZERS)
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
+
 if(DSS_SANITIZE)
   set(_dss_san -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:${_dss_san}>") # quoted: the list stays inside the genex

@@ -158,7 +158,8 @@ WeightRecord::toFloat () const
   const std::size_t es = dtypeSize (dtype);
   std::vector<float> v (bytes.size () / es);
   if (dtype == DType::Float32 && hostIsLittleEndian ()) {
-    std::memcpy (v.data (), bytes.data (), v.size () * sizeof (float));
+    if (!v.empty ()) // memcpy from an empty vector's null data() is undefined, even for 0 bytes
+      std::memcpy (v.data (), bytes.data (), v.size () * sizeof (float));
     return v;
   }
   for (std::size_t i = 0; i < v.size (); ++i)
