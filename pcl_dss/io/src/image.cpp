@@ -156,7 +156,8 @@ decodeImage (const std::string& buffer, const std::string& source, int flags)
     throw IOError (source, "cannot decode image (malformed image header)");
   if (w <= 0 || h <= 0)
     throw IOError (source, "empty image (" + std::to_string (w) + "x" + std::to_string (h) + " pixels)");
-  if (w * h > kMaxImagePixels)
+  // compare each side first: a PNG header holds 31-bit sides, whose product overflows a long long
+  if (w > kMaxImagePixels || h > kMaxImagePixels || w * h > kMaxImagePixels)
     throw IOError (source, "image of " + std::to_string (w) + "x" + std::to_string (h) + " pixels is too large (limit "
                                + std::to_string (kMaxImagePixels) + " pixels)");
   cv::Mat img;
