@@ -146,9 +146,18 @@ safetensorsDType (DType dtype)
 int64_t
 WeightRecord::numel () const
 {
-  int64_t n = 1;
+  // a shape read from a file may be anything: refuse products beyond 2^48 elements (no overflow further on either)
+  constexpr int64_t kMax = int64_t (1) << 48;
   for (int64_t d : shape)
+    if (d == 0) // an empty tensor, whatever its other dimensions (the parsers accept those)
+      return 0;
+  int64_t n = 1;
+  for (int64_t d : shape) {
+    if (d < 0 || (d > 0 && n > kMax / d))
+      DSS_THROW (InvalidInput, "pcl::dss::WeightRecord::numel",
+                 "weight '" + name + "' has a negative or absurdly large shape (over 2^48 elements)");
     n *= d;
+  }
   return n;
 }
 
