@@ -1,5 +1,5 @@
 /*
- * pcl_dss: Tensor, Storage and the 16-bit float conversions.
+ * pcl_dss: Tensor and Storage (the 16-bit float conversions are common's half.h).
  * SPDX-License-Identifier: BSD-3-Clause
  */
 #include <pcl/dss/common/error.h>
@@ -40,39 +40,6 @@ const char*
 toString (Device d)
 {
   return d == Device::CPU ? "cpu" : "cuda";
-}
-
-namespace {
-std::uint32_t
-bitsOf (float f)
-{
-  std::uint32_t u;
-  std::memcpy (&u, &f, 4);
-  return u;
-}
-float
-floatOf (std::uint32_t u)
-{
-  float f;
-  std::memcpy (&f, &u, 4);
-  return f;
-}
-} // namespace
-
-std::uint16_t
-floatToBFloat16 (float f)
-{
-  const std::uint32_t x = bitsOf (f);
-  if ((x & 0x7fffffffu) > 0x7f800000u) // NaN: keep it a (quiet) NaN
-    return static_cast<std::uint16_t> ((x >> 16) | 0x40u);
-  const std::uint32_t lsb = (x >> 16) & 1u;
-  return static_cast<std::uint16_t> ((x + 0x7fffu + lsb) >> 16);
-}
-
-float
-bfloat16ToFloat (std::uint16_t b)
-{
-  return floatOf (static_cast<std::uint32_t> (b) << 16);
 }
 
 void

@@ -1,6 +1,6 @@
 /*
- * pcl_dss: Tensor (shapes, shared storage, lazy allocation, views, dtype conversion) and the half / bfloat16
- * conversions (exhaustive over all 16-bit patterns, nearest-even rounding checked against neighbours in float64).
+ * pcl_dss: Tensor (shapes, shared storage, lazy allocation, views, dtype conversion). The half / bfloat16
+ * conversions themselves are tested in test/common/test_half.cpp.
  * SPDX-License-Identifier: BSD-3-Clause
  */
 #include <pcl/dss/common/error.h>
@@ -19,111 +19,6 @@
 using namespace pcl::dss;
 
 namespace {
-
-/** Value of a binary16 pattern computed from its fields in float64 (independent of halfToFloat). */
-double
-halfValue (std::uint16_t h)
-{
-  const int s = h >> 15, e = (h >> 10) & 31, m = h & 1023;
-  double v;
-  if (e == 0)
-    v = std::ldexp (m, -24);
-  else if (e == 31)
-    v = m ? std::numeric_limits<double>::quiet_NaN () : std::numeric_limits<double>::infinity ();
-  else
-    v = std::ldexp (1024 + m, e - 25);
-  return s ? -v : v;
-}
-
-TEST (Half, AllPatternsRoundTrip)
-{
-  for (std::uint32_t i = 0; i < 65536; ++i) {
-    const auto h = static_cast<std::uint16_t> (i);
-    const float f = halfToFloat (h);
-    const double v = halfValue (h);
-    if (std::isnan (v)) {
-      EXPECT_TRUE (std::isnan (f));
-      EXPECT_TRUE (std::isnan (halfToFloat (floatToHalf (f))));
-      continue;
-    }
-    ASSERT_EQ (static_cast<double> (f), v) << i;
-    ASSERT_EQ (floatToHalf (f), h) << i;
-  }
-}
-
-TEST (Half, RoundsToNearestEven)
-{
-  std::mt19937_64 rng (pcl::dss::test::testSeed ());
-  std::uniform_int_distribution<std::uint32_t> bits;
-  std::uniform_real_distribution<double> mag (-30, 17);
-  for (int t = 0; t < 200000; ++t) {
-    float f;
-    if (t % 2) {
-      const std::uint32_t u = bits (rng);
-      std::memcpy (&f, &u, 4);
-    }
-    else
-      f = static_cast<float> (std::pow (2.0, mag (rng)) * (t % 4 == 0 ? -1 : 1));
-    if (std::isnan (f))
-      continue;
-    const std::uint16_t h = floatToHalf (f);
-    const double v = halfValue (h);
-    if (std::abs (static_cast<double> (f)) >= 65520.0) {
-      EXPECT_TRUE (std::isinf (v)) << f;
-      continue;
-    }
-    // no other finite half is closer; at a tie the mantissa is even
-    const double err = std::abs (v - f);
-    for (int d : {-1, 1}) {
-      const auto n = static_cast<std::uint16_t> (h + d);
-      if ((n & 0x7c00) == 0x7c00 || ((h ^ n) & 0x8000))
-        continue;
-      const double en = std::abs (halfValue (n) - f);
-      ASSERT_LE (err, en) << f;
-      if (err == en) {
-        ASSERT_EQ (h & 1, 0) << f;
-      }
-    }
-  }
-}
-
-TEST (BFloat16, RoundTripAndNearestEven)
-{
-  for (std::uint32_t i = 0; i < 65536; ++i) {
-    const auto b = static_cast<std::uint16_t> (i);
-    const float f = bfloat16ToFloat (b);
-    std::uint32_t u;
-    std::memcpy (&u, &f, 4);
-    ASSERT_EQ (u, i << 16);
-    if (!std::isnan (f)) {
-      ASSERT_EQ (floatToBFloat16 (f), b);
-    }
-    else {
-      ASSERT_TRUE (std::isnan (bfloat16ToFloat (floatToBFloat16 (f))));
-    }
-  }
-  std::mt19937_64 rng (pcl::dss::test::testSeed () + 1);
-  std::uniform_int_distribution<std::uint32_t> bits;
-  for (int t = 0; t < 100000; ++t) {
-    const std::uint32_t u = bits (rng);
-    float f;
-    std::memcpy (&f, &u, 4);
-    if (!std::isfinite (f) || std::abs (f) > 3.3e38f)
-      continue;
-    const std::uint16_t b = floatToBFloat16 (f);
-    const double err = std::abs (static_cast<double> (bfloat16ToFloat (b)) - f);
-    for (int d : {-1, 1}) {
-      const auto n = static_cast<std::uint16_t> (b + d);
-      if (((n >> 7) & 0xff) == 0xff || ((b ^ n) & 0x8000))
-        continue;
-      const double en = std::abs (static_cast<double> (bfloat16ToFloat (n)) - f);
-      ASSERT_LE (err, en) << f;
-      if (err == en) {
-        ASSERT_EQ (b & 1, 0) << f;
-      }
-    }
-  }
-}
 
 TEST (Tensor, ShapesAndTypes)
 {

@@ -1,5 +1,5 @@
 /*
- * pcl_dss: IEEE binary16 conversions.
+ * pcl_dss: IEEE binary16 and bfloat16 conversions.
  * SPDX-License-Identifier: BSD-3-Clause
  */
 #include <pcl/dss/common/half.h>
@@ -74,6 +74,22 @@ halfToFloat (std::uint16_t h)
   if (e == 31)
     return floatOf (sign | 0x7f800000u | (m << 13));
   return floatOf (sign | ((e + 112u) << 23) | (m << 13));
+}
+
+std::uint16_t
+floatToBFloat16 (float f)
+{
+  const std::uint32_t x = bitsOf (f);
+  if ((x & 0x7fffffffu) > 0x7f800000u) // NaN: keep it a (quiet) NaN
+    return static_cast<std::uint16_t> ((x >> 16) | 0x40u);
+  const std::uint32_t lsb = (x >> 16) & 1u;
+  return static_cast<std::uint16_t> ((x + 0x7fffu + lsb) >> 16);
+}
+
+float
+bfloat16ToFloat (std::uint16_t b)
+{
+  return floatOf (static_cast<std::uint32_t> (b) << 16);
 }
 
 } // namespace dss

@@ -42,14 +42,6 @@ toString (DType t);
 const char*
 toString (Device d);
 
-/** \brief binary32 -> bfloat16, round to nearest even (NaN kept). */
-std::uint16_t
-floatToBFloat16 (float f);
-
-/** \brief bfloat16 -> binary32 (exact). */
-float
-bfloat16ToFloat (std::uint16_t b);
-
 /** \brief Convert \a n host elements from \a src (type \a st) to \a dst (type \a dt); src and dst may not overlap
  *  unless st == dt. */
 void
