@@ -52,6 +52,24 @@ rtiltFromPitchRoll (float pitch_deg, float roll_deg)
   return Eigen::Quaterniond::FromTwoVectors (up, Eigen::Vector3d::UnitZ ()).toRotationMatrix ().cast<float> ();
 }
 
+/** \brief A random room for the tests: pitch 0..30 deg, roll +-5 deg, camera 1.0..1.7 m above the floor, room yaw
+ * uniform in [-max_yaw, max_yaw] (radians), walls 2..3.5 m around the camera, which stands inside the room looking
+ * along +y of the upright frame; \a seed seeds the depth noise and the missing pixels. */
+inline RoomSpec
+randomRoom (std::mt19937& rng, unsigned seed, float max_yaw)
+{
+  std::uniform_real_distribution<float> pitch (0.f, 30.f), roll (-5.f, 5.f), height (1.0f, 1.7f),
+      yaw (-max_yaw, max_yaw), side (2.f, 3.5f);
+  RoomSpec s;
+  s.pitch_deg = pitch (rng);
+  s.roll_deg = roll (rng);
+  s.camera_height = height (rng);
+  s.yaw = yaw (rng);
+  s.walls = Eigen::Vector4f (-side (rng), side (rng), -side (rng) * 0.5f, side (rng) + 1.f);
+  s.seed = seed;
+  return s;
+}
+
 /** \brief Ray-cast depth (m, 0 = missing) of the room; \a camera gets intrinsics and Rtilt. */
 inline std::vector<float>
 renderRoom (const RoomSpec& s, CameraModel& camera)

@@ -25,6 +25,7 @@
 
 using namespace pcl::dss;
 using pcl::dss::test::RoomSpec;
+using pcl::dss::test::randomRoom;
 
 namespace {
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
@@ -35,28 +36,13 @@ tiltErrorDeg (const Eigen::Matrix3f& a, const Eigen::Matrix3f& b)
   return tiltAngleBetween (a, b) / kDeg;
 }
 
-RoomSpec
-randomRoom (std::mt19937& rng, unsigned seed)
-{
-  std::uniform_real_distribution<float> pitch (0.f, 30.f), roll (-5.f, 5.f), height (1.0f, 1.7f), yaw (-0.78f, 0.78f),
-      side (2.f, 3.5f);
-  RoomSpec s;
-  s.pitch_deg = pitch (rng);
-  s.roll_deg = roll (rng);
-  s.camera_height = height (rng);
-  s.yaw = yaw (rng);
-  // the camera stands inside the room, looking along +y of the upright frame
-  s.walls = Eigen::Vector4f (-side (rng), side (rng), -side (rng) * 0.5f, side (rng) + 1.f);
-  s.seed = seed;
-  return s;
-}
 } // namespace
 
 TEST (GravityAlignment, EstimatesTiltOfRandomRooms)
 {
   std::mt19937 rng (pcl::dss::test::testSeed ());
   for (unsigned k = 0; k < 12; ++k) {
-    const RoomSpec s = randomRoom (rng, 100 + k);
+    const RoomSpec s = randomRoom (rng, 100 + k, 0.78f);
     CameraModel cam;
     const auto depth = pcl::dss::test::renderRoom (s, cam);
     const auto cloud = pcl::dss::test::depthToCloud<pcl::PointXYZ> (depth, cam);
@@ -172,7 +158,7 @@ TEST (GravityAlignment, ManhattanWhenTheFloorIsHidden)
 {
   std::mt19937 rng (pcl::dss::test::testSeed () + 11);
   for (unsigned k = 0; k < 4; ++k) {
-    RoomSpec s = randomRoom (rng, 300 + k);
+    RoomSpec s = randomRoom (rng, 300 + k, 0.78f);
     s.floor = false; // walls only
     s.table = false;
     s.pitch_deg = 5.f + 5.f * k;

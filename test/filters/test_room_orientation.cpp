@@ -20,24 +20,11 @@
 
 using namespace pcl::dss;
 using pcl::dss::test::RoomSpec;
+using pcl::dss::test::randomRoom;
 
 namespace {
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
-RoomSpec
-randomRoom (std::mt19937& rng, unsigned seed)
-{
-  std::uniform_real_distribution<float> pitch (0.f, 30.f), roll (-5.f, 5.f), height (1.0f, 1.7f), yaw (-3.f, 3.f),
-      side (2.f, 3.5f);
-  RoomSpec s;
-  s.pitch_deg = pitch (rng);
-  s.roll_deg = roll (rng);
-  s.camera_height = height (rng);
-  s.yaw = yaw (rng);
-  s.walls = Eigen::Vector4f (-side (rng), side (rng), -side (rng) * 0.5f, side (rng) + 1.f);
-  s.seed = seed;
-  return s;
-}
 } // namespace
 
 TEST (RoomOrientation, YawAndFloorOfRandomRooms)
@@ -45,7 +32,7 @@ TEST (RoomOrientation, YawAndFloorOfRandomRooms)
   std::mt19937 rng (pcl::dss::test::testSeed () + 20);
   int floors_found = 0;
   for (unsigned k = 0; k < 12; ++k) {
-    const RoomSpec s = randomRoom (rng, 500 + k);
+    const RoomSpec s = randomRoom (rng, 500 + k, 3.f);
     CameraModel cam;
     const auto depth = pcl::dss::test::renderRoom (s, cam);
     const auto up = pcl::dss::test::depthToCloud<pcl::PointXYZRGB> (depth, cam, PointFrame::UPRIGHT);
