@@ -14,30 +14,6 @@ namespace pcl {
 namespace dss {
 namespace synth_detail {
 
-// Class labels (pcl/dss/common/classes.h order).
-enum Label
-{
-  BATHTUB = 1,
-  BED,
-  BOOKSHELF,
-  BOX,
-  CHAIR,
-  COUNTER,
-  DESK,
-  DOOR,
-  DRESSER,
-  GARBAGE_BIN,
-  LAMP,
-  MONITOR,
-  NIGHT_STAND,
-  PILLOW,
-  SINK,
-  SOFA,
-  TABLE,
-  TV,
-  TOILET
-};
-
 // ---------------------------------------------------------------------------------------------------------------
 void
 Item::box (float cx, float cy, float z0, float w, float d, float h, int material)
@@ -78,6 +54,29 @@ Item::finalize ()
 }
 
 // ---------------------------------------------------------------------------------------------------------------
+namespace {
+/** Names \a it, marks it as clutter that may cross the wall plane and computes its bounds. */
+Item
+finishWallClutter (Item& it, const char* name)
+{
+  it.name = name;
+  it.kind = SyntheticObjectInfo::CLUTTER;
+  it.in_wall = true;
+  it.finalize ();
+  return it;
+}
+
+/** Four walls of thickness \a t on the rim of a w x d footprint, from \a z0 up \a h (sinks, bathtubs). */
+void
+addRimWalls (Item& it, float w, float d, float z0, float t, float h, int material)
+{
+  it.box (0.f, 0.5f * d - 0.5f * t, z0, w, t, h, material);
+  it.box (0.f, -0.5f * d + 0.5f * t, z0, w, t, h, material);
+  for (int sx = -1; sx <= 1; sx += 2)
+    it.box (sx * (0.5f * w - 0.5f * t), 0.f, z0, t, d - 2.f * t, h, material);
+}
+} // namespace
+
 float
 FurnitureBuilder::vary (float rel)
 {
@@ -315,6 +314,16 @@ FurnitureBuilder::lampShade ()
   m.albedo2 = m.albedo * 0.9f;
   m.texture = TextureType::FABRIC;
   m.emission = rng_.bernoulli (0.6) ? rng_.uniform (0.6f, 1.5f) : 0.f;
+  return add (m);
+}
+
+int
+FurnitureBuilder::panelled (int base, TextureType texture, float dark, float scale)
+{
+  SurfaceMaterial m = scene_.materials ()[base];
+  m.texture = texture;
+  m.albedo2 = m.albedo * dark;
+  m.texture_scale = scale;
   return add (m);
 }
 
@@ -637,12 +646,8 @@ FurnitureBuilder::dresser ()
   Item it;
   const float w = 1.0f * vary (0.18f), d = 0.53f * vary (0.1f), h = 1.17f * vary (0.18f);
   const int m = rng_.bernoulli (0.7) ? wood () : paintedWood ();
-  SurfaceMaterial dm = scene_.materials ()[m];
-  dm.texture = TextureType::PANELS;
-  dm.albedo2 = dm.albedo * 0.3f;
   const int rows = std::max (2, static_cast<int> (h / rng_.uniform (0.22f, 0.3f)));
-  dm.texture_scale = (h - 0.1f) / rows;
-  const int drawers = add (dm);
+  const int drawers = panelled (m, TextureType::PANELS, 0.3f, (h - 0.1f) / rows);
   const float legs = 0.08f, top_t = 0.03f;
   for (int sx = -1; sx <= 1; sx += 2)
     for (int sy = -1; sy <= 1; sy += 2)
@@ -667,11 +672,7 @@ FurnitureBuilder::nightStand ()
   const int m = rng_.bernoulli (0.7) ? wood () : paintedWood ();
   const float top_t = 0.03f;
   if (rng_.bernoulli (0.6)) {
-    SurfaceMaterial dm = scene_.materials ()[m];
-    dm.texture = TextureType::PANELS;
-    dm.albedo2 = dm.albedo * 0.3f;
-    dm.texture_scale = (h - top_t) / rng_.uniformInt (1, 3);
-    const int drawers = add (dm);
+    const int drawers = panelled (m, TextureType::PANELS, 0.3f, (h - top_t) / rng_.uniformInt (1, 3));
     it.box (0.f, 0.f, 0.f, w, d, h - top_t, drawers);
     it.box (0.f, 0.5f * d + 0.005f, 0.5f * (h - top_t) - 0.01f, 0.08f, 0.01f, 0.02f, metal ());
   } else { // open shelf
@@ -694,11 +695,8 @@ FurnitureBuilder::counter (float width)
   const float w = width > 0.f ? width : rng_.uniform (1.5f, 3.f);
   const float d = 0.6f * vary (0.05f), h = 0.9f * vary (0.03f);
   const int cab = rng_.bernoulli (0.6) ? wood () : paintedWood ();
-  SurfaceMaterial dm = scene_.materials ()[cab];
-  dm.texture = TextureType::DOORS;
-  dm.albedo2 = dm.albedo * 0.35f;
-  dm.texture_scale = w / std::max (1, static_cast<int> (std::lround (w / 0.5f)));
-  const int doors = add (dm);
+  const int doors
+      = panelled (cab, TextureType::DOORS, 0.35f, w / std::max (1, static_cast<int> (std::lround (w / 0.5f))));
   const int top = stone ();
   const float top_t = 0.04f, kick = 0.1f;
   it.box (0.f, -0.05f, 0.f, w, d - 0.1f, kick, darkPlastic ());
@@ -722,10 +720,7 @@ FurnitureBuilder::sink (bool pedestal)
   }
   const float t = 0.03f;
   it.box (0.f, 0.f, z0, w, d, t, cm);
-  it.box (0.f, 0.5f * d - 0.5f * t, z0, w, t, bh, cm);
-  it.box (0.f, -0.5f * d + 0.5f * t, z0, w, t, bh, cm);
-  for (int sx = -1; sx <= 1; sx += 2)
-    it.box (sx * (0.5f * w - 0.5f * t), 0.f, z0, t, d - 2.f * t, bh, cm);
+  addRimWalls (it, w, d, z0, t, bh, cm);
   // faucet at the back
   const float fh = rng_.uniform (0.08f, 0.15f);
   it.cyl (0.f, -0.5f * d + 0.05f, z0 + bh, 0.015f, 0.015f, fh, fm);
@@ -759,10 +754,7 @@ FurnitureBuilder::bathtub ()
   const float w = rng_.uniform (1.4f, 1.75f), d = 0.77f * vary (0.06f), h = 0.5f * vary (0.1f);
   const float t = rng_.uniform (0.06f, 0.1f);
   it.box (0.f, 0.f, 0.f, w, d, 0.1f, cm);
-  it.box (0.f, 0.5f * d - 0.5f * t, 0.f, w, t, h, cm);
-  it.box (0.f, -0.5f * d + 0.5f * t, 0.f, w, t, h, cm);
-  for (int sx = -1; sx <= 1; sx += 2)
-    it.box (sx * (0.5f * w - 0.5f * t), 0.f, 0.f, t, d - 2.f * t, h, cm);
+  addRimWalls (it, w, d, 0.f, t, h, cm);
   return it;
 }
 
@@ -902,11 +894,7 @@ FurnitureBuilder::picture (float w, float h)
   const int fm = rng_.bernoulli (0.5) ? wood () : darkPlastic (), pm = paper ();
   it.box (0.f, 0.f, 0.f, w, 0.025f, h, fm);
   it.box (0.f, 0.0135f, 0.04f, w - 0.08f, 0.002f, h - 0.08f, pm);
-  it.name = "picture";
-  it.kind = SyntheticObjectInfo::CLUTTER;
-  it.in_wall = true;
-  it.finalize ();
-  return it;
+  return finishWallClutter (it, "picture");
 }
 
 Item
@@ -927,11 +915,7 @@ FurnitureBuilder::window (float w, float h)
     it.box (0.f, 0.f, ft, 0.04f, depth, h - 2.f * ft, f);
   it.box (0.f, -0.03f, ft, w - 2.f * ft, 0.01f, h - 2.f * ft, g);
   it.box (0.f, 0.07f, -0.02f, w + 0.1f, 0.06f, 0.03f, f); // sill
-  it.name = "window";
-  it.kind = SyntheticObjectInfo::CLUTTER;
-  it.in_wall = true;
-  it.finalize ();
-  return it;
+  return finishWallClutter (it, "window");
 }
 
 Item
@@ -945,11 +929,7 @@ FurnitureBuilder::whiteboard (float w, float h)
   const int f = metal (), b = add (bm);
   it.box (0.f, 0.f, 0.f, w, 0.02f, h, f);
   it.box (0.f, 0.011f, 0.02f, w - 0.04f, 0.002f, h - 0.04f, b);
-  it.name = "whiteboard";
-  it.kind = SyntheticObjectInfo::CLUTTER;
-  it.in_wall = true;
-  it.finalize ();
-  return it;
+  return finishWallClutter (it, "whiteboard");
 }
 
 Item
@@ -964,11 +944,7 @@ FurnitureBuilder::ceilingLight (float r)
     it.cyl (0.f, 0.f, 0.f, r, r, 0.06f, l);
   else
     it.box (0.f, 0.f, 0.f, 2.f * r, 2.f * r, 0.04f, l);
-  it.name = "light";
-  it.kind = SyntheticObjectInfo::CLUTTER;
-  it.in_wall = true;
-  it.finalize ();
-  return it;
+  return finishWallClutter (it, "light");
 }
 
 Item
@@ -976,11 +952,7 @@ FurnitureBuilder::baseboard (float length, int material)
 {
   Item it;
   it.box (0.f, 0.f, 0.f, length, 0.012f, rng_.uniform (0.06f, 0.1f), material);
-  it.name = "baseboard";
-  it.kind = SyntheticObjectInfo::CLUTTER;
-  it.in_wall = true;
-  it.finalize ();
-  return it;
+  return finishWallClutter (it, "baseboard");
 }
 
 Item
@@ -995,11 +967,7 @@ FurnitureBuilder::doorFrame (float door_w, float door_h)
   for (int sx = -1; sx <= 1; sx += 2)
     it.box (sx * (0.5f * door_w + 0.5f * tw + 0.002f), 0.f, 0.f, tw, td, door_h + tw, f);
   it.box (0.f, 0.f, door_h + 0.002f, door_w + 0.004f, td, tw, f);
-  it.name = "door_frame";
-  it.kind = SyntheticObjectInfo::CLUTTER;
-  it.in_wall = true;
-  it.finalize ();
-  return it;
+  return finishWallClutter (it, "door_frame");
 }
 
 } // namespace synth_detail

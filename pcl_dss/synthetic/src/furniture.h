@@ -19,6 +19,33 @@ namespace pcl {
 namespace dss {
 namespace synth_detail {
 
+/** \brief Class labels in pcl/dss/common/classes.h order (0 = background), for the builders and the generator. */
+namespace labels {
+enum Label
+{
+  BATHTUB = 1,
+  BED,
+  BOOKSHELF,
+  BOX,
+  CHAIR,
+  COUNTER,
+  DESK,
+  DOOR,
+  DRESSER,
+  GARBAGE_BIN,
+  LAMP,
+  MONITOR,
+  NIGHT_STAND,
+  PILLOW,
+  SINK,
+  SOFA,
+  TABLE,
+  TV,
+  TOILET
+};
+} // namespace labels
+using namespace labels;
+
 /** \brief A piece of a scene before it is placed: primitives, class, and where other pieces may stand on it.
  */
 struct Item
@@ -164,6 +191,11 @@ private:
 
   Eigen::Vector3f
   hsv (float h, float s, float v) const;
+
+  /** \brief A copy of material \a base with \a texture (panels, doors) drawn in \a dark x its albedo every
+   * \a scale metres; returns the new material's index. */
+  int
+  panelled (int base, TextureType texture, float dark, float scale);
 
   RayCastScene& scene_;
   Rng& rng_;

@@ -23,34 +23,12 @@ using synth_detail::FurnitureBuilder;
 using synth_detail::hash64;
 using synth_detail::hashUniform;
 using synth_detail::Item;
+using namespace synth_detail::labels;
 using synth_detail::Rng;
 
 namespace {
 
 constexpr float kPi = 3.14159265358979f;
-
-enum Label
-{
-  BATHTUB = 1,
-  BED,
-  BOOKSHELF,
-  BOX,
-  CHAIR,
-  COUNTER,
-  DESK,
-  DOOR,
-  DRESSER,
-  GARBAGE_BIN,
-  LAMP,
-  MONITOR,
-  NIGHT_STAND,
-  PILLOW,
-  SINK,
-  SOFA,
-  TABLE,
-  TV,
-  TOILET
-};
 
 /** yaw that turns an entity's local +y (its front) into the room direction \a dir */
 float
