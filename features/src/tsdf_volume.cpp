@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -330,6 +331,33 @@ saveTSDFNpy (const std::string& path, const TSDFVolume& vol, std::size_t grid)
   }
   else
     writeAtomically (path, h, reinterpret_cast<const char*> (vol.data.data () + off), n * 4);
+}
+
+TSDFSurfaceVoxelVector
+nearSurfaceVoxels (const TSDFVolume& vol, std::size_t grid, float threshold)
+{
+  if (grid >= vol.numGrids ())
+    DSS_THROW (InvalidInput, "pcl::dss::nearSurfaceVoxels",
+               "grid " + std::to_string (grid) + " out of range (" + std::to_string (vol.numGrids ()) + " grids)");
+  const int nd = std::min (vol.encoding == TSDFEncoding::SINGLE ? 1 : 3, vol.channels);
+  TSDFSurfaceVoxelVector out;
+  for (int i = 0; i < vol.dims.x (); ++i)
+    for (int j = 0; j < vol.dims.y (); ++j)
+      for (int k = 0; k < vol.dims.z (); ++k) {
+        TSDFSurfaceVoxel s;
+        bool near = false;
+        for (int c = 0; c < nd; ++c) {
+          const float v = vol.value (grid, c, i, j, k);
+          near = near || std::abs (v) < threshold;
+          s.magnitude = std::max (s.magnitude, std::abs (v));
+          s.behind = std::signbit (v);
+        }
+        if (!near)
+          continue;
+        s.center = vol.grids[grid].center (i, j, k);
+        out.push_back (s);
+      }
+  return out;
 }
 
 } // namespace dss

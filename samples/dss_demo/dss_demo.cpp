@@ -26,6 +26,8 @@
 #include <pcl/dss/io/sunrgbd.h>
 #include <pcl/dss/io/writers.h>
 #include <pcl/dss/synthetic/scene_generator.h>
+
+#include "../common/tsdf_pictures.h"
 #ifdef DSS_DEMO_WITH_SEGMENTATION
 #include <pcl/dss/segmentation/selective_search_3d.h>
 #endif
@@ -74,70 +76,6 @@ fmt (const char* f, double a)
   char buf[96];
   std::snprintf (buf, sizeof buf, f, a);
   return buf;
-}
-
-/** Voxels with a surface point within the truncation distance, as coloured points (red behind the surface).
- */
-Cloud
-nearSurfaceVoxels (const TSDFVolume& vol)
-{
-  Cloud out;
-  const int nd = vol.encoding == TSDFEncoding::SINGLE ? 1 : 3;
-  for (int i = 0; i < vol.dims.x (); ++i)
-    for (int j = 0; j < vol.dims.y (); ++j)
-      for (int k = 0; k < vol.dims.z (); ++k) {
-        float m = 0.f;
-        bool near = false, behind = false;
-        for (int c = 0; c < nd; ++c) {
-          const float v = vol.value (0, c, i, j, k);
-          near = near || std::abs (v) < vol.truncation;
-          m = std::max (m, std::abs (v));
-          behind = std::signbit (v);
-        }
-        if (!near)
-          continue;
-        const Eigen::Vector3f p = vol.grids[0].center (i, j, k);
-        pcl::PointXYZRGB q;
-        q.x = p.x (), q.y = p.y (), q.z = p.z ();
-        const auto s = static_cast<std::uint8_t> (255.f * (1.f - 0.6f * m / vol.truncation));
-        q.r = behind ? s : 40;
-        q.g = 40;
-        q.b = behind ? 40 : s;
-        out.push_back (q);
-      }
-  out.width = static_cast<std::uint32_t> (out.size ());
-  out.height = 1;
-  return out;
-}
-
-/** The near-surface voxels splatted into the camera image (z-buffered) over a dimmed copy of the frame. */
-cv::Mat
-renderTSDF (const Cloud& voxels, const Cloud& upright, const CameraModel& cam)
-{
-  cv::Mat img (cam.height, cam.width, CV_8UC3, cv::Scalar (0, 0, 0));
-  for (int v = 0; v < cam.height; ++v)
-    for (int u = 0; u < cam.width; ++u) {
-      const auto& p = upright[static_cast<std::size_t> (v) * cam.width + u];
-      if (std::isfinite (p.x))
-        img.at<cv::Vec3b> (v, u) = cv::Vec3b (p.b / 3, p.g / 3, p.r / 3);
-    }
-  cv::Mat zbuf (cam.height, cam.width, CV_32F, cv::Scalar (1e30f));
-  for (const auto& q : voxels) {
-    Eigen::Vector2f uv;
-    float z;
-    if (!cam.projectUpright (Eigen::Vector3f (q.x, q.y, q.z), uv, z))
-      continue;
-    const int u0 = static_cast<int> (std::lround (uv.x ())), v0 = static_cast<int> (std::lround (uv.y ()));
-    for (int dv = -1; dv <= 1; ++dv)
-      for (int du = -1; du <= 1; ++du) {
-        const int u = u0 + du, v = v0 + dv;
-        if (u < 0 || v < 0 || u >= cam.width || v >= cam.height || zbuf.at<float> (v, u) <= z)
-          continue;
-        zbuf.at<float> (v, u) = z;
-        img.at<cv::Vec3b> (v, u) = cv::Vec3b (q.b, q.g, q.r);
-      }
-  }
-  return img;
 }
 
 } // namespace
@@ -277,12 +215,12 @@ main (int argc, char** argv)
     tsdf.setDevice (device == "cuda" ? TSDFDevice::CUDA : TSDFDevice::CPU);
     TSDFVolume vol;
     tsdf.compute (vol);
-    const Cloud near = nearSurfaceVoxels (vol);
+    const Cloud near = samples::nearSurfaceCloud (vol);
     report (summary, "TSDF scene volume", now () - t,
             std::to_string (vol.channels) + " x 208 x 208 x 100 on " + device + ", " + std::to_string (near.size ())
                 + " near-surface voxels");
     saveTSDFNpy ((out / "tsdf.npy").string (), vol, 0);
-    writePNG ((out / "tsdf.png").string (), renderTSDF (near, *upright, cam_frame.camera));
+    writePNG ((out / "tsdf.png").string (), samples::renderSplats (near, *upright, cam_frame.camera));
     summary["tsdf"] = {{"near_surface_voxels", near.size ()}, {"device", device}};
 
     OrientedBox3DVector shown;

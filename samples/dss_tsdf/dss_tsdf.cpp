@@ -12,6 +12,8 @@
 #include <pcl/dss/io/sunrgbd.h>
 #include <pcl/dss/io/writers.h>
 
+#include "../common/tsdf_pictures.h"
+
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 
@@ -93,71 +95,6 @@ loadInput (const std::string& input, CameraModel& cam, PointFrame& frame, Orient
   cam = estimateCameraFromOrganized (xyz.data (), cloud->width, cloud->height);
   frame = PointFrame::CAMERA;
   return cloud;
-}
-
-/** Voxels with a surface point within the truncation distance: centre (world) and colour by sign. */
-Cloud
-nearSurfaceVoxels (const TSDFVolume& vol)
-{
-  Cloud out;
-  const int nd = vol.encoding == TSDFEncoding::SINGLE ? 1 : 3;
-  for (std::size_t g = 0; g < vol.numGrids (); ++g)
-    for (int i = 0; i < vol.dims.x (); ++i)
-      for (int j = 0; j < vol.dims.y (); ++j)
-        for (int k = 0; k < vol.dims.z (); ++k) {
-          float m = 0.f, sgn = 1.f;
-          bool near = false;
-          for (int c = 0; c < nd; ++c) {
-            const float v = vol.value (g, c, i, j, k);
-            near = near || std::abs (v) < vol.truncation;
-            m = std::max (m, std::abs (v));
-            sgn = std::signbit (v) ? -1.f : 1.f;
-          }
-          if (!near)
-            continue;
-          const Eigen::Vector3f p = vol.grids[g].center (i, j, k);
-          pcl::PointXYZRGB q;
-          q.x = p.x (), q.y = p.y (), q.z = p.z ();
-          const auto s = static_cast<std::uint8_t> (255.f * (1.f - 0.6f * m / vol.truncation));
-          q.r = sgn < 0 ? s : 40;
-          q.g = 40;
-          q.b = sgn < 0 ? 40 : s;
-          out.push_back (q);
-        }
-  out.width = static_cast<std::uint32_t> (out.size ());
-  out.height = 1;
-  return out;
-}
-
-/** Project the near-surface voxels into the camera (z-buffer, 2x2 splats) over a dimmed copy of the input. */
-cv::Mat
-renderView (const Cloud& voxels, const Cloud& input, const CameraModel& cam, PointFrame frame)
-{
-  cv::Mat img (cam.height, cam.width, CV_8UC3, cv::Scalar (0, 0, 0));
-  for (int v = 0; v < cam.height; ++v)
-    for (int u = 0; u < cam.width; ++u) {
-      const auto& p = input[static_cast<std::size_t> (v) * cam.width + u];
-      if (std::isfinite (p.x))
-        img.at<cv::Vec3b> (v, u) = cv::Vec3b (p.b / 3, p.g / 3, p.r / 3);
-    }
-  (void)frame;
-  cv::Mat zbuf (cam.height, cam.width, CV_32F, cv::Scalar (std::numeric_limits<float>::infinity ()));
-  for (const auto& q : voxels) {
-    Eigen::Vector2f uv;
-    float z;
-    if (!cam.projectUpright (Eigen::Vector3f (q.x, q.y, q.z), uv, z))
-      continue;
-    const int u0 = static_cast<int> (std::floor (uv.x () + 0.5f)), v0 = static_cast<int> (std::floor (uv.y () + 0.5f));
-    for (int dv = -1; dv <= 1; ++dv)
-      for (int du = -1; du <= 1; ++du) {
-        const int u = u0 + du, v = v0 + dv;
-        if (u < 0 || v < 0 || u >= cam.width || v >= cam.height || zbuf.at<float> (v, u) <= z)
-          continue;
-        zbuf.at<float> (v, u) = z;
-        img.at<cv::Vec3b> (v, u) = cv::Vec3b (q.b, q.g, q.r);
-      }
-  }
-  return img;
 }
 
 } // namespace
@@ -265,10 +202,10 @@ main (int argc, char** argv)
     else
       saveTSDFNpy (output, vol, 0);
     const fs::path stem = fs::path (output).parent_path () / fs::path (output).stem ();
-    const Cloud near = nearSurfaceVoxels (vol);
+    const Cloud near = samples::nearSurfaceCloud (vol);
     if (!near.empty ())
       writeCloudPLY (stem.string () + "_tsdf.ply", near);
-    writePNG (stem.string () + "_tsdf.png", renderView (near, *cloud, cam, frame));
+    writePNG (stem.string () + "_tsdf.png", samples::renderSplats (near, *cloud, cam));
     say ("wrote " + output + ", " + stem.string () + "_tsdf.ply (" + std::to_string (near.size ()) +
          " near-surface voxels), " + stem.string () + "_tsdf.png");
   }

@@ -1,5 +1,6 @@
 /*
- * pcl_dss: tests of pcl/dss/features/tsdf_volume.h (layout, half conversion, .tsdf and .npy files).
+ * pcl_dss: tests of pcl/dss/features/tsdf_volume.h (layout, half conversion, .tsdf and .npy files,
+ * near-surface voxels).
  * SPDX-License-Identifier: BSD-3-Clause
  */
 #include <dss_test_utils.h>
@@ -7,12 +8,14 @@
 #include <pcl/dss/common/error.h>
 #include <pcl/dss/features/tsdf_volume.h>
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 
 using namespace pcl::dss;
@@ -222,4 +225,63 @@ TEST (TSDFVolume, NpyHeaderAndData)
   EXPECT_THROW (saveTSDFNpy (p.string (), v, 2), IOError);
   EXPECT_THROW (saveTSDFNpy ((dir / "no" / "dir" / "v.npy").string (), v, 0), IOError);
   std::filesystem::remove_all (dir);
+}
+
+TEST (TSDFVolume, NearSurfaceVoxelsMatchBruteForce)
+{
+  std::mt19937 rng (7);
+  for (const TSDFEncoding enc : {TSDFEncoding::DIRECTIONAL, TSDFEncoding::SINGLE, TSDFEncoding::DIRECTIONAL_RGB})
+    for (const bool half : {false, true}) {
+      TSDFVolume v = randomVolume (rng, half, enc);
+      v.grids[1].axes = Eigen::AngleAxisf (0.3f, Eigen::Vector3f::UnitZ ()).toRotationMatrix ();
+      // a NaN, a value exactly at the threshold and a negative zero: none of them is near by itself
+      const float special[] = {std::numeric_limits<float>::quiet_NaN (), 0.75f, -0.75f, -0.f};
+      for (std::size_t s = 0; s < 4; ++s) {
+        const std::size_t at = (7 * s + 3) % v.size ();
+        if (half)
+          v.half_data[at] = floatToHalf (special[s]);
+        else
+          v.data[at] = special[s];
+      }
+      const float threshold = 0.75f;
+      const int nd = enc == TSDFEncoding::SINGLE ? 1 : 3;
+      const std::size_t nv = v.voxelsPerGrid ();
+      for (std::size_t g = 0; g < v.numGrids (); ++g) {
+        const TSDFSurfaceVoxelVector got = nearSurfaceVoxels (v, g, threshold);
+        // brute force over the raw storage: voxel n of grid g, channel c at (g * channels + c) * nv + n
+        std::size_t next = 0;
+        for (std::size_t n = 0; n < nv; ++n) {
+          bool near = false, behind = false;
+          float m = 0.f;
+          for (int c = 0; c < nd; ++c) {
+            const std::size_t li = (g * v.channels + c) * nv + n;
+            const float x = half ? halfToFloat (v.half_data[li]) : v.data[li];
+            if (std::fabs (x) < threshold)
+              near = true;
+            if (std::fabs (x) > m)
+              m = std::fabs (x);
+            behind = std::signbit (x);
+          }
+          if (!near)
+            continue;
+          ASSERT_LT (next, got.size ()) << "grid " << g << " voxel " << n;
+          const int i = static_cast<int> (n / (v.dims.y () * v.dims.z ()));
+          const int j = static_cast<int> (n / v.dims.z () % v.dims.y ());
+          const int k = static_cast<int> (n % v.dims.z ());
+          const TSDFGrid& G = v.grids[g];
+          const Eigen::Vector3f c =
+              G.origin + G.axes.row (0).transpose () * ((i + 0.5f) * G.voxel_size.x ()) +
+              G.axes.row (1).transpose () * ((j + 0.5f) * G.voxel_size.y ()) +
+              G.axes.row (2).transpose () * ((k + 0.5f) * G.voxel_size.z ());
+          const TSDFSurfaceVoxel& s = got[next++];
+          EXPECT_LT ((s.center - c).norm (), 1e-5f) << "grid " << g << " voxel " << n;
+          EXPECT_EQ (s.magnitude, m) << "grid " << g << " voxel " << n;
+          EXPECT_EQ (s.behind, behind) << "grid " << g << " voxel " << n;
+        }
+        EXPECT_EQ (next, got.size ()) << "grid " << g;
+        EXPECT_GT (got.size (), 0u);
+        EXPECT_LT (got.size (), nv);
+      }
+      EXPECT_THROW (nearSurfaceVoxels (v, v.numGrids (), threshold), InvalidInput);
+    }
 }

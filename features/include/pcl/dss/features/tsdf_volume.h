@@ -152,6 +152,25 @@ struct TSDFVolume
   toFloat () const;
 };
 
+/** \brief A voxel of a TSDF volume near the observed surface (see \ref nearSurfaceVoxels). */
+struct TSDFSurfaceVoxel
+{
+  Eigen::Vector3f center = Eigen::Vector3f::Zero (); ///< world centre of the voxel (TSDFGrid::center)
+  float magnitude = 0.f; ///< largest |value| over the distance channels (voxel units)
+  bool behind = false;   ///< the last distance channel is negative: the voxel lies behind the observed surface
+
+  EIGEN_MAKE_ALIGNED_OPERATOR_NEW
+};
+
+using TSDFSurfaceVoxelVector = std::vector<TSDFSurfaceVoxel, Eigen::aligned_allocator<TSDFSurfaceVoxel>>;
+
+/** \brief The voxels of volume \a grid of \a vol with at least one distance channel (the first one for SINGLE, the
+ * first three otherwise; colour channels are ignored) below \a threshold in absolute value (pass vol.truncation for
+ * "a surface point within the truncation distance"), in index order (x slowest, z fastest). NaN values count as not
+ * near. Throws InvalidInput if \a grid is out of range. */
+TSDFSurfaceVoxelVector
+nearSurfaceVoxels (const TSDFVolume& vol, std::size_t grid, float threshold);
+
 /** \brief Write \a vol to \a path in the .tsdf format (docs/tsdf.md), atomically (temporary name, then rename).
  * Throws IOError. */
 void
