@@ -233,6 +233,148 @@ InnerProductBase::reshape (const std::vector<Blob*>& bottom, const std::vector<B
 }
 
 // ------------------------------------------------------------------------------------------------------------
+LossNormalization
+parseLossNormalization (const nlohmann::json& params, const char* dflt, const std::string& w)
+{
+  const std::string s = param::getString (params, "normalization", dflt, w);
+  if (s == "valid")
+    return LossNormalization::Valid;
+  if (s == "batch")
+    return LossNormalization::Batch;
+  if (s == "weights")
+    return LossNormalization::Weights;
+  if (s == "none")
+    return LossNormalization::None;
+  throw InvalidInput (w + "unknown \"normalization\" '" + s + "' (valid, batch, weights, none)");
+}
+
+double
+lossNormalizer (LossNormalization norm, double valid, double batch, double weights)
+{
+  switch (norm) {
+  case LossNormalization::Valid:
+    return valid;
+  case LossNormalization::Batch:
+    return batch;
+  case LossNormalization::Weights:
+    return weights;
+  case LossNormalization::None:
+    return 1.0;
+  }
+  return 1.0;
+}
+
+ROIPoolingBase::ROIPoolingBase (LayerSpec spec) : Layer (std::move (spec))
+{
+  const std::string w = where ("ROIPooling::ROIPooling");
+  ph_ = param::getInt (spec_.params, "pooled_h", 7, 1, 4096, w);
+  pw_ = param::getInt (spec_.params, "pooled_w", 7, 1, 4096, w);
+  scale_ = param::getFloat (spec_.params, "spatial_scale", 1.f / 16.f, w);
+  if (!(scale_ > 0.f) || !std::isfinite (scale_))
+    throw InvalidInput (w + "\"spatial_scale\" must be positive");
+}
+
+Shape
+ROIPoolingBase::pooledShape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top)
+{
+  const std::string w = where ("ROIPooling::reshape");
+  param::checkCounts (bottom, top, 2, 2, 1, w);
+  const Shape& f = bottom[0]->data.shape ();
+  const Shape& r = bottom[1]->data.shape ();
+  if (f.size () != 4)
+    throw InvalidInput (w + "features must be [N, C, H, W], got " + shapeToString (f));
+  if (r.size () != 2 || r[1] != 5)
+    throw InvalidInput (w + "rois must be [R, 5] (batch, x1, y1, x2, y2), got " + shapeToString (r));
+  return {r[0], f[1], ph_, pw_};
+}
+
+ConcatBase::ConcatBase (LayerSpec spec) : Layer (std::move (spec))
+{
+  axis_ = static_cast<int> (param::getInt (spec_.params, "axis", 1, -8, 8, where ("Concat::Concat")));
+}
+
+Shape
+ConcatBase::concatShape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top)
+{
+  const std::string w = where ("Concat::reshape");
+  param::checkCounts (bottom, top, 1, 64, 1, w);
+  Shape s = bottom[0]->data.shape ();
+  const int r = static_cast<int> (s.size ());
+  ax_ = axis_ < 0 ? axis_ + r : axis_;
+  if (ax_ < 0 || ax_ >= r)
+    throw InvalidInput (w + "axis " + std::to_string (axis_) + " out of range for " + shapeToString (s));
+  std::int64_t total = 0;
+  for (const Blob* b : bottom) {
+    const Shape& t = b->data.shape ();
+    bool ok = t.size () == s.size ();
+    for (std::size_t i = 0; ok && i < t.size (); ++i)
+      ok = static_cast<int> (i) == ax_ || t[i] == s[i];
+    if (!ok)
+      throw InvalidInput (w + "inputs " + shapeToString (s) + " and " + shapeToString (t) +
+                          " differ outside axis " + std::to_string (ax_));
+    total += t[static_cast<std::size_t> (ax_)];
+  }
+  s[static_cast<std::size_t> (ax_)] = total;
+  return s;
+}
+
+SoftmaxLossBase::SoftmaxLossBase (LayerSpec spec) : LossBase (std::move (spec))
+{
+  const std::string w = where ("SoftmaxWithLoss::SoftmaxWithLoss");
+  axis_ = static_cast<int> (param::getInt (spec_.params, "axis", 1, 0, 8, w));
+  ignore_ = static_cast<int> (param::getInt (spec_.params, "ignore_label", -1, -1000000, 1000000, w));
+  norm_ = parseLossNormalization (spec_.params, "valid", w);
+}
+
+void
+SoftmaxLossBase::checkShapes (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top)
+{
+  const std::string w = where ("SoftmaxWithLoss::reshape");
+  if (top.empty () || top.size () > 2)
+    throw InvalidInput (w + "needs 1 or 2 tops (loss [, prob])");
+  if (bottom.size () < 2 || bottom.size () > 3)
+    throw InvalidInput (w + "needs bottoms scores, labels [, weights]");
+  const Shape& s = bottom[0]->data.shape ();
+  if (static_cast<int> (s.size ()) <= axis_)
+    throw InvalidInput (w + "scores " + shapeToString (s) + " have no axis " + std::to_string (axis_));
+  outer_ = 1;
+  inner_ = 1;
+  for (int i = 0; i < axis_; ++i)
+    outer_ *= s[static_cast<std::size_t> (i)];
+  for (std::size_t i = static_cast<std::size_t> (axis_) + 1; i < s.size (); ++i)
+    inner_ *= s[i];
+  classes_ = s[static_cast<std::size_t> (axis_)];
+  if (bottom[1]->data.numel () != outer_ * inner_)
+    throw InvalidInput (w + "labels " + shapeToString (bottom[1]->data.shape ()) + " do not match scores " +
+                        shapeToString (s) + " (need " + std::to_string (outer_ * inner_) + " labels)");
+  if (bottom.size () == 3 && bottom[2]->data.numel () != outer_ * inner_)
+    throw InvalidInput (w + "weights " + shapeToString (bottom[2]->data.shape ()) + " do not match the labels");
+}
+
+SmoothL1LossBase::SmoothL1LossBase (LayerSpec spec) : LossBase (std::move (spec))
+{
+  const std::string w = where ("SmoothL1Loss::SmoothL1Loss");
+  sigma_ = param::getFloat (spec_.params, "sigma", 1.f, w);
+  if (!(sigma_ > 0.f) || !std::isfinite (sigma_))
+    throw InvalidInput (w + "\"sigma\" must be positive");
+  norm_ = parseLossNormalization (spec_.params, "batch", w);
+}
+
+void
+SmoothL1LossBase::checkShapes (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top)
+{
+  const std::string w = where ("SmoothL1Loss::reshape");
+  param::checkCounts (bottom, top, 2, 3, 1, w);
+  const Shape& s = bottom[0]->data.shape ();
+  for (std::size_t b = 1; b < bottom.size (); ++b)
+    if (bottom[b]->data.numel () != bottom[0]->data.numel ())
+      throw InvalidInput (w + "input " + std::to_string (b) + " " + shapeToString (bottom[b]->data.shape ()) +
+                          " does not match predictions " + shapeToString (s));
+  if (s.empty ())
+    throw InvalidInput (w + "empty predictions");
+}
+
+// ------------------------------------------------------------------------------------------------------------
 namespace {
 
 class ReLULayer : public Layer
@@ -365,36 +507,14 @@ private:
   std::vector<float> mask_;
 };
 
-class ConcatLayer : public Layer
+class ConcatLayer : public ConcatBase
 {
 public:
-  explicit ConcatLayer (LayerSpec spec) : Layer (std::move (spec))
-  {
-    axis_ = static_cast<int> (param::getInt (spec_.params, "axis", 1, -8, 8, where ("Concat::Concat")));
-  }
+  explicit ConcatLayer (LayerSpec spec) : ConcatBase (std::move (spec)) {}
   void
   reshape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
   {
-    const std::string w = where ("Concat::reshape");
-    param::checkCounts (bottom, top, 1, 64, 1, w);
-    Shape s = bottom[0]->data.shape ();
-    const int r = static_cast<int> (s.size ());
-    ax_ = axis_ < 0 ? axis_ + r : axis_;
-    if (ax_ < 0 || ax_ >= r)
-      throw InvalidInput (w + "axis " + std::to_string (axis_) + " out of range for " + shapeToString (s));
-    std::int64_t total = 0;
-    for (const Blob* b : bottom) {
-      const Shape& t = b->data.shape ();
-      bool ok = t.size () == s.size ();
-      for (std::size_t i = 0; ok && i < t.size (); ++i)
-        ok = static_cast<int> (i) == ax_ || t[i] == s[i];
-      if (!ok)
-        throw InvalidInput (w + "inputs " + shapeToString (s) + " and " + shapeToString (t) +
-                            " differ outside axis " + std::to_string (ax_));
-      total += t[static_cast<std::size_t> (ax_)];
-    }
-    s[static_cast<std::size_t> (ax_)] = total;
-    top[0]->data.resize (s);
+    top[0]->data.resize (concatShape (bottom, top));
   }
   void
   forward (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
@@ -439,7 +559,6 @@ private:
       off += bd;
     }
   }
-  int axis_ = 1, ax_ = 1;
   std::vector<bool> pd_;
 };
 
@@ -487,30 +606,14 @@ public:
   }
 };
 
-class ROIPoolingLayer : public Layer
+class ROIPoolingLayer : public ROIPoolingBase
 {
 public:
-  explicit ROIPoolingLayer (LayerSpec spec) : Layer (std::move (spec))
-  {
-    const std::string w = where ("ROIPooling::ROIPooling");
-    ph_ = param::getInt (spec_.params, "pooled_h", 7, 1, 4096, w);
-    pw_ = param::getInt (spec_.params, "pooled_w", 7, 1, 4096, w);
-    scale_ = param::getFloat (spec_.params, "spatial_scale", 1.f / 16.f, w);
-    if (!(scale_ > 0.f) || !std::isfinite (scale_))
-      throw InvalidInput (w + "\"spatial_scale\" must be positive");
-  }
+  explicit ROIPoolingLayer (LayerSpec spec) : ROIPoolingBase (std::move (spec)) {}
   void
   reshape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
   {
-    const std::string w = where ("ROIPooling::reshape");
-    param::checkCounts (bottom, top, 2, 2, 1, w);
-    const Shape& f = bottom[0]->data.shape ();
-    const Shape& r = bottom[1]->data.shape ();
-    if (f.size () != 4)
-      throw InvalidInput (w + "features must be [N, C, H, W], got " + shapeToString (f));
-    if (r.size () != 2 || r[1] != 5)
-      throw InvalidInput (w + "rois must be [R, 5] (batch, x1, y1, x2, y2), got " + shapeToString (r));
-    top[0]->data.resize ({r[0], f[1], ph_, pw_});
+    top[0]->data.resize (pooledShape (bottom, top));
   }
   void
   forward (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
@@ -599,67 +702,20 @@ public:
   }
 
 private:
-  std::int64_t ph_ = 7, pw_ = 7;
-  float scale_ = 1.f / 16.f;
   std::vector<std::int64_t> argmax_, batch_;
 };
 
-LossNormalization
-parseNorm (const nlohmann::json& p, const char* dflt, const std::string& w)
-{
-  const std::string s = param::getString (p, "normalization", dflt, w);
-  if (s == "valid")
-    return LossNormalization::Valid;
-  if (s == "batch")
-    return LossNormalization::Batch;
-  if (s == "weights")
-    return LossNormalization::Weights;
-  if (s == "none")
-    return LossNormalization::None;
-  throw InvalidInput (w + "unknown \"normalization\" '" + s + "' (valid, batch, weights, none)");
-}
-
-class SoftmaxWithLossLayer : public Layer
+class SoftmaxWithLossLayer : public SoftmaxLossBase
 {
 public:
-  explicit SoftmaxWithLossLayer (LayerSpec spec) : Layer (std::move (spec))
-  {
-    const std::string w = where ("SoftmaxWithLoss::SoftmaxWithLoss");
-    axis_ = static_cast<int> (param::getInt (spec_.params, "axis", 1, 0, 8, w));
-    ignore_ = static_cast<int> (param::getInt (spec_.params, "ignore_label", -1, -1000000, 1000000, w));
-    norm_ = parseNorm (spec_.params, "valid", w);
-  }
-  bool
-  isLoss () const override
-  {
-    return true;
-  }
+  explicit SoftmaxWithLossLayer (LayerSpec spec) : SoftmaxLossBase (std::move (spec)) {}
   void
   reshape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
   {
-    const std::string w = where ("SoftmaxWithLoss::reshape");
-    if (top.empty () || top.size () > 2)
-      throw InvalidInput (w + "needs 1 or 2 tops (loss [, prob])");
-    if (bottom.size () < 2 || bottom.size () > 3)
-      throw InvalidInput (w + "needs bottoms scores, labels [, weights]");
-    const Shape& s = bottom[0]->data.shape ();
-    if (static_cast<int> (s.size ()) <= axis_)
-      throw InvalidInput (w + "scores " + shapeToString (s) + " have no axis " + std::to_string (axis_));
-    outer_ = 1;
-    inner_ = 1;
-    for (int i = 0; i < axis_; ++i)
-      outer_ *= s[static_cast<std::size_t> (i)];
-    for (std::size_t i = static_cast<std::size_t> (axis_) + 1; i < s.size (); ++i)
-      inner_ *= s[i];
-    classes_ = s[static_cast<std::size_t> (axis_)];
-    if (bottom[1]->data.numel () != outer_ * inner_)
-      throw InvalidInput (w + "labels " + shapeToString (bottom[1]->data.shape ()) + " do not match scores " +
-                          shapeToString (s) + " (need " + std::to_string (outer_ * inner_) + " labels)");
-    if (bottom.size () == 3 && bottom[2]->data.numel () != outer_ * inner_)
-      throw InvalidInput (w + "weights " + shapeToString (bottom[2]->data.shape ()) + " do not match the labels");
+    checkShapes (bottom, top);
     top[0]->data.resize ({1});
     if (top.size () == 2)
-      top[1]->data.resize (s);
+      top[1]->data.resize (bottom[0]->data.shape ());
   }
   void
   forward (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
@@ -709,7 +765,7 @@ public:
         count += 1.0;
         wsum += wi;
       }
-    norm_value_ = normalizer (count, wsum);
+    norm_value_ = lossNormalizer (norm_, count, static_cast<double> (outer_), wsum);
     fp (top[0]->data)[0] = static_cast<float> (norm_value_ > 0 ? loss / norm_value_ : 0.0);
     if (top.size () == 2)
       std::memcpy (fp (top[1]->data), prob_.data (), static_cast<std::size_t> (n) * sizeof (float));
@@ -748,57 +804,20 @@ public:
   }
 
 private:
-  double
-  normalizer (double count, double wsum) const
-  {
-    switch (norm_) {
-    case LossNormalization::Valid:
-      return count;
-    case LossNormalization::Batch:
-      return static_cast<double> (outer_);
-    case LossNormalization::Weights:
-      return wsum;
-    case LossNormalization::None:
-      return 1.0;
-    }
-    return 1.0;
-  }
-  int axis_ = 1, ignore_ = -1;
-  LossNormalization norm_ = LossNormalization::Valid;
-  std::int64_t outer_ = 0, inner_ = 0, classes_ = 0;
   std::vector<float> prob_;
-  double norm_value_ = 0.0;
 };
 
-class SmoothL1LossLayer : public Layer
+class SmoothL1LossLayer : public SmoothL1LossBase
 {
 public:
-  explicit SmoothL1LossLayer (LayerSpec spec) : Layer (std::move (spec))
+  explicit SmoothL1LossLayer (LayerSpec spec)
+    : SmoothL1LossBase (std::move (spec)), sigma2_ (static_cast<double> (sigma_) * sigma_)
   {
-    const std::string w = where ("SmoothL1Loss::SmoothL1Loss");
-    const float sigma = param::getFloat (spec_.params, "sigma", 1.f, w);
-    if (!(sigma > 0.f) || !std::isfinite (sigma))
-      throw InvalidInput (w + "\"sigma\" must be positive");
-    sigma2_ = static_cast<double> (sigma) * sigma;
-    norm_ = parseNorm (spec_.params, "batch", w);
-  }
-  bool
-  isLoss () const override
-  {
-    return true;
   }
   void
   reshape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
   {
-    const std::string w = where ("SmoothL1Loss::reshape");
-    param::checkCounts (bottom, top, 2, 3, 1, w);
-    const Shape& s = bottom[0]->data.shape ();
-    for (std::size_t b = 1; b < bottom.size (); ++b)
-      if (bottom[b]->data.numel () != bottom[0]->data.numel ())
-        throw InvalidInput (w + "input " + std::to_string (b) + " " + shapeToString (bottom[b]->data.shape ()) +
-                            " does not match predictions " + shapeToString (s));
-    if (s.empty ())
-      throw InvalidInput (w + "empty predictions");
+    checkShapes (bottom, top);
     top[0]->data.resize ({1});
   }
   void
@@ -824,20 +843,7 @@ public:
         if (!(std::isfinite (wt[i]) && wt[i] >= 0.f))
           throw InvalidInput (where ("SmoothL1Loss::forward") + "weight at " + std::to_string (i) +
                               " is negative or not finite");
-    switch (norm_) {
-    case LossNormalization::Valid:
-      norm_value_ = count;
-      break;
-    case LossNormalization::Batch:
-      norm_value_ = static_cast<double> (bottom[0]->data.dim (0));
-      break;
-    case LossNormalization::Weights:
-      norm_value_ = wsum;
-      break;
-    case LossNormalization::None:
-      norm_value_ = 1.0;
-      break;
-    }
+    norm_value_ = lossNormalizer (norm_, count, static_cast<double> (bottom[0]->data.dim (0)), wsum);
     fp (top[0]->data)[0] = static_cast<float> (norm_value_ > 0 ? loss / norm_value_ : 0.0);
   }
   void
@@ -866,8 +872,6 @@ public:
 
 private:
   double sigma2_ = 1.0;
-  LossNormalization norm_ = LossNormalization::Batch;
-  double norm_value_ = 0.0;
 };
 
 } // namespace

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace pcl {
@@ -104,6 +105,91 @@ public:
 protected:
   std::int64_t n_ = 0, k_ = 0;
   Shape in_shape_;
+};
+
+/** \brief The "normalization" parameter of a loss layer (valid, batch, weights, none; \a dflt when absent); \a w
+ * prefixes error messages. */
+LossNormalization
+parseLossNormalization (const nlohmann::json& params, const char* dflt, const std::string& w);
+
+/** \brief What the summed loss is divided by under \a norm: the count of \a valid elements, the \a batch size, the
+ * sum of the \a weights, or 1. */
+double
+lossNormalizer (LossNormalization norm, double valid, double batch, double weights);
+
+/** \brief Concat parameters and shape checks common to both implementations: bottoms equal but along \a axis_
+ * (negative counts from the end). */
+class ConcatBase : public Layer
+{
+public:
+  explicit ConcatBase (LayerSpec spec);
+
+protected:
+  /** \brief Check the bottoms and tops, set ax_ (the axis, non-negative) and return the top's shape (the top is not
+   * sized). */
+  Shape
+  concatShape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top);
+  int axis_ = 1, ax_ = 1;
+};
+
+/** \brief ROIPooling parameters and shape checks common to both implementations: bottoms features [N, C, H, W]
+ * and rois [R, 5] (batch, x1, y1, x2, y2), top [R, C, ph_, pw_]. */
+class ROIPoolingBase : public Layer
+{
+public:
+  explicit ROIPoolingBase (LayerSpec spec);
+
+protected:
+  /** \brief Check the bottoms and tops and return the top's shape (the top is not sized). */
+  Shape
+  pooledShape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top);
+  std::int64_t ph_ = 7, pw_ = 7;
+  float scale_ = 1.f / 16.f;
+};
+
+/** \brief A loss layer: its normalisation and the divisor of the last forward pass. */
+class LossBase : public Layer
+{
+public:
+  explicit LossBase (LayerSpec spec) : Layer (std::move (spec)) {}
+  bool
+  isLoss () const override
+  {
+    return true;
+  }
+
+protected:
+  LossNormalization norm_ = LossNormalization::Valid;
+  double norm_value_ = 0.0;
+};
+
+/** \brief SoftmaxWithLoss parameters and shape checks common to both implementations: bottoms scores, labels
+ * [, weights], tops loss [, prob], softmax over \a axis_; normalisation "valid" by default. */
+class SoftmaxLossBase : public LossBase
+{
+public:
+  explicit SoftmaxLossBase (LayerSpec spec);
+
+protected:
+  /** \brief Check the bottoms and tops and set outer_, inner_ and classes_ (the tops are not sized). */
+  void
+  checkShapes (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top);
+  int axis_ = 1, ignore_ = -1;
+  std::int64_t outer_ = 0, inner_ = 0, classes_ = 0;
+};
+
+/** \brief SmoothL1Loss parameters and shape checks common to both implementations: bottoms predictions, targets
+ * [, weights] of equal size, top loss; normalisation "batch" by default. */
+class SmoothL1LossBase : public LossBase
+{
+public:
+  explicit SmoothL1LossBase (LayerSpec spec);
+
+protected:
+  /** \brief Check the bottoms and tops (the top is not sized). */
+  void
+  checkShapes (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top);
+  float sigma_ = 1.f;
 };
 
 /** \brief dy masked by the fused ReLU (y > 0) into \a out (may equal dy's buffer only when not const). */

@@ -668,36 +668,14 @@ private:
 };
 
 // ------------------------------------------------------------------------------------------------ Concat
-class CudaConcat : public Layer
+class CudaConcat : public cpu::ConcatBase
 {
 public:
-  CudaConcat (const LayerSpec& s, DType storage) : Layer (s), storage_ (storage)
-  {
-    axis_ = static_cast<int> (param::getInt (spec_.params, "axis", 1, -8, 8, where ("Concat::Concat")));
-  }
+  CudaConcat (const LayerSpec& s, DType storage) : ConcatBase (s), storage_ (storage) {}
   void
   reshape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
   {
-    const std::string w = where ("Concat::reshape");
-    param::checkCounts (bottom, top, 1, 64, 1, w);
-    Shape s = bottom[0]->data.shape ();
-    const int r = static_cast<int> (s.size ());
-    ax_ = axis_ < 0 ? axis_ + r : axis_;
-    if (ax_ < 0 || ax_ >= r)
-      throw InvalidInput (w + "axis " + std::to_string (axis_) + " out of range for " + shapeToString (s));
-    std::int64_t total = 0;
-    for (const Blob* b : bottom) {
-      const Shape& t = b->data.shape ();
-      bool ok = t.size () == s.size ();
-      for (std::size_t i = 0; ok && i < t.size (); ++i)
-        ok = static_cast<int> (i) == ax_ || t[i] == s[i];
-      if (!ok)
-        throw InvalidInput (w + "inputs " + shapeToString (s) + " and " + shapeToString (t)
-                            + " differ outside axis " + std::to_string (ax_));
-      total += t[static_cast<std::size_t> (ax_)];
-    }
-    s[static_cast<std::size_t> (ax_)] = total;
-    setTop (top[0], s, storage_);
+    setTop (top[0], concatShape (bottom, top), storage_);
   }
   void
   forward (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
@@ -742,7 +720,6 @@ private:
     }
   }
   DType storage_;
-  int axis_ = 1, ax_ = 1;
 };
 
 // ------------------------------------------------------------------------------------------------ Split
@@ -788,30 +765,19 @@ private:
 };
 
 // ------------------------------------------------------------------------------------------------ ROIPooling
-class CudaROIPooling : public Layer
+class CudaROIPooling : public cpu::ROIPoolingBase
 {
 public:
-  CudaROIPooling (const LayerSpec& s, DType storage) : Layer (s), storage_ (storage)
+  CudaROIPooling (const LayerSpec& s, DType storage) : ROIPoolingBase (s), storage_ (storage)
   {
-    const std::string w = where ("ROIPooling::ROIPooling");
-    shape_.pooled_h = param::getInt (spec_.params, "pooled_h", 7, 1, 4096, w);
-    shape_.pooled_w = param::getInt (spec_.params, "pooled_w", 7, 1, 4096, w);
-    shape_.spatial_scale = param::getFloat (spec_.params, "spatial_scale", 1.f / 16.f, w);
-    if (!(shape_.spatial_scale > 0.f) || !std::isfinite (shape_.spatial_scale))
-      throw InvalidInput (w + "\"spatial_scale\" must be positive");
+    shape_.pooled_h = ph_;
+    shape_.pooled_w = pw_;
+    shape_.spatial_scale = scale_;
   }
   void
   reshape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
   {
-    const std::string w = where ("ROIPooling::reshape");
-    param::checkCounts (bottom, top, 2, 2, 1, w);
-    const Shape& f = bottom[0]->data.shape ();
-    const Shape& r = bottom[1]->data.shape ();
-    if (f.size () != 4)
-      throw InvalidInput (w + "features must be [N, C, H, W], got " + shapeToString (f));
-    if (r.size () != 2 || r[1] != 5)
-      throw InvalidInput (w + "rois must be [R, 5] (batch, x1, y1, x2, y2), got " + shapeToString (r));
-    setTop (top[0], {r[0], f[1], shape_.pooled_h, shape_.pooled_w}, storage_);
+    setTop (top[0], pooledShape (bottom, top), storage_);
   }
   void
   forward (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
@@ -869,63 +835,17 @@ private:
 };
 
 // ------------------------------------------------------------------------------------------------ losses
-LossNormalization
-parseNorm (const nlohmann::json& p, const char* dflt, const std::string& w)
-{
-  const std::string s = param::getString (p, "normalization", dflt, w);
-  if (s == "valid")
-    return LossNormalization::Valid;
-  if (s == "batch")
-    return LossNormalization::Batch;
-  if (s == "weights")
-    return LossNormalization::Weights;
-  if (s == "none")
-    return LossNormalization::None;
-  throw InvalidInput (w + "unknown \"normalization\" '" + s + "' (valid, batch, weights, none)");
-}
-
-class CudaSoftmaxWithLoss : public Layer
+class CudaSoftmaxWithLoss : public cpu::SoftmaxLossBase
 {
 public:
-  CudaSoftmaxWithLoss (const LayerSpec& s, DType storage) : Layer (s), storage_ (storage)
-  {
-    const std::string w = where ("SoftmaxWithLoss::SoftmaxWithLoss");
-    axis_ = static_cast<int> (param::getInt (spec_.params, "axis", 1, 0, 8, w));
-    ignore_ = static_cast<int> (param::getInt (spec_.params, "ignore_label", -1, -1000000, 1000000, w));
-    norm_ = parseNorm (spec_.params, "valid", w);
-  }
-  bool
-  isLoss () const override
-  {
-    return true;
-  }
+  CudaSoftmaxWithLoss (const LayerSpec& s, DType storage) : SoftmaxLossBase (s), storage_ (storage) {}
   void
   reshape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
   {
-    const std::string w = where ("SoftmaxWithLoss::reshape");
-    if (top.empty () || top.size () > 2)
-      throw InvalidInput (w + "needs 1 or 2 tops (loss [, prob])");
-    if (bottom.size () < 2 || bottom.size () > 3)
-      throw InvalidInput (w + "needs bottoms scores, labels [, weights]");
-    const Shape& s = bottom[0]->data.shape ();
-    if (static_cast<int> (s.size ()) <= axis_)
-      throw InvalidInput (w + "scores " + shapeToString (s) + " have no axis " + std::to_string (axis_));
-    outer_ = 1;
-    inner_ = 1;
-    for (int i = 0; i < axis_; ++i)
-      outer_ *= s[static_cast<std::size_t> (i)];
-    for (std::size_t i = static_cast<std::size_t> (axis_) + 1; i < s.size (); ++i)
-      inner_ *= s[i];
-    classes_ = s[static_cast<std::size_t> (axis_)];
-    if (bottom[1]->data.numel () != outer_ * inner_)
-      throw InvalidInput (w + "labels " + shapeToString (bottom[1]->data.shape ()) + " do not match scores "
-                          + shapeToString (s) + " (need " + std::to_string (outer_ * inner_) + " labels)");
-    if (bottom.size () == 3 && bottom[2]->data.numel () != outer_ * inner_)
-      throw InvalidInput (w + "weights " + shapeToString (bottom[2]->data.shape ())
-                          + " do not match the labels");
+    checkShapes (bottom, top);
     top[0]->data.resize ({1}, DType::Float32, Device::CUDA);
     if (top.size () == 2)
-      setTop (top[1], s, storage_);
+      setTop (top[1], bottom[0]->data.shape (), storage_);
   }
   void
   forward (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
@@ -939,20 +859,7 @@ public:
         = softmaxLossForward (elem (storage_), outer_, classes_, inner_, cptr (bottom[0]->data, storage_, w),
                               elem (aux), labels_.raw (), weights_.empty () ? nullptr : weights_.raw (),
                               ignore_, static_cast<float*> (prob_.raw ()));
-    switch (norm_) {
-    case LossNormalization::Valid:
-      norm_value_ = r.valid;
-      break;
-    case LossNormalization::Batch:
-      norm_value_ = static_cast<double> (outer_);
-      break;
-    case LossNormalization::Weights:
-      norm_value_ = r.weight;
-      break;
-    case LossNormalization::None:
-      norm_value_ = 1.0;
-      break;
-    }
+    norm_value_ = cpu::lossNormalizer (norm_, r.valid, static_cast<double> (outer_), r.weight);
     writeLoss (top[0], static_cast<float> (norm_value_ > 0 ? r.loss / norm_value_ : 0.0));
     if (top.size () == 2)
       cast (ElemType::F32, prob_.raw (), elem (storage_), mptr (top[1]->data, storage_, w), prob_.numel ());
@@ -981,41 +888,17 @@ public:
 
 private:
   DType storage_;
-  int axis_ = 1, ignore_ = -1;
-  LossNormalization norm_ = LossNormalization::Valid;
-  std::int64_t outer_ = 0, inner_ = 0, classes_ = 0;
   Tensor prob_, labels_, weights_;
-  double norm_value_ = 0.0;
 };
 
-class CudaSmoothL1Loss : public Layer
+class CudaSmoothL1Loss : public cpu::SmoothL1LossBase
 {
 public:
-  CudaSmoothL1Loss (const LayerSpec& s, DType storage) : Layer (s), storage_ (storage)
-  {
-    const std::string w = where ("SmoothL1Loss::SmoothL1Loss");
-    sigma_ = param::getFloat (spec_.params, "sigma", 1.f, w);
-    if (!(sigma_ > 0.f) || !std::isfinite (sigma_))
-      throw InvalidInput (w + "\"sigma\" must be positive");
-    norm_ = parseNorm (spec_.params, "batch", w);
-  }
-  bool
-  isLoss () const override
-  {
-    return true;
-  }
+  CudaSmoothL1Loss (const LayerSpec& s, DType storage) : SmoothL1LossBase (s), storage_ (storage) {}
   void
   reshape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
   {
-    const std::string w = where ("SmoothL1Loss::reshape");
-    param::checkCounts (bottom, top, 2, 3, 1, w);
-    const Shape& s = bottom[0]->data.shape ();
-    for (std::size_t b = 1; b < bottom.size (); ++b)
-      if (bottom[b]->data.numel () != bottom[0]->data.numel ())
-        throw InvalidInput (w + "input " + std::to_string (b) + " " + shapeToString (bottom[b]->data.shape ())
-                            + " does not match predictions " + shapeToString (s));
-    if (s.empty ())
-      throw InvalidInput (w + "empty predictions");
+    checkShapes (bottom, top);
     top[0]->data.resize ({1}, DType::Float32, Device::CUDA);
   }
   void
@@ -1029,20 +912,7 @@ public:
     const SmoothL1Sums r
         = smoothL1Forward (elem (storage_), n, cptr (bottom[0]->data, storage_, w), elem (aux),
                            target_.raw (), weights_.empty () ? nullptr : weights_.raw (), sigma_);
-    switch (norm_) {
-    case LossNormalization::Valid:
-      norm_value_ = r.nonzero;
-      break;
-    case LossNormalization::Batch:
-      norm_value_ = static_cast<double> (bottom[0]->data.dim (0));
-      break;
-    case LossNormalization::Weights:
-      norm_value_ = r.weight;
-      break;
-    case LossNormalization::None:
-      norm_value_ = 1.0;
-      break;
-    }
+    norm_value_ = cpu::lossNormalizer (norm_, r.nonzero, static_cast<double> (bottom[0]->data.dim (0)), r.weight);
     writeLoss (top[0], static_cast<float> (norm_value_ > 0 ? r.loss / norm_value_ : 0.0));
   }
   void
@@ -1069,10 +939,7 @@ public:
 
 private:
   DType storage_;
-  float sigma_ = 1.f;
-  LossNormalization norm_ = LossNormalization::Batch;
   Tensor target_, weights_;
-  double norm_value_ = 0.0;
 };
 
 // ------------------------------------------------------------------------------------------------ backend
