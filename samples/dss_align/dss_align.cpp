@@ -249,7 +249,6 @@ outcomeJSON (const Input& in, const AlignOutcome& o, bool used_given)
   for (const auto& p : *in.cloud)
     finite += std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z);
   j["input_points"] = finite;
-  j["sampled_points"] = g.num_points;
   j["sampled_normals"] = g.num_normals;
   j["Rtilt"] = matrixJSON (g.Rtilt);
   j["camera_to_upright"] = matrixJSON (g.Rtilt * cameraToTiltFrame ());
