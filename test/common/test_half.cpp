@@ -19,6 +19,22 @@ using namespace pcl::dss;
 
 namespace {
 
+float
+floatFromBits (std::uint32_t u)
+{
+  float f;
+  std::memcpy (&f, &u, 4);
+  return f;
+}
+
+std::uint32_t
+bitsFromFloat (float f)
+{
+  std::uint32_t u;
+  std::memcpy (&u, &f, 4);
+  return u;
+}
+
 /** Value of a binary16 pattern computed from its fields in float64 (independent of halfToFloat). */
 double
 halfValue (std::uint16_t h)
@@ -55,8 +71,7 @@ bfloat16Value (std::uint16_t b)
 std::uint16_t
 bfloat16Reference (float f)
 {
-  std::uint32_t u;
-  std::memcpy (&u, &f, 4);
+  const std::uint32_t u = bitsFromFloat (f);
   const auto hi = static_cast<std::uint16_t> (u >> 16);
   if (std::isnan (f))
     return static_cast<std::uint16_t> (hi | 0x40u);
@@ -70,12 +85,24 @@ bfloat16Reference (float f)
   return static_cast<std::uint16_t> ((hi & 0x8000u) | mag);
 }
 
-float
-floatFromBits (std::uint32_t u)
+/** \a code, the 16-bit pattern \a f was rounded to, is at least as close to \a f as either neighbouring pattern of
+ * the same sign that is finite (\a not_finite says which are not), and where a neighbour is as close, \a code has
+ * the even mantissa. \a value: the float64 value of a pattern. */
+template <typename ValueOf, typename NotFinite>
+void
+checkNearestEven (std::uint16_t code, float f, ValueOf value, NotFinite not_finite)
 {
-  float f;
-  std::memcpy (&f, &u, 4);
-  return f;
+  const double err = std::abs (value (code) - f);
+  for (int d : {-1, 1}) {
+    const auto n = static_cast<std::uint16_t> (code + d);
+    if (not_finite (n) || ((code ^ n) & 0x8000))
+      continue;
+    const double en = std::abs (value (n) - f);
+    ASSERT_LE (err, en) << f;
+    if (err == en) {
+      ASSERT_EQ (code & 1, 0) << f;
+    }
+  }
 }
 
 } // namespace
@@ -103,10 +130,8 @@ TEST (Half, RoundsToNearestEven)
   std::uniform_real_distribution<double> mag (-30, 17);
   for (int t = 0; t < 200000; ++t) {
     float f;
-    if (t % 2) {
-      const std::uint32_t u = bits (rng);
-      std::memcpy (&f, &u, 4);
-    }
+    if (t % 2)
+      f = floatFromBits (bits (rng));
     else
       f = static_cast<float> (std::pow (2.0, mag (rng)) * (t % 4 == 0 ? -1 : 1));
     if (std::isnan (f))
@@ -118,17 +143,8 @@ TEST (Half, RoundsToNearestEven)
       continue;
     }
     // no other finite half is closer; at a tie the mantissa is even
-    const double err = std::abs (v - f);
-    for (int d : {-1, 1}) {
-      const auto n = static_cast<std::uint16_t> (h + d);
-      if ((n & 0x7c00) == 0x7c00 || ((h ^ n) & 0x8000))
-        continue;
-      const double en = std::abs (halfValue (n) - f);
-      ASSERT_LE (err, en) << f;
-      if (err == en) {
-        ASSERT_EQ (h & 1, 0) << f;
-      }
-    }
+    ASSERT_NO_FATAL_FAILURE (checkNearestEven (
+        h, f, halfValue, [] (std::uint16_t n) { return (n & 0x7c00) == 0x7c00; }));
   }
 }
 
@@ -137,9 +153,7 @@ TEST (BFloat16, RoundTripAndNearestEven)
   for (std::uint32_t i = 0; i < 65536; ++i) {
     const auto b = static_cast<std::uint16_t> (i);
     const float f = bfloat16ToFloat (b);
-    std::uint32_t u;
-    std::memcpy (&u, &f, 4);
-    ASSERT_EQ (u, i << 16);
+    ASSERT_EQ (bitsFromFloat (f), i << 16);
     if (!std::isnan (f)) {
       ASSERT_EQ (floatToBFloat16 (f), b);
     }
@@ -150,23 +164,12 @@ TEST (BFloat16, RoundTripAndNearestEven)
   std::mt19937_64 rng (pcl::dss::test::testSeed () + 1);
   std::uniform_int_distribution<std::uint32_t> bits;
   for (int t = 0; t < 100000; ++t) {
-    const std::uint32_t u = bits (rng);
-    float f;
-    std::memcpy (&f, &u, 4);
+    const float f = floatFromBits (bits (rng));
     if (!std::isfinite (f) || std::abs (f) > 3.3e38f)
       continue;
-    const std::uint16_t b = floatToBFloat16 (f);
-    const double err = std::abs (static_cast<double> (bfloat16ToFloat (b)) - f);
-    for (int d : {-1, 1}) {
-      const auto n = static_cast<std::uint16_t> (b + d);
-      if (((n >> 7) & 0xff) == 0xff || ((b ^ n) & 0x8000))
-        continue;
-      const double en = std::abs (static_cast<double> (bfloat16ToFloat (n)) - f);
-      ASSERT_LE (err, en) << f;
-      if (err == en) {
-        ASSERT_EQ (b & 1, 0) << f;
-      }
-    }
+    ASSERT_NO_FATAL_FAILURE (checkNearestEven (
+        floatToBFloat16 (f), f, [] (std::uint16_t n) { return static_cast<double> (bfloat16ToFloat (n)); },
+        [] (std::uint16_t n) { return ((n >> 7) & 0xff) == 0xff; }));
   }
 }
 
