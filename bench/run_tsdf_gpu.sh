@@ -2,7 +2,8 @@
 # The TSDF GPU run (device tool): build the CUDA TSDF with PCL/OpenCV/oneDNN off, run its GPU tests and benchmarks,
 # log everything to $OUT, print a short table last.
 #   here, once:   bash bench/pack_tsdf_benchdeps.sh        (google-benchmark + CLI11, which the device kit lacks)
-#   device call:  carry [".device", "build-tsdf-benchdeps"], command: bash bench/run_tsdf_gpu.sh [--sanitize] [--ncu]
+#   device call:  carry [".device", "build-tsdf-benchdeps"], command: bash bench/run_tsdf_gpu.sh [--sanitize] [--ncu] [--quick]
+# --quick (for a short device budget): bench/tsdf_gpu only, on every core, and the benchmarks once each, not 3 times.
 # Two builds run side by side: the official tree (-DDSS_WITH_PCL=OFF -DDSS_WITH_OPENCV=OFF -DDSS_WITH_ONEDNN=OFF,
 # targets test_features_cuda/test_features_core: proves the CUDA half builds there) and bench/tsdf_gpu (features +
 # its tests + a dss_bench of the features benchmarks only, so that no other module's CUDA code is compiled).
@@ -16,7 +17,10 @@ source .device/setup.sh
 DEPS=$ROOT/build-tsdf-benchdeps
 export CMAKE_PREFIX_PATH="$DEPS:$CMAKE_PREFIX_PATH"
 export LD_LIBRARY_PATH="$DEPS/lib/x86_64-linux-gnu:${LD_LIBRARY_PATH:-}"
+QUICK=0
+for a in "$@"; do [ "$a" = "--quick" ] && QUICK=1; done
 J=$(($(nproc) / 2))
+[ $QUICK = 1 ] && J=$(nproc)
 {
   date -u
   nvidia-smi --query-gpu=name,driver_version,memory.total,clocks.sm,clocks.max.sm,clocks.mem,temperature.gpu,power.draw \
@@ -30,9 +34,13 @@ J=$(($(nproc) / 2))
 FLAGS="-G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CUDA_ARCHITECTURES=90"
 A=$ROOT/build-gpu-tsdf     # official tree
 B=$ROOT/build-gpu-tsdf-min # bench/tsdf_gpu
+if [ $QUICK = 1 ]; then
+  (echo "--quick: official tree not built" >"$OUT/build_official.log"; false) &
+else
 (cmake -S "$ROOT" -B "$A" $FLAGS -DDSS_WITH_CUDA=ON -DDSS_WITH_PCL=OFF -DDSS_WITH_OPENCV=OFF -DDSS_WITH_ONEDNN=OFF \
    -DDSS_BUILD_TESTS=ON -DDSS_BUILD_SAMPLES=OFF -DDSS_BUILD_BENCHMARKS=OFF >"$OUT/build_official.log" 2>&1 &&
    cmake --build "$A" -j"$J" --target test_features_cuda test_features_core >>"$OUT/build_official.log" 2>&1) &
+fi
 pa=$!
 (cmake -S "$ROOT/bench/tsdf_gpu" -B "$B" $FLAGS >"$OUT/build_min.log" 2>&1 &&
    cmake --build "$B" -j"$J" >>"$OUT/build_min.log" 2>&1) &
@@ -64,19 +72,21 @@ rm -f "$OUT/test_core.log"
 
 BEN=$B/dss_bench
 if [ -x "$BEN" ]; then
-  "$BEN" --benchmark_filter='TSDFCuda' --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
+  REPS=3
+  [ $QUICK = 1 ] && REPS=1
+  "$BEN" --benchmark_filter='TSDFCuda' --benchmark_repetitions=$REPS --benchmark_report_aggregates_only=true \
     --benchmark_out="$OUT/bench_cuda.json" --benchmark_out_format=json >"$OUT/bench_cuda.txt" 2>&1
   echo "bench rc=$?"
   OMP_NUM_THREADS=$(nproc) "$BEN" --benchmark_filter='TSDFCpu' >"$OUT/bench_cpu_device.txt" 2>&1
 fi
-if [ "${1:-}" = "--sanitize" ] || [ "${2:-}" = "--sanitize" ]; then
+if [[ " $* " == *" --sanitize "* ]]; then
   timeout 75 compute-sanitizer --tool memcheck "$T" \
     --gtest_filter='*SceneAndBoxes*directional_float*:*InvalidInput*:*TwoThousand*:*Ties*' \
     >"$OUT/memcheck.log" 2>&1
   echo "memcheck rc=$?: $(grep -E 'ERROR SUMMARY' "$OUT/memcheck.log" | tail -1)" | tee -a "$OUT/env.txt"
   { echo "=== compute-sanitizer memcheck"; cat "$OUT/memcheck.log"; } >>"$OUT/test_cuda.log" && rm -f "$OUT/memcheck.log"
 fi
-if [ "${1:-}" = "--ncu" ] || [ "${2:-}" = "--ncu" ]; then
+if [[ " $* " == *" --ncu "* ]]; then
   timeout 150 ncu --kernel-name regex:'classifyKernel|SearchKernel' --launch-skip 6 --launch-count 3 --section SpeedOfLight \
     --section MemoryWorkloadAnalysis --section Occupancy --section LaunchStats --section WarpStateStats \
     --section SchedulerStats --section ComputeWorkloadAnalysis "$BEN" --benchmark_filter='BM_TSDFCudaBoxes/2000/0/50/64/8' \
@@ -86,5 +96,5 @@ fi
 cat "$OUT"/build_official.log "$OUT"/build_min.log >"$OUT/builds.log" 2>/dev/null && rm -f "$OUT"/build_official.log "$OUT"/build_min.log
 echo "total: $(($(date +%s) - t0)) s" | tee -a "$OUT/env.txt"
 echo "=== GPU: $(nvidia-smi --query-gpu=name --format=csv,noheader | head -1)"
-grep -E "^BM_.*(median|mean)" "$OUT/bench_cuda.txt" | grep median | awk '{printf "%-40s %10s %s   %s\n", $1, $2, $3, $NF}'
+grep -E "^BM_" "$OUT/bench_cuda.txt" | { [ $QUICK = 1 ] && cat || grep median; } | awk '{printf "%-40s %10s %s   %s\n", $1, $2, $3, $NF}'
 grep -E "^BM_" "$OUT/bench_cpu_device.txt" 2>/dev/null | awk '{printf "device CPU: %-30s %10s %s\n", $1, $2, $3}'
