@@ -146,15 +146,73 @@ loadParams (const std::string& path)
   }
       DSS_PARAM (hole_fill_radius)
       DSS_PARAM (normal_covariance)
-      DSS_PARAM (normal_smoothing) DSS_PARAM (normal_max_depth_change) DSS_PARAM (plane_min_pixels)
-          DSS_PARAM (plane_angular_deg) DSS_PARAM (plane_distance) DSS_PARAM (plane_max_curvature)
-              DSS_PARAM (plane_grow_pixels) DSS_PARAM (plane_grow_distance) DSS_PARAM (large_plane_fraction)
-                  DSS_PARAM (graph_sigma) DSS_PARAM (graph_k) DSS_PARAM (graph_min_pixels) DSS_PARAM (graph_depth_scale)
-                      DSS_PARAM (cluster_distance) DSS_PARAM (cluster_depth_dependent) DSS_PARAM (min_segment_pixels)
-                          DSS_PARAM (adjacency_radius) DSS_PARAM (color_bins) DSS_PARAM (min_box_size)
-                              DSS_PARAM (duplicate_iou) DSS_PARAM (max_proposals) DSS_PARAM (min_valid_points)
+      DSS_PARAM (normal_smoothing)
+      DSS_PARAM (normal_max_depth_change)
+      DSS_PARAM (plane_min_pixels)
+      DSS_PARAM (plane_angular_deg)
+      DSS_PARAM (plane_distance)
+      DSS_PARAM (plane_max_curvature)
+      DSS_PARAM (plane_grow_pixels)
+      DSS_PARAM (plane_grow_distance)
+      DSS_PARAM (graph_sigma)
+      DSS_PARAM (graph_min_pixels)
+      DSS_PARAM (graph_depth_scale)
+      DSS_PARAM (cluster_distance)
+      DSS_PARAM (cluster_depth_dependent)
+      DSS_PARAM (min_segment_pixels)
+      DSS_PARAM (adjacency_radius)
+      DSS_PARAM (color_bins)
+      DSS_PARAM (min_box_size)
+      DSS_PARAM (duplicate_iou)
+      DSS_PARAM (max_proposals)
+      DSS_PARAM (min_valid_points)
+      if (k == "strategies") {
+        // [{"color_space": "rgb" | "hsv" | "lab", "graph_k": 300, "split_fraction": 0.1,
+        //   "cluster_split_fraction": 1}, ...]; missing fields
+        // keep SegmentationStrategy's defaults
+        if (!it.value ().is_array ())
+          throw IOError (path, "\"strategies\": expected an array of {color_space, graph_k, split_fraction}");
+        p.strategies.clear ();
+        for (const nlohmann::json& e : it.value ()) {
+          if (!e.is_object ())
+            throw IOError (path, "\"strategies\": expected objects {color_space, graph_k, split_fraction}");
+          SegmentationStrategy st;
+          for (auto f = e.begin (); f != e.end (); ++f) {
+            if (f.key () == "color_space")
+              st.color_space = colorSpaceFromName (f.value ().get<std::string> ());
+            else if (f.key () == "graph_k")
+              st.graph_k = f.value ().get<float> ();
+            else if (f.key () == "split_fraction")
+              st.split_fraction = f.value ().get<float> ();
+            else if (f.key () == "cluster_split_fraction")
+              st.cluster_split_fraction = f.value ().get<float> ();
+            else
+              throw IOError (path, "\"strategies\": unknown field \"" + f.key ()
+                                       + "\" (expected color_space, graph_k, split_fraction, cluster_split_fraction)");
+          }
+          p.strategies.push_back (st);
+        }
+        continue;
+      }
+      if (k == "weightings") {
+        // [[color, size, volume, fill], ...]
+        p.weightings.clear ();
+        for (const nlohmann::json& e : it.value ()) {
+          const auto v = e.get<std::vector<float>> ();
+          if (v.size () != 4)
+            throw IOError (path, "\"weightings\": expected arrays of 4 weights [color, size, volume, fill]");
+          p.weightings.push_back ({v[0], v[1], v[2], v[3]});
+        }
+        continue;
+      }
+      if (k == "graph_k" || k == "large_plane_fraction")
+        throw IOError (path, "\"" + k
+                                 + "\" is now per initial segmentation: \"strategies\": [{\"color_space\": "
+                                   "\"rgb\", \"graph_k\": 300, \"split_fraction\": 0.1}, ...]");
 #undef DSS_PARAM
     } catch (const nlohmann::json::exception& e) {
+      throw IOError (path, "\"" + k + "\": " + e.what ());
+    } catch (const InvalidInput& e) {
       throw IOError (path, "\"" + k + "\": " + e.what ());
     }
     throw IOError (path, "unknown parameter \"" + k + "\"");
@@ -235,7 +293,8 @@ main (int argc, char** argv)
 #endif
   app.add_option ("--seed", seed, "seed of the synthetic scenes and of the proposal ranking");
   app.add_option ("-m,--model", model,
-                  "JSON file of SelectiveSearchParams fields to override (e.g. {\"graph_k\": 500}); default: built-in")
+                  "JSON file of SelectiveSearchParams fields to override (e.g. {\"graph_sigma\": 0.5, \"strategies\": "
+                  "[{\"color_space\": \"hsv\", \"graph_k\": 300, \"split_fraction\": 0.02}]}); default: built-in")
       ->check (CLI::ExistingFile);
   app.add_option ("--device", device, "cpu (3D Selective Search runs on the CPU only)")
       ->check (CLI::IsMember ({"cpu", "cuda"}));
@@ -354,7 +413,9 @@ main (int argc, char** argv)
             const SelectiveSearchResult& r = ss.getResult ();
             detail = " (" + std::to_string (r.num_valid_points) + " points, " + std::to_string (r.num_normals)
                      + " normals, " + std::to_string (r.num_planes) + " planes, " + std::to_string (r.num_large_planes)
-                     + " large, " + std::to_string (r.segments.num_labels) + " segments)";
+                     + " large, " + std::to_string (r.segments.num_labels) + " segments, "
+                     + std::to_string (r.hierarchies.size ()) + " hierarchies, "
+                     + std::to_string (r.num_boxes_before_duplicates) + " boxes before duplicate removal)";
             std::lock_guard<std::mutex> lock (err_mutex);
             seg_s += ss.getResult ().seconds_segmentation;
             group_s += ss.getResult ().seconds_grouping;

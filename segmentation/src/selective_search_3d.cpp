@@ -13,12 +13,15 @@
 #include <pcl/segmentation/organized_multi_plane_segmentation.h>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/ximgproc/segmentation.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 
 namespace pcl {
 namespace dss {
@@ -37,10 +40,24 @@ checkParams (const SelectiveSearchParams& p, const char* where)
     bad ("plane_angular_deg must be in (0, 90)");
   if (!(p.plane_distance > 0.f) || !(p.cluster_distance > 0.f))
     bad ("plane_distance and cluster_distance must be > 0");
-  if (!(p.large_plane_fraction > 0.f))
-    bad ("large_plane_fraction must be > 0");
-  if (!(p.graph_k > 0.f) || !(p.graph_sigma >= 0.f))
-    bad ("graph_k must be > 0 and graph_sigma >= 0");
+  if (!(p.graph_sigma >= 0.f) || !std::isfinite (p.graph_sigma))
+    bad ("graph_sigma must be finite and >= 0");
+  if (p.strategies.empty ())
+    bad ("strategies must not be empty (give at least one initial segmentation)");
+  for (std::size_t s = 0; s < p.strategies.size (); ++s) {
+    const SegmentationStrategy& st = p.strategies[s];
+    const std::string name = "strategies[" + std::to_string (s) + "].";
+    if (!(st.graph_k > 0.f) || !std::isfinite (st.graph_k))
+      bad (name + "graph_k must be finite and > 0 (is " + std::to_string (st.graph_k) + ")");
+    if (!(st.split_fraction > 0.f) || !std::isfinite (st.split_fraction))
+      bad (name + "split_fraction must be finite and > 0 (is " + std::to_string (st.split_fraction) + ")");
+    if (!(st.cluster_split_fraction > 0.f) || !std::isfinite (st.cluster_split_fraction))
+      bad (name + "cluster_split_fraction must be finite and > 0 (is " + std::to_string (st.cluster_split_fraction)
+           + ")");
+    if (st.color_space != SegmentationColorSpace::RGB && st.color_space != SegmentationColorSpace::HSV
+        && st.color_space != SegmentationColorSpace::LAB)
+      bad (name + "color_space must be rgb, hsv or lab");
+  }
   if (p.adjacency_radius < 1)
     bad ("adjacency_radius must be >= 1");
   if (p.color_bins < 1 || p.color_bins > 256)
@@ -109,7 +126,74 @@ secondsSince (std::chrono::steady_clock::time_point t0)
   return std::chrono::duration<double> (std::chrono::steady_clock::now () - t0).count ();
 }
 
+/** The 8-bit, 3-channel colour image of the cloud in \a space (row-major, 3 bytes per pixel). */
+std::vector<std::uint8_t>
+colourImage (const pcl::PointCloud<pcl::PointXYZRGB>& upright, SegmentationColorSpace space)
+{
+  const int w = static_cast<int> (upright.width), h = static_cast<int> (upright.height);
+  cv::Mat rgb (h, w, CV_8UC3);
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      const auto& p = upright[static_cast<std::size_t> (v) * w + u];
+      rgb.at<cv::Vec3b> (v, u) = cv::Vec3b (p.r, p.g, p.b);
+    }
+  cv::Mat out = rgb;
+  if (space == SegmentationColorSpace::HSV)
+    cv::cvtColor (rgb, out, cv::COLOR_RGB2HSV_FULL);
+  else if (space == SegmentationColorSpace::LAB)
+    cv::cvtColor (rgb, out, cv::COLOR_RGB2Lab);
+  std::vector<std::uint8_t> bytes (3 * static_cast<std::size_t> (w) * h);
+  for (int v = 0; v < h; ++v)
+    std::copy (out.ptr<std::uint8_t> (v), out.ptr<std::uint8_t> (v) + 3 * w,
+               bytes.begin () + 3 * static_cast<std::ptrdiff_t> (v) * w);
+  return bytes;
+}
+
 } // namespace
+
+const char*
+colorSpaceName (SegmentationColorSpace space)
+{
+  switch (space) {
+  case SegmentationColorSpace::RGB:
+    return "rgb";
+  case SegmentationColorSpace::HSV:
+    return "hsv";
+  case SegmentationColorSpace::LAB:
+    return "lab";
+  }
+  return "?";
+}
+
+SegmentationColorSpace
+colorSpaceFromName (const std::string& name)
+{
+  std::string l;
+  for (const char c : name)
+    l.push_back (static_cast<char> (std::tolower (static_cast<unsigned char> (c))));
+  if (l == "rgb")
+    return SegmentationColorSpace::RGB;
+  if (l == "hsv")
+    return SegmentationColorSpace::HSV;
+  if (l == "lab")
+    return SegmentationColorSpace::LAB;
+  DSS_THROW (InvalidInput, "pcl::dss::colorSpaceFromName",
+             "unknown colour space \"" + name + "\" (expected rgb, hsv or lab)");
+}
+
+std::vector<SegmentationStrategy>
+defaultSegmentationStrategies ()
+{
+  using CS = SegmentationColorSpace;
+  return {
+      {CS::RGB, 300.f, 0.1f, 1.f},       // the single strategy of before: planes over 10% of the image split
+      {CS::RGB, 300.f, 0.02f, 0.02f},    // planes and clusters over 2% split (doors in walls, pictures, boards)
+      {CS::RGB, 300.f, 0.005f, 0.005f},  // ... over 0.5%
+      {CS::RGB, 300.f, 0.001f, 0.001f},  // ... over 0.1%
+      {CS::RGB, 1000.f, 0.005f, 0.005f}, // larger graph segments
+      {CS::HSV, 300.f, 0.005f, 0.005f},  // another colour space
+  };
+}
 
 std::vector<OrientedBox3D>
 selectiveSearch3D (const pcl::PointCloud<pcl::PointXYZRGB>& upright, float room_yaw, float floor_height,
@@ -228,7 +312,6 @@ selectiveSearch3D (const pcl::PointCloud<pcl::PointXYZRGB>& upright, float room_
   }
   res.num_planes = static_cast<int> (plane_inliers.size ());
   std::vector<int> plane_of (n, -1);
-  std::vector<char> large (plane_inliers.size (), 0);
   for (std::size_t k = 0; k < plane_inliers.size (); ++k) {
     for (const int i : plane_inliers[k].indices)
       if (i >= 0 && static_cast<std::size_t> (i) < n && std::isfinite ((*cam)[static_cast<std::size_t> (i)].x))
@@ -270,28 +353,10 @@ selectiveSearch3D (const pcl::PointCloud<pcl::PointXYZRGB>& upright, float room_
   for (std::size_t i = 0; i < n; ++i)
     if (plane_of[i] >= 0)
       ++plane_size[static_cast<std::size_t> (plane_of[i])];
-  for (std::size_t k = 0; k < plane_inliers.size (); ++k) {
-    large[k] = plane_size[k] > params.large_plane_fraction * static_cast<float> (n);
-    res.num_large_planes += large[k];
-  }
-
-  // ---- graph-based colour + depth segmentation of the large planes
-  cv::Mat graph_labels;
-  if (res.num_large_planes > 0) {
-    cv::Mat img (h, w, CV_32FC4);
-    for (int v = 0; v < h; ++v)
-      for (int u = 0; u < w; ++u) {
-        const auto& p = upright[static_cast<std::size_t> (v) * w + u];
-        const float d = std::isfinite (p.y) ? p.y * params.graph_depth_scale : 0.f;
-        img.at<cv::Vec4f> (v, u) = cv::Vec4f (p.r, p.g, p.b, d);
-      }
-    auto gs = cv::ximgproc::segmentation::createGraphSegmentation (params.graph_sigma, params.graph_k,
-                                                                   scaled (params.graph_min_pixels));
-    gs->processImage (img, graph_labels);
-  }
 
   // ---- the non-planar rest: organised Euclidean clusters
   std::vector<int> cluster_of (n, -1);
+  std::vector<std::size_t> cluster_size;
   {
     auto rest = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> (*cam);
     const float nan = std::numeric_limits<float>::quiet_NaN ();
@@ -309,54 +374,132 @@ selectiveSearch3D (const pcl::PointCloud<pcl::PointXYZRGB>& upright, float room_
     for (std::size_t c = 0; c < clusters.size (); ++c)
       for (const int i : clusters[c].indices)
         cluster_of[static_cast<std::size_t> (i)] = static_cast<int> (c);
+    cluster_size.resize (clusters.size ());
+    for (std::size_t c = 0; c < clusters.size (); ++c)
+      cluster_size[c] = clusters[c].indices.size ();
   }
 
-  // ---- segments: connected pieces of (plane [, graph segment]) or cluster
+  // ---- per strategy: split planes by a graph-based colour + depth segmentation; segments are the connected
+  // pieces of (plane [, graph segment]) or cluster
+  std::map<SegmentationColorSpace, std::vector<std::uint8_t>> colours; // 8-bit images per colour space
+  auto colourOf = [&] (SegmentationColorSpace space) -> const std::vector<std::uint8_t>& {
+    auto it = colours.find (space);
+    if (it == colours.end ())
+      it = colours.emplace (space, colourImage (upright, space)).first;
+    return it->second;
+  };
+  std::map<std::pair<SegmentationColorSpace, float>, cv::Mat> graphs; // graph labels per (colour space, k)
   const long long stride = static_cast<long long> (n) + 1;
   const long long num_planes = static_cast<long long> (plane_inliers.size ());
   std::vector<long long> key (n, -1);
-  for (std::size_t i = 0; i < n; ++i) {
-    const int pl = plane_of[i];
-    if (pl >= 0) {
-      long long sub = 0;
-      if (large[static_cast<std::size_t> (pl)])
-        sub = 1 + graph_labels.at<int> (static_cast<int> (i) / w, static_cast<int> (i) % w);
-      key[i] = pl * stride + sub;
-    } else if (cluster_of[i] >= 0)
-      key[i] = (num_planes + cluster_of[i]) * stride;
-  }
   std::vector<long long> comp_key;
-  res.segments.width = w;
-  res.segments.height = h;
-  res.segments.num_labels
-      = connectedComponents (key, w, h, scaled (params.min_segment_pixels), res.segments.labels, &comp_key);
-  res.segment_source.resize (comp_key.size ());
-  for (std::size_t s = 0; s < comp_key.size (); ++s) {
-    const long long pl = comp_key[s] / stride;
-    res.segment_source[s] = pl >= num_planes ? 2 : (comp_key[s] % stride != 0 ? 1 : 0);
+  const std::size_t num_strategies = params.strategies.size ();
+  res.strategy_segments.resize (num_strategies);
+  res.strategy_segment_source.resize (num_strategies);
+  for (std::size_t s = 0; s < num_strategies; ++s) {
+    const SegmentationStrategy& st = params.strategies[s];
+    std::vector<char> split (plane_inliers.size (), 0), split_cluster (cluster_size.size (), 0);
+    int num_split = 0, num_split_clusters = 0;
+    for (std::size_t k = 0; k < plane_inliers.size (); ++k) {
+      split[k] = static_cast<float> (plane_size[k]) > st.split_fraction * static_cast<float> (n);
+      num_split += split[k];
+    }
+    for (std::size_t c = 0; c < cluster_size.size (); ++c) {
+      split_cluster[c] = static_cast<float> (cluster_size[c]) > st.cluster_split_fraction * static_cast<float> (n);
+      num_split_clusters += split_cluster[c];
+    }
+    if (s == 0)
+      res.num_large_planes = num_split;
+    const cv::Mat* graph_labels = nullptr;
+    if (num_split + num_split_clusters > 0) {
+      const auto gk = std::make_pair (st.color_space, st.graph_k);
+      auto it = graphs.find (gk);
+      if (it == graphs.end ()) {
+        const std::vector<std::uint8_t>& col = colourOf (st.color_space);
+        cv::Mat img (h, w, CV_32FC4);
+        for (int v = 0; v < h; ++v)
+          for (int u = 0; u < w; ++u) {
+            const std::size_t i = static_cast<std::size_t> (v) * w + u;
+            const auto& p = upright[i];
+            const float d = std::isfinite (p.y) ? p.y * params.graph_depth_scale : 0.f;
+            img.at<cv::Vec4f> (v, u) = cv::Vec4f (col[3 * i], col[3 * i + 1], col[3 * i + 2], d);
+          }
+        auto gs = cv::ximgproc::segmentation::createGraphSegmentation (params.graph_sigma, st.graph_k,
+                                                                       scaled (params.graph_min_pixels));
+        cv::Mat labels;
+        gs->processImage (img, labels);
+        it = graphs.emplace (gk, labels).first;
+      }
+      graph_labels = &it->second;
+    }
+    std::fill (key.begin (), key.end (), -1);
+    for (std::size_t i = 0; i < n; ++i) {
+      const int pl = plane_of[i];
+      if (pl >= 0) {
+        long long sub = 0;
+        if (split[static_cast<std::size_t> (pl)])
+          sub = 1 + graph_labels->at<int> (static_cast<int> (i) / w, static_cast<int> (i) % w);
+        key[i] = pl * stride + sub;
+      } else if (cluster_of[i] >= 0) {
+        long long sub = 0;
+        if (split_cluster[static_cast<std::size_t> (cluster_of[i])])
+          sub = 1 + graph_labels->at<int> (static_cast<int> (i) / w, static_cast<int> (i) % w);
+        key[i] = (num_planes + cluster_of[i]) * stride + sub;
+      }
+    }
+    LabelImage& seg = res.strategy_segments[s];
+    seg.width = w;
+    seg.height = h;
+    seg.num_labels = connectedComponents (key, w, h, scaled (params.min_segment_pixels), seg.labels, &comp_key);
+    std::vector<int>& source = res.strategy_segment_source[s];
+    source.resize (comp_key.size ());
+    for (std::size_t c = 0; c < comp_key.size (); ++c) {
+      const long long pl = comp_key[c] / stride;
+      source[c] = pl >= num_planes ? (comp_key[c] % stride != 0 ? 3 : 2) : (comp_key[c] % stride != 0 ? 1 : 0);
+    }
   }
+  res.segments = res.strategy_segments.front ();
+  res.segment_source = res.strategy_segment_source.front ();
   res.seconds_segmentation = secondsSince (t0);
 
-  // ---- grouping
+  // ---- grouping: one hierarchy per strategy and weighting, unless it repeats an earlier one exactly
   const auto t1 = std::chrono::steady_clock::now ();
   std::vector<float> room_xyz (3 * n);
-  std::vector<std::uint8_t> rgb (3 * n);
   for (std::size_t i = 0; i < n; ++i) {
-    const auto& p = upright[i];
-    const Eigen::Vector3f r = uprightToRoom (p.getVector3fMap (), room_yaw);
+    const Eigen::Vector3f r = uprightToRoom (upright[i].getVector3fMap (), room_yaw);
     room_xyz[3 * i] = r.x ();
     room_xyz[3 * i + 1] = r.y ();
     room_xyz[3 * i + 2] = r.z ();
-    rgb[3 * i] = p.r;
-    rgb[3 * i + 1] = p.g;
-    rgb[3 * i + 2] = p.b;
   }
-  const std::vector<GroupingRegion> initial
-      = computeInitialRegions (res.segments, room_xyz.data (), rgb.data (), params.color_bins);
-  const std::vector<std::pair<int, int>> adjacency = regionAdjacency (res.segments, params.adjacency_radius);
-  const GroupingScene scene = groupingScene (initial);
-  for (const SimilarityWeights& wt : params.weightings)
-    res.hierarchies.push_back (groupRegions (initial, adjacency, wt, scene));
+  for (std::size_t s = 0; s < num_strategies; ++s) {
+    const SegmentationStrategy& st = params.strategies[s];
+    const LabelImage& seg = res.strategy_segments[s];
+    // an earlier strategy with the same segmentation: weightings it already grouped are repeats
+    std::vector<std::size_t> same;
+    for (std::size_t e = 0; e < s; ++e)
+      if (res.strategy_segments[e].labels == seg.labels)
+        same.push_back (e);
+    std::vector<std::size_t> todo;
+    for (std::size_t k = 0; k < params.weightings.size (); ++k) {
+      const bool colour = params.weightings[k].color != 0.f;
+      bool repeat = false;
+      for (const std::size_t e : same)
+        repeat = repeat || !colour || params.strategies[e].color_space == st.color_space;
+      if (!repeat)
+        todo.push_back (k);
+    }
+    if (todo.empty ())
+      continue;
+    const std::vector<GroupingRegion> initial
+        = computeInitialRegions (seg, room_xyz.data (), colourOf (st.color_space).data (), params.color_bins);
+    const std::vector<std::pair<int, int>> adjacency = regionAdjacency (seg, params.adjacency_radius);
+    const GroupingScene scene = groupingScene (initial);
+    for (const std::size_t k : todo) {
+      res.hierarchies.push_back (groupRegions (initial, adjacency, params.weightings[k], scene));
+      res.hierarchy_strategy.push_back (static_cast<int> (s));
+      res.hierarchy_weighting.push_back (static_cast<int> (k));
+    }
+  }
 
   // ---- boxes in rank order, then duplicates out
   const std::vector<std::pair<int, int>> order = rankRegions (res.hierarchies, params.seed);
@@ -376,6 +519,7 @@ selectiveSearch3D (const pcl::PointCloud<pcl::PointXYZRGB>& upright, float room_
     box_region.emplace_back (hi, ri);
     box_floor.push_back (1);
   }
+  res.num_boxes_before_duplicates = static_cast<int> (boxes.size ());
   const std::vector<int> keep = removeDuplicateBoxes (boxes, room_yaw, params.duplicate_iou, params.max_proposals);
   std::vector<OrientedBox3D> out;
   out.reserve (keep.size ());

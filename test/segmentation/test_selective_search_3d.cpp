@@ -171,14 +171,21 @@ TEST (SelectiveSearch3D, BoxesContainTheirRegionsAndFloorBoxesReachTheFloor)
   const SelectiveSearchResult& r = ss.getResult ();
   ASSERT_EQ (r.proposal_region.size (), props.size ());
   ASSERT_GT (r.segments.num_labels, 3);
+  ASSERT_EQ (r.strategy_segments.size (), ss.getParams ().strategies.size ());
+  ASSERT_EQ (r.hierarchy_strategy.size (), r.hierarchies.size ());
+  ASSERT_EQ (r.hierarchy_weighting.size (), r.hierarchies.size ());
+  EXPECT_EQ (r.segments.labels, r.strategy_segments.front ().labels);
   int floor_boxes = 0;
   for (std::size_t k = 0; k < props.size (); ++k) {
     const auto [hi, ri] = r.proposal_region[k];
     const GroupingRegion& reg = r.hierarchies[static_cast<std::size_t> (hi)][static_cast<std::size_t> (ri)];
     const std::set<int> segs (reg.segments.begin (), reg.segments.end ());
+    // the region's segments are labels of its own strategy's segmentation
+    const LabelImage& labels
+        = r.strategy_segments[static_cast<std::size_t> (r.hierarchy_strategy[static_cast<std::size_t> (hi)])];
     float top = -1e30f, bottom = 1e30f;
     for (std::size_t i = 0; i < cloud->size (); ++i)
-      if (segs.count (r.segments.labels[i])) {
+      if (segs.count (labels.labels[i])) {
         const Eigen::Vector3f p = (*cloud)[i].getVector3fMap ();
         ASSERT_TRUE (props[k].contains (p, 1e-4f)) << "proposal " << k;
         top = std::max (top, p.z ());
@@ -329,3 +336,179 @@ TEST (SelectiveSearch3D, RealSUNRGBDFrame)
   EXPECT_GT (st.abo, 0.1f) << "the proposals should overlap the annotated furniture";
 }
 #endif
+
+namespace {
+
+/** Proposals of a SelectiveSearch3D run with the given strategies (room yaw and floor given). */
+OrientedBox3DVector
+runStrategies (const Cloud::Ptr& cloud, float yaw, const std::vector<SegmentationStrategy>& strategies,
+               SelectiveSearchParams p = SelectiveSearchParams (), SelectiveSearchResult* result = nullptr)
+{
+  p.strategies = strategies;
+  SelectiveSearch3D<pcl::PointXYZRGB> ss;
+  ss.setParams (p);
+  ss.setInputCloud (cloud);
+  ss.setRoomYaw (yaw);
+  ss.setFloorHeight (kFloor);
+  OrientedBox3DVector props;
+  ss.compute (props);
+  if (result)
+    *result = ss.getResult ();
+  return props;
+}
+
+/** The boxes as exact (centroid, half size, yaw) keys. */
+std::set<std::vector<float>>
+boxKeys (const OrientedBox3DVector& boxes)
+{
+  std::set<std::vector<float>> keys;
+  for (const OrientedBox3D& b : boxes)
+    keys.insert ({b.centroid.x (), b.centroid.y (), b.centroid.z (), b.half_size.x (), b.half_size.y (),
+                  b.half_size.z (), b.yaw ()});
+  return keys;
+}
+
+/** The strategy that the defaults had before the diversification (RGB, k 300, planes over 10% split). */
+std::vector<SegmentationStrategy>
+singleStrategy ()
+{
+  return {{SegmentationColorSpace::RGB, 300.f, 0.1f, 1.f}};
+}
+
+} // namespace
+
+TEST (SelectiveSearch3D, DoorInAWallIsRecalled)
+{
+  // a dark door in the right wall (x = 2.4), its front 2.5 cm proud of the wall: coplanar with the wall within the
+  // plane tolerance, so only colour separates it. Ground truth: the whole 6 cm thick panel, as the generator
+  // annotates doors.
+  std::vector<SolidBox> solids = furniture ();
+  solids.push_back ({{2.375f, 3.0f, kFloor}, {2.435f, 3.85f, kFloor + 2.0f}, {70, 50, 40}});
+  struct Case
+  {
+    float noise, holes;
+  };
+  for (const Case c : {Case{0.f, 0.f}, Case{0.01f, 0.15f}}) {
+    OrientedBox3DVector gt;
+    const auto cloud = renderRoom (160, 120, 0.f, solids, &gt, c.noise, 3);
+    std::mt19937 rng (5); // Kinect-like dropouts
+    std::uniform_real_distribution<float> uni (0.f, 1.f);
+    for (auto& p : *cloud)
+      if (uni (rng) < c.holes)
+        p.x = p.y = p.z = std::numeric_limits<float>::quiet_NaN ();
+    const float now = bestIoU (gt.back (), runStrategies (cloud, 0.f, defaultSegmentationStrategies ()));
+    EXPECT_GE (now, 0.35f) << "noise " << c.noise << ", holes " << c.holes;
+    if (c.holes > 0.f) {
+      // noisy depth with dropouts: the wall is no plane but one Euclidean cluster with the door in it, which the
+      // single strategy of before never split (pinned: seeded scene)
+      const float before = bestIoU (gt.back (), runStrategies (cloud, 0.f, singleStrategy ()));
+      EXPECT_LT (before, 0.25f);
+    }
+  }
+}
+
+TEST (SelectiveSearch3D, MoreStrategiesNeverLoseABoxOfOneStrategy)
+{
+  const auto cloud = renderRoom (96, 72, 0.1f, furniture (), nullptr, 0.004f, 11);
+  SelectiveSearchParams p;
+  p.duplicate_iou = 1.f; // nothing is a duplicate: every box of every hierarchy comes out
+  p.max_proposals = -1;
+  const std::vector<SegmentationStrategy> all = defaultSegmentationStrategies ();
+  ASSERT_GE (all.size (), 3u);
+  SelectiveSearchResult r_all;
+  const auto pooled = boxKeys (runStrategies (cloud, 0.1f, all, p, &r_all));
+  EXPECT_LE (static_cast<int> (pooled.size ()), r_all.num_boxes_before_duplicates);
+  std::size_t largest_single = 0;
+  for (std::size_t s = 0; s < all.size (); ++s) {
+    SelectiveSearchResult r_one;
+    const auto one = boxKeys (runStrategies (cloud, 0.1f, {all[s]}, p, &r_one));
+    ASSERT_FALSE (one.empty ());
+    for (const auto& k : one)
+      ASSERT_TRUE (pooled.count (k)) << "strategy " << s << " found a box that the pooled strategies lost";
+    largest_single = std::max (largest_single, one.size ());
+    EXPECT_LE (r_one.num_boxes_before_duplicates, r_all.num_boxes_before_duplicates);
+  }
+  EXPECT_GT (pooled.size (), largest_single) << "the strategies should add boxes to each other";
+  // one hierarchy per (strategy, weighting) unless an exact repeat; each has 2 n - 1 regions for n segments of a
+  // connected image at most
+  ASSERT_EQ (r_all.hierarchy_strategy.size (), r_all.hierarchies.size ());
+  EXPECT_LE (r_all.hierarchies.size (), all.size () * p.weightings.size ());
+  EXPECT_GE (r_all.hierarchies.size (), p.weightings.size ());
+  for (std::size_t h = 0; h < r_all.hierarchies.size (); ++h) {
+    const int s = r_all.hierarchy_strategy[h];
+    ASSERT_GE (s, 0);
+    ASSERT_LT (s, static_cast<int> (all.size ()));
+    EXPECT_LE (r_all.hierarchies[h].size (),
+               2u * static_cast<std::size_t> (r_all.strategy_segments[static_cast<std::size_t> (s)].num_labels));
+  }
+}
+
+TEST (SelectiveSearch3D, StrategiesAreDeterministicUnderASeed)
+{
+  const auto cloud = renderRoom (96, 72, 0.f, furniture (), nullptr, 0.004f, 13);
+  SelectiveSearchParams p;
+  p.seed = 42;
+  const auto a = runStrategies (cloud, 0.f, defaultSegmentationStrategies (), p);
+  const auto b = runStrategies (cloud, 0.f, defaultSegmentationStrategies (), p);
+  ASSERT_FALSE (a.empty ());
+  ASSERT_EQ (a.size (), b.size ());
+  for (std::size_t k = 0; k < a.size (); ++k) {
+    ASSERT_EQ (a[k].centroid, b[k].centroid) << k;
+    ASSERT_EQ (a[k].half_size, b[k].half_size) << k;
+    ASSERT_EQ (a[k].score, b[k].score) << k;
+  }
+  p.seed = 43;
+  const auto c = runStrategies (cloud, 0.f, defaultSegmentationStrategies (), p);
+  bool differs = c.size () != a.size ();
+  for (std::size_t k = 0; !differs && k < a.size (); ++k)
+    differs = !(c[k].centroid == a[k].centroid && c[k].half_size == a[k].half_size);
+  EXPECT_TRUE (differs) << "another seed should rank the pooled boxes differently";
+}
+
+TEST (SelectiveSearch3D, ColourSpacesChangeTheHistogramsNotTheGeometry)
+{
+  const auto cloud = renderRoom (96, 72, 0.f, furniture (), nullptr, 0.002f, 17);
+  // one strategy per colour space with nothing split: the same segmentation, different colour histograms
+  SelectiveSearchResult r;
+  runStrategies (cloud, 0.f,
+                 {{SegmentationColorSpace::RGB, 300.f, 2.f, 2.f},
+                  {SegmentationColorSpace::HSV, 300.f, 2.f, 2.f},
+                  {SegmentationColorSpace::LAB, 300.f, 2.f, 2.f}},
+                 {}, &r);
+  ASSERT_EQ (r.strategy_segments.size (), 3u);
+  EXPECT_EQ (r.strategy_segments[1].labels, r.strategy_segments[0].labels);
+  EXPECT_EQ (r.strategy_segments[2].labels, r.strategy_segments[0].labels);
+  // the weightings without colour are not grouped again for HSV and Lab: 5 + 2 + 2 hierarchies
+  const std::size_t colour_weightings = 2; // [1,0,0,0] and [1,1,1,1]
+  EXPECT_EQ (r.hierarchies.size (), 5u + 2u * colour_weightings);
+  for (std::size_t h = 5; h < r.hierarchies.size (); ++h)
+    EXPECT_NE (defaultWeightings ()[static_cast<std::size_t> (r.hierarchy_weighting[h])].color, 0.f);
+}
+
+TEST (SelectiveSearch3D, InvalidStrategiesAreRejected)
+{
+  const auto cloud = renderRoom (40, 30, 0.f, furniture (), nullptr);
+  auto expectError = [&] (const std::vector<SegmentationStrategy>& st, const std::string& words) {
+    try {
+      runStrategies (cloud, 0.f, st);
+      ADD_FAILURE () << "no error for " << words;
+    } catch (const InvalidInput& e) {
+      EXPECT_NE (std::string (e.what ()).find (words), std::string::npos) << e.what ();
+    }
+  };
+  expectError ({}, "strategies must not be empty");
+  const float nan = std::numeric_limits<float>::quiet_NaN ();
+  expectError ({{SegmentationColorSpace::RGB, 0.f, 0.1f, 1.f}}, "strategies[0].graph_k");
+  expectError ({{}, {SegmentationColorSpace::RGB, nan, 0.1f, 1.f}}, "strategies[1].graph_k");
+  expectError ({{SegmentationColorSpace::HSV, 300.f, 0.f, 1.f}}, "strategies[0].split_fraction");
+  expectError ({{SegmentationColorSpace::HSV, 300.f, -0.5f, 1.f}}, "strategies[0].split_fraction");
+  expectError ({{SegmentationColorSpace::LAB, 300.f, 0.1f, 0.f}}, "strategies[0].cluster_split_fraction");
+  expectError ({{SegmentationColorSpace::LAB, 300.f, 0.1f, nan}}, "strategies[0].cluster_split_fraction");
+  expectError ({{static_cast<SegmentationColorSpace> (7), 300.f, 0.1f, 1.f}}, "strategies[0].color_space");
+  // names
+  for (const SegmentationColorSpace c :
+       {SegmentationColorSpace::RGB, SegmentationColorSpace::HSV, SegmentationColorSpace::LAB})
+    EXPECT_EQ (colorSpaceFromName (colorSpaceName (c)), c);
+  EXPECT_EQ (colorSpaceFromName ("Lab"), SegmentationColorSpace::LAB);
+  EXPECT_THROW (colorSpaceFromName ("ycrcb"), InvalidInput);
+}

@@ -13,10 +13,49 @@
 #include <pcl/point_types.h>
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace pcl {
 namespace dss {
+
+/** \brief Colour space of an initial segmentation strategy: the graph segmentation of planes and the colour
+ * histograms of the grouping use it (8-bit channels, OpenCV's cv::cvtColor conventions; HSV with the hue over
+ * 0..255, i.e. COLOR_RGB2HSV_FULL). */
+enum class SegmentationColorSpace
+{
+  RGB, ///< the camera's R, G, B
+  HSV, ///< hue, saturation, value (less sensitive to shading)
+  LAB  ///< CIE L*a*b* (perceptually more uniform)
+};
+
+/** \brief Name of a colour space: "rgb", "hsv" or "lab". */
+const char*
+colorSpaceName (SegmentationColorSpace space);
+
+/** \brief The colour space named \a name ("rgb", "hsv", "lab", any case). \throws InvalidInput for another name. */
+SegmentationColorSpace
+colorSpaceFromName (const std::string& name);
+
+/** \brief One initial segmentation of 3D Selective Search (a diversification strategy in the sense of Uijlings et
+ * al. 2013): which planes are split by the graph-based colour + depth segmentation, in which colour space and with
+ * which Felzenszwalb k. Every strategy gives its own segmentation (planes, clusters and normals are shared) and one
+ * hierarchy per weighting of \ref SelectiveSearchParams::weightings; all hierarchies' boxes are pooled, ranked
+ * and deduplicated together. */
+struct SegmentationStrategy
+{
+  SegmentationColorSpace color_space = SegmentationColorSpace::RGB; ///< of the graph segmentation and histograms
+  float graph_k = 300.f;                                            ///< Felzenszwalb's k (larger: larger segments); > 0
+  float split_fraction = 0.1f; ///< planes covering more than this share of the image are split; > 0 (>= 1: none)
+  /// Euclidean clusters (the non-planar rest) covering more than this share are split likewise; > 0 (>= 1: none).
+  /// On noisy far walls the planes often fail and wall and door end up in one cluster.
+  float cluster_split_fraction = 1.f;
+};
+
+/** \brief The default strategies (the best setting measured on 60 held-out synthetic scenes that stays under
+ * 2 s per frame; docs/selective_search.md gives the numbers). */
+std::vector<SegmentationStrategy>
+defaultSegmentationStrategies ();
 
 /** \brief Parameters of 3D Selective Search (\ref SelectiveSearch3D). Pixel counts are for a 640 x 480 image
  * and scale with the image area. */
@@ -35,13 +74,13 @@ struct SelectiveSearchParams
   float plane_max_curvature = 0.02f;     ///< points with higher curvature are not planar
   int plane_grow_pixels = 6;             ///< planes grow this many pixels into unassigned neighbours ...
   float plane_grow_distance = 0.015f;    ///< ... that lie within this (m, times depth^2 beyond 1 m) of the plane
-  float large_plane_fraction = 0.1f;     ///< planes over this share of the image are split by colour + depth
   // --- graph-based colour + depth segmentation of large planes (Felzenszwalb; cv::ximgproc
-  // GraphSegmentation)
+  // GraphSegmentation); which planes are split, in which colour space and with which k: \a strategies
   float graph_sigma = 0.8f;        ///< Gaussian smoothing before the graph
-  float graph_k = 300.f;           ///< Felzenszwalb's k (larger: larger segments)
   int graph_min_pixels = 400;      ///< minimum graph segment size (pixels at 640 x 480)
-  float graph_depth_scale = 100.f; ///< depth channel = metres x this, next to RGB in 0..255
+  float graph_depth_scale = 100.f; ///< depth channel = metres x this, next to the colour channels in 0..255
+  /// the initial segmentations (at least one); each gives one hierarchy per weighting, all boxes pooled
+  std::vector<SegmentationStrategy> strategies = defaultSegmentationStrategies ();
   // --- the non-planar rest: organised Euclidean clustering (pcl::OrganizedConnectedComponentSegmentation)
   float cluster_distance = 0.01f;      ///< neighbouring pixels closer than this (m) join a cluster ...
   bool cluster_depth_dependent = true; ///< ... times depth^2 (m^-1: 1 cm at 1 m, 9 cm at 3 m; depth quantisation)
@@ -49,7 +88,7 @@ struct SelectiveSearchParams
   // --- grouping
   int adjacency_radius = 2; ///< segments within this many pixels are adjacent (bridges missing depth)
   int color_bins = 25;      ///< histogram bins per colour channel
-  std::vector<SimilarityWeights> weightings = defaultWeightings (); ///< one hierarchy per weighting
+  std::vector<SimilarityWeights> weightings = defaultWeightings (); ///< one hierarchy per weighting and strategy
   // --- boxes
   float min_box_size = 0.02f; ///< thinner box extents are grown to this (m)
   float duplicate_iou = 0.9f; ///< boxes above this 3D IoU with a better one are dropped
@@ -61,19 +100,24 @@ struct SelectiveSearchParams
 /** \brief What one run produced besides the boxes (for pictures, tests and tuning). */
 struct SelectiveSearchResult
 {
-  LabelImage segments;                                  ///< initial segmentation (labels per pixel)
-  std::vector<int> segment_source;                      ///< per segment: 0 plane, 1 split large plane, 2 cluster
-  int num_valid_points = 0;                             ///< finite input points
-  int num_normals = 0;                                  ///< of those, with a finite normal
-  int num_planes = 0;                                   ///< planes found
-  int num_large_planes = 0;                             ///< of those, split by the graph segmentation
-  std::vector<std::vector<GroupingRegion>> hierarchies; ///< one per weighting
-  std::vector<std::pair<int, int>> proposal_region;     ///< per proposal: (hierarchy, region)
-  std::vector<char> proposal_floor;                     ///< per proposal: 1 = the floor-extended box
-  float room_yaw = 0.f;                                 ///< used
-  float floor_height = 0.f;                             ///< used
-  double seconds_segmentation = 0.0;                    ///< wall time of the initial segmentation
-  double seconds_grouping = 0.0;                        ///< wall time of grouping, boxes and duplicates
+  LabelImage segments;             ///< initial segmentation of the first strategy (labels per pixel)
+  std::vector<int> segment_source; ///< per segment of \a segments: 0 plane, 1 split plane, 2 cluster, 3 split cluster
+  std::vector<LabelImage> strategy_segments;             ///< per strategy: its initial segmentation
+  std::vector<std::vector<int>> strategy_segment_source; ///< per strategy: per segment, as \a segment_source
+  int num_valid_points = 0;                              ///< finite input points
+  int num_normals = 0;                                   ///< of those, with a finite normal
+  int num_planes = 0;                                    ///< planes found
+  int num_large_planes = 0;                              ///< of those, split by the first strategy
+  std::vector<std::vector<GroupingRegion>> hierarchies;  ///< per strategy, one per weighting (see hierarchy_*)
+  std::vector<int> hierarchy_strategy;                   ///< per hierarchy: its strategy (index into strategy_segments)
+  std::vector<int> hierarchy_weighting;                  ///< per hierarchy: its weighting (index into the weightings)
+  int num_boxes_before_duplicates = 0; ///< boxes of all hierarchies (tight + floor) before duplicate removal
+  std::vector<std::pair<int, int>> proposal_region; ///< per proposal: (hierarchy, region)
+  std::vector<char> proposal_floor;                 ///< per proposal: 1 = the floor-extended box
+  float room_yaw = 0.f;                             ///< used
+  float floor_height = 0.f;                         ///< used
+  double seconds_segmentation = 0.0;                ///< wall time of the initial segmentation
+  double seconds_grouping = 0.0;                    ///< wall time of grouping, boxes and duplicates
 };
 
 /** \brief The PCL-free body of \ref SelectiveSearch3D on an organised XYZRGB cloud in the upright frame.
@@ -85,13 +129,16 @@ selectiveSearch3D (const pcl::PointCloud<pcl::PointXYZRGB>& upright, float room_
 /** \brief 3D Selective Search (the Deep Sliding Shapes paper's proposal baseline).
  *
  * Input: an organised cloud in the upright frame (x right, y forward, z up; e.g. DepthImageToPointCloud with
- * PointFrame::UPRIGHT). Initial segmentation: planes by pcl::OrganizedMultiPlaneSegmentation on
- * integral-image normals; planes covering more than 10% of the image are split by a graph-based colour +
- * depth segmentation (Felzenszwalb's, standing in for the paper's RGB-D UCM); the non-planar rest by
- * organised Euclidean clustering. Hierarchical grouping of adjacent segments under each of the five
- * weightings of the four similarities (colour, size in pixels, size in 3D, fill) gives regions; each region
- * gives a tight box and a box extended to the floor, oriented with the room. Ranked as in Selective Search,
- * near duplicates (3D IoU > 0.9) removed, at most 2000 kept. Room yaw and floor height come from \ref
+ * PointFrame::UPRIGHT). Initial segmentations: planes by pcl::OrganizedMultiPlaneSegmentation on
+ * integral-image normals; the non-planar rest by organised Euclidean clustering; then, per \ref
+ * SegmentationStrategy (colour space, k, share of the image above which a plane is split), planes are split by a
+ * graph-based colour + depth segmentation (Felzenszwalb's, standing in for the paper's RGB-D UCM). Hierarchical
+ * grouping of adjacent segments of each strategy's segmentation under each of the five weightings of the four
+ * similarities (colour in the strategy's colour space, size in pixels, size in 3D, fill) gives regions; each
+ * region gives a tight box and a box extended to the floor, oriented with the room. All hierarchies' boxes are
+ * ranked together as in Selective Search, near duplicates (3D IoU > 0.9) removed, at most 2000 kept. A
+ * hierarchy that would repeat an earlier one exactly (same segmentation, same weighting, and the same colour
+ * space or no colour weight) is not computed again. Room yaw and floor height come from \ref
  * setRoomYaw / \ref setFloorHeight or \ref setRoomLayout; otherwise compute() estimates them with \ref
  * RoomOrientation.
  *
