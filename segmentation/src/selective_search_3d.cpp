@@ -189,9 +189,8 @@ defaultSegmentationStrategies ()
       {CS::RGB, 300.f, 0.1f, 1.f},       // the single strategy of before: planes over 10% of the image split
       {CS::RGB, 300.f, 0.02f, 0.02f},    // planes and clusters over 2% split (doors in walls, pictures, boards)
       {CS::RGB, 300.f, 0.005f, 0.005f},  // ... over 0.5%
-      {CS::RGB, 300.f, 0.001f, 0.001f},  // ... over 0.1%
-      {CS::RGB, 1000.f, 0.005f, 0.005f}, // larger graph segments
-      {CS::HSV, 300.f, 0.005f, 0.005f},  // another colour space
+      {CS::RGB, 300.f, 0.001f, 0.001f},  // ... over 0.1% (one graph segmentation serves these four)
+      {CS::RGB, 1000.f, 0.005f, 0.005f}, // larger graph segments (a second graph segmentation)
   };
 }
 
