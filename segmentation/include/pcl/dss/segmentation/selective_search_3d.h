@@ -38,10 +38,10 @@ SegmentationColorSpace
 colorSpaceFromName (const std::string& name);
 
 /** \brief One initial segmentation of 3D Selective Search (a diversification strategy in the sense of Uijlings et
- * al. 2013): which planes are split by the graph-based colour + depth segmentation, in which colour space and with
- * which Felzenszwalb k. Every strategy gives its own segmentation (planes, clusters and normals are shared) and one
- * hierarchy per weighting of \ref SelectiveSearchParams::weightings; all hierarchies' boxes are pooled, ranked
- * and deduplicated together. */
+ * al. 2013): which planes and which Euclidean clusters are split by the graph-based colour + depth segmentation, in
+ * which colour space and with which Felzenszwalb k. Every strategy gives its own segmentation (planes, clusters and
+ * normals are shared) and one hierarchy per weighting of \ref SelectiveSearchParams::weightings; all hierarchies' boxes
+ * are pooled, ranked and deduplicated together. */
 struct SegmentationStrategy
 {
   SegmentationColorSpace color_space = SegmentationColorSpace::RGB; ///< of the graph segmentation and histograms
@@ -131,10 +131,10 @@ selectiveSearch3D (const pcl::PointCloud<pcl::PointXYZRGB>& upright, float room_
  * Input: an organised cloud in the upright frame (x right, y forward, z up; e.g. DepthImageToPointCloud with
  * PointFrame::UPRIGHT). Initial segmentations: planes by pcl::OrganizedMultiPlaneSegmentation on
  * integral-image normals; the non-planar rest by organised Euclidean clustering; then, per \ref
- * SegmentationStrategy (colour space, k, share of the image above which a plane is split), planes are split by a
- * graph-based colour + depth segmentation (Felzenszwalb's, standing in for the paper's RGB-D UCM). Hierarchical
- * grouping of adjacent segments of each strategy's segmentation under each of the five weightings of the four
- * similarities (colour in the strategy's colour space, size in pixels, size in 3D, fill) gives regions; each
+ * SegmentationStrategy (colour space, k, shares of the image above which a plane or a cluster is split), planes and
+ * clusters are split by a graph-based colour + depth segmentation (Felzenszwalb's, standing in for the paper's RGB-D
+ * UCM). Hierarchical grouping of adjacent segments of each strategy's segmentation under each of the five weightings of
+ * the four similarities (colour in the strategy's colour space, size in pixels, size in 3D, fill) gives regions; each
  * region gives a tight box and a box extended to the floor, oriented with the room. All hierarchies' boxes are
  * ranked together as in Selective Search, near duplicates (3D IoU > 0.9) removed, at most 2000 kept. A
  * hierarchy that would repeat an earlier one exactly (same segmentation, same weighting, and the same colour
