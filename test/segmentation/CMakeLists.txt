@@ -8,6 +8,10 @@ if(TARGET pcl_dss_io)
   list(APPEND _deps pcl_dss_io)
   list(APPEND _defs DSS_HAVE_IO=1)
 endif()
+if(TARGET pcl_dss_synthetic)
+  list(APPEND _deps pcl_dss_synthetic)
+  list(APPEND _defs DSS_HAVE_SYNTHETIC=1)
+endif()
 dss_add_gtest(test_segmentation
   SOURCES test_hierarchical_grouping.cpp test_selective_search_3d.cpp
   DEPS ${_deps})

@@ -11,6 +11,10 @@
 #include <pcl/dss/io/depth_image_to_point_cloud.h>
 #include <pcl/dss/io/sunrgbd.h>
 #endif
+#if defined(DSS_HAVE_IO) && defined(DSS_HAVE_SYNTHETIC)
+#include <pcl/dss/common/classes.h>
+#include <pcl/dss/synthetic/scene_generator.h>
+#endif
 
 #include "dss_test_utils.h"
 
@@ -512,3 +516,36 @@ TEST (SelectiveSearch3D, InvalidStrategiesAreRejected)
   EXPECT_EQ (colorSpaceFromName ("Lab"), SegmentationColorSpace::LAB);
   EXPECT_THROW (colorSpaceFromName ("ycrcb"), InvalidInput);
 }
+
+#if defined(DSS_HAVE_IO) && defined(DSS_HAVE_SYNTHETIC)
+TEST (SelectiveSearch3D, DoorOfAHeldOutSyntheticSceneIsRecalled)
+{
+  // held-out scene 7 of seed 11 (a Kinect v1 bathroom, one of dss_3dss --synthetic 60 --seed 11): its far wall
+  // fails as a plane, so the dark door and the wall beside it are one Euclidean cluster; room yaw and floor
+  // estimated as dss_3dss does
+  SyntheticSceneGenerator::Params gp;
+  gp.seed = 11;
+  const SyntheticSceneGenerator gen (gp);
+  ASSERT_TRUE (gen.isTestScene (7));
+  const RGBDFrame f = gen.generate (7);
+  const OrientedBox3D* door = nullptr;
+  for (const OrientedBox3D& b : f.boxes)
+    if (b.label == classLabel ("door"))
+      door = &b;
+  ASSERT_NE (door, nullptr);
+  auto best = [&] (const std::vector<SegmentationStrategy>& strategies) {
+    SelectiveSearchParams p;
+    p.strategies = strategies;
+    SelectiveSearch3D<pcl::PointXYZRGB> ss;
+    ss.setParams (p);
+    ss.setInputCloud (frameToCloud (f, PointFrame::UPRIGHT));
+    OrientedBox3DVector props;
+    ss.compute (props);
+    return bestIoU (*door, props);
+  };
+  const float now = best (defaultSegmentationStrategies ());
+  const float before = best (singleStrategy ());
+  EXPECT_GE (now, 0.25f);
+  EXPECT_LT (before, 0.25f);
+}
+#endif
