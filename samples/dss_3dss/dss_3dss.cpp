@@ -5,6 +5,7 @@
  * dss_3dss --input <SUN RGB-D frame folder | dataset folder> --output <folder> [--evaluate]
  * dss_3dss --synthetic N --seed S --output <folder> --evaluate        (held-out synthetic scenes, in memory)
  *          [--proposals NAME=FOLDER ...] [--no-compute] [--max-proposals 2000] [--top 30] [--pictures 10]
+ *          [--segments-strategy 0]
  * Writes <output>/<frame>.json (detections schema, kind "proposals"), <output>/<frame>_top.png (top proposals
  * and the ground truth on the colour image); with --evaluate: the table of the paper's proposal evaluation
  * (one row per method) to stdout and <output>/evaluation.txt, <output>/evaluation.json and the recall curve
@@ -277,6 +278,7 @@ main (int argc, char** argv)
   int max_proposals = 2000;
   int top = 30;
   int pictures = 10;
+  int segments_strategy = 0;
   bool evaluate = false, no_compute = false;
   std::string method_name = "3D-SS";
   std::vector<std::string> extra;
@@ -303,6 +305,9 @@ main (int argc, char** argv)
       ->check (CLI::PositiveNumber);
   app.add_option ("--top", top, "proposals drawn in the pictures")->check (CLI::NonNegativeNumber);
   app.add_option ("--pictures", pictures, "pictures for the first N frames (0: none, -1: all)");
+  app.add_option ("--segments-strategy", segments_strategy,
+                  "which strategy's initial segmentation <frame>_segments.png shows (index into the strategies)")
+      ->check (CLI::NonNegativeNumber);
   app.add_option ("--room-yaw", yaw, "room yaw in radians (default: estimated per frame)");
   app.add_flag ("--evaluate", evaluate, "evaluate the proposals against the frames' ground truth");
   app.add_option ("--name", method_name, "name of this run's row in the table");
@@ -326,6 +331,9 @@ main (int argc, char** argv)
     else
       max_proposals = base_params.max_proposals;
     base_params.seed = seed;
+    if (segments_strategy >= static_cast<int> (base_params.strategies.size ()))
+      throw InvalidInput ("--segments-strategy " + std::to_string (segments_strategy) + ": there are only "
+                          + std::to_string (base_params.strategies.size ()) + " strategies");
     fs::create_directories (output);
 
     // ---- frames
@@ -407,8 +415,9 @@ main (int argc, char** argv)
               ro.draw_labels = false;
               writeOverlayPNG ((fs::path (output) / (frame.name + "_top.png")).string (), frame, shown, &frame.boxes,
                                ro);
-              writePNG ((fs::path (output) / (frame.name + "_segments.png")).string (),
-                        segmentsPicture (ss.getResult ().segments));
+              writePNG (
+                  (fs::path (output) / (frame.name + "_segments.png")).string (),
+                  segmentsPicture (ss.getResult ().strategy_segments[static_cast<std::size_t> (segments_strategy)]));
             }
             const SelectiveSearchResult& r = ss.getResult ();
             detail = " (" + std::to_string (r.num_valid_points) + " points, " + std::to_string (r.num_normals)
