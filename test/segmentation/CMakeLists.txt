@@ -43,12 +43,13 @@ if(TARGET dss_3dss)
     set_tests_properties(dss_3dss.model_bad_fraction PROPERTIES PASS_REGULAR_EXPRESSION
                          "strategies\\[0\\]\\.split_fraction must be finite and > 0")
   endif()
+  # the --model file is read before any frame: these two need neither data nor the synthetic generator
   add_test(NAME dss_3dss.model_bad_colour_space
-           COMMAND dss_3dss --synthetic 1 --output ${_out} --model ${_models}/bad_colour_space.json)
+           COMMAND dss_3dss --input ${_models} --output ${_out} --model ${_models}/bad_colour_space.json)
   set_tests_properties(dss_3dss.model_bad_colour_space PROPERTIES PASS_REGULAR_EXPRESSION
                        "unknown colour space \"ycrcb\" \\(expected rgb, hsv or lab\\)")
   add_test(NAME dss_3dss.model_old_graph_k
-           COMMAND dss_3dss --synthetic 1 --output ${_out} --model ${_models}/old_graph_k.json)
+           COMMAND dss_3dss --input ${_models} --output ${_out} --model ${_models}/old_graph_k.json)
   set_tests_properties(dss_3dss.model_old_graph_k PROPERTIES PASS_REGULAR_EXPRESSION
                        "\"graph_k\" is now per initial segmentation")
 endif()
