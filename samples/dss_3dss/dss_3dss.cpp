@@ -218,6 +218,11 @@ loadParams (const std::string& path)
     }
     throw IOError (path, "unknown parameter \"" + k + "\"");
   }
+  try {
+    validateSelectiveSearchParams (p, "dss_3dss --model");
+  } catch (const InvalidInput& e) {
+    throw IOError (path, e.what ());
+  }
   return p;
 }
 

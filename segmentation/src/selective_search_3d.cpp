@@ -30,8 +30,10 @@ namespace {
 
 constexpr float kDeg = 3.14159265358979323846f / 180.f;
 
+} // namespace
+
 void
-checkParams (const SelectiveSearchParams& p, const char* where)
+validateSelectiveSearchParams (const SelectiveSearchParams& p, const char* where)
 {
   auto bad = [where] (const std::string& what) { DSS_THROW (InvalidInput, where, "parameter " + what); };
   if (!(p.normal_smoothing > 0.f))
@@ -69,6 +71,8 @@ checkParams (const SelectiveSearchParams& p, const char* where)
   if (!(p.min_box_size >= 0.f))
     bad ("min_box_size must be >= 0");
 }
+
+namespace {
 
 /** Connected components (4-neighbourhood) of pixels with equal non-negative keys; components under min_pixels
  * get -1. Returns the number of components kept; labels are 0..n-1 in scan order of their first pixel. */
@@ -199,7 +203,7 @@ selectiveSearch3D (const pcl::PointCloud<pcl::PointXYZRGB>& upright, float room_
                    const SelectiveSearchParams& params, SelectiveSearchResult* result)
 {
   static const char* where = "pcl::dss::selectiveSearch3D";
-  checkParams (params, where);
+  validateSelectiveSearchParams (params, where);
   if (!std::isfinite (room_yaw) || !std::isfinite (floor_height))
     DSS_THROW (InvalidInput, where, "room yaw and floor height must be finite");
   const int w = static_cast<int> (upright.width), h = static_cast<int> (upright.height);

@@ -37,13 +37,12 @@ if(TARGET dss_3dss)
              COMMAND dss_3dss --input ${_data}/sunrgbd/b3do_img_0063 --output ${_out} --model ${_models}/strategies.json
                      --pictures 0)
     set_tests_properties(dss_3dss.model_strategies PROPERTIES PASS_REGULAR_EXPRESSION "[0-9]+ proposals .* 4 hierarchies")
-    add_test(NAME dss_3dss.model_bad_fraction
-             COMMAND dss_3dss --input ${_data}/sunrgbd/b3do_img_0063 --output ${_out}
-                     --model ${_models}/bad_fraction.json)
-    set_tests_properties(dss_3dss.model_bad_fraction PROPERTIES PASS_REGULAR_EXPRESSION
-                         "strategies\\[0\\]\\.split_fraction must be finite and > 0")
   endif()
-  # the --model file is read before any frame: these two need neither data nor the synthetic generator
+  # the --model file is read and checked before any frame: these need neither data nor the synthetic generator
+  add_test(NAME dss_3dss.model_bad_fraction
+           COMMAND dss_3dss --input ${_models} --output ${_out} --model ${_models}/bad_fraction.json)
+  set_tests_properties(dss_3dss.model_bad_fraction PROPERTIES PASS_REGULAR_EXPRESSION
+                       "bad_fraction\\.json.*strategies\\[0\\]\\.split_fraction must be finite and > 0")
   add_test(NAME dss_3dss.model_bad_colour_space
            COMMAND dss_3dss --input ${_models} --output ${_out} --model ${_models}/bad_colour_space.json)
   set_tests_properties(dss_3dss.model_bad_colour_space PROPERTIES PASS_REGULAR_EXPRESSION

@@ -120,6 +120,13 @@ struct SelectiveSearchResult
   double seconds_grouping = 0.0;                    ///< wall time of grouping, boxes and duplicates
 };
 
+/** \brief Check every field of \a params (ranges, non-empty strategies and weightings, known colour spaces);
+ * \a where names the caller in the message. Called by selectiveSearch3D; tools call it when they read a parameter
+ * file so that a bad value is reported with the file, before any frame is processed.
+ * \throws InvalidInput naming the first bad field. */
+void
+validateSelectiveSearchParams (const SelectiveSearchParams& params, const char* where);
+
 /** \brief The PCL-free body of \ref SelectiveSearch3D on an organised XYZRGB cloud in the upright frame.
  * \throws InvalidInput (not organised, too few valid points, bad parameters). */
 std::vector<OrientedBox3D>
