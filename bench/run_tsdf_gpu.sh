@@ -4,6 +4,9 @@
 #   here, once:   bash bench/pack_tsdf_benchdeps.sh        (google-benchmark + CLI11, which the device kit lacks)
 #   device call:  carry [".device", "build-tsdf-benchdeps"], command: bash bench/run_tsdf_gpu.sh [--sanitize] [--ncu] [--quick]
 # --quick (for a short device budget): bench/tsdf_gpu only, on every core, and the benchmarks once each, not 3 times.
+# --prebuilt DIR: no kit, no build; run the binaries of a bench/tsdf_gpu build made on the development machine
+#   (here: CMAKE_PREFIX_PATH=$PWD/build-tsdf-benchdeps cmake -S bench/tsdf_gpu -B build-gpu-prebuilt -G Ninja
+#   -DCMAKE_CUDA_ARCHITECTURES=90 && cmake --build build-gpu-prebuilt; carry it and build-tsdf-benchdeps). Implies --quick.
 # Two builds run side by side: the official tree (-DDSS_WITH_PCL=OFF -DDSS_WITH_OPENCV=OFF -DDSS_WITH_ONEDNN=OFF,
 # targets test_features_cuda/test_features_core: proves the CUDA half builds there) and bench/tsdf_gpu (features +
 # its tests + a dss_bench of the features benchmarks only, so that no other module's CUDA code is compiled).
@@ -13,12 +16,20 @@ mkdir -p "$OUT"
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$ROOT"
 t0=$(date +%s)
-source .device/setup.sh
+PRE=
+prev=
+for a in "$@"; do [ "$prev" = "--prebuilt" ] && PRE=$a; prev=$a; done
+if [ -z "$PRE" ]; then
+  source .device/setup.sh
+else
+  export PATH="$PATH:/usr/local/cuda/bin"
+fi
 DEPS=$ROOT/build-tsdf-benchdeps
-export CMAKE_PREFIX_PATH="$DEPS:$CMAKE_PREFIX_PATH"
+export CMAKE_PREFIX_PATH="$DEPS${CMAKE_PREFIX_PATH:+:$CMAKE_PREFIX_PATH}"
 export LD_LIBRARY_PATH="$DEPS/lib/x86_64-linux-gnu:${LD_LIBRARY_PATH:-}"
 QUICK=0
 for a in "$@"; do [ "$a" = "--quick" ] && QUICK=1; done
+[ -n "$PRE" ] && QUICK=1
 J=$(($(nproc) / 2))
 [ $QUICK = 1 ] && J=$(nproc)
 {
@@ -34,7 +45,10 @@ J=$(($(nproc) / 2))
 FLAGS="-G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CUDA_ARCHITECTURES=90"
 A=$ROOT/build-gpu-tsdf     # official tree
 B=$ROOT/build-gpu-tsdf-min # bench/tsdf_gpu
-if [ $QUICK = 1 ]; then
+if [ -n "$PRE" ]; then
+  B=$(cd "$PRE" && pwd)
+  (echo "--prebuilt: nothing built on the device" >"$OUT/build_official.log"; false) &
+elif [ $QUICK = 1 ]; then
   (echo "--quick: official tree not built" >"$OUT/build_official.log"; false) &
 else
 (cmake -S "$ROOT" -B "$A" $FLAGS -DDSS_WITH_CUDA=ON -DDSS_WITH_PCL=OFF -DDSS_WITH_OPENCV=OFF -DDSS_WITH_ONEDNN=OFF \
@@ -42,8 +56,12 @@ else
    cmake --build "$A" -j"$J" --target test_features_cuda test_features_core >>"$OUT/build_official.log" 2>&1) &
 fi
 pa=$!
+if [ -n "$PRE" ]; then
+  ([ -x "$B/test_features_cuda" ] && [ -x "$B/dss_bench" ] && echo "--prebuilt $B" >"$OUT/build_min.log") &
+else
 (cmake -S "$ROOT/bench/tsdf_gpu" -B "$B" $FLAGS >"$OUT/build_min.log" 2>&1 &&
    cmake --build "$B" -j"$J" >>"$OUT/build_min.log" 2>&1) &
+fi
 pb=$!
 wait $pa && oka=1 || oka=0
 wait $pb && okb=1 || okb=0

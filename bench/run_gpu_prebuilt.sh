@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# One short device run from binaries built on the development machine (no kit, no build there):
+#   here:   CMAKE_PREFIX_PATH=$PWD/build-tsdf-benchdeps cmake -S bench/tsdf_gpu -B build-gpu-prebuilt -G Ninja \
+#             -DCMAKE_CUDA_ARCHITECTURES=90 && cmake --build build-gpu-prebuilt
+#           cp build-nets-dev/test/nets/test_nets_cuda build-gpu-prebuilt/   (optional: the nets GPU tests too)
+#   device: carry ["build-gpu-prebuilt", "build-tsdf-benchdeps"], command: bash bench/run_gpu_prebuilt.sh
+# Runs bench/run_tsdf_gpu.sh --prebuilt (TSDF GPU tests, benchmarks, memcheck), then test_nets_cuda, then ncu on
+# one 2000-box run. Same CUDA 13.0 and a newer glibc on the device, so the binaries run there as they are.
+set -u -o pipefail
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$ROOT"
+OUT=${OUT:-/tmp/gpu_prebuilt_out}
+export OUT
+mkdir -p "$OUT"
+P=$ROOT/build-gpu-prebuilt
+# the binaries were configured in /work/main: models and test data are looked up there
+[ -e /work/main ] || { mkdir -p /work && ln -s "$ROOT" /work/main; }
+LP=$ROOT/build-tsdf-benchdeps/lib/x86_64-linux-gnu:/usr/local/cuda/lib64:/usr/local/cuda/lib
+for m in cudnn cublas cuda_runtime; do
+  d=$(python3 -c "import nvidia.$m as x; print(list(x.__path__)[0])" 2>/dev/null) && [ -d "$d/lib" ] && LP=$LP:$d/lib
+done
+export LD_LIBRARY_PATH=$LP${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
+bash bench/run_tsdf_gpu.sh --prebuilt "$P" --sanitize
+rm -f "$OUT/builds.log" "$OUT/bench_cuda.json"
+if [ -x "$P/test_nets_cuda" ]; then
+  timeout 180 "$P/test_nets_cuda" >"$OUT/test_nets_cuda.log" 2>&1
+  echo "test_nets_cuda rc=$?: $(grep -E '^\[  (PASSED|FAILED|SKIPPED)' "$OUT/test_nets_cuda.log" | paste -sd' ')"
+  grep -E '^\[  FAILED  \]' "$OUT/test_nets_cuda.log" | head -20
+fi
+timeout 150 ncu --kernel-name regex:'classifyKernel|SearchKernel' --launch-skip 6 --launch-count 3 \
+  --section SpeedOfLight --section Occupancy --section LaunchStats --section WarpStateStats \
+  --section SchedulerStats "$P/dss_bench" --benchmark_filter='BM_TSDFCudaBoxes/2000/0/50/64/8' >"$OUT/ncu.txt" 2>&1
+echo "ncu rc=$?"
