@@ -23,11 +23,11 @@ export LD_LIBRARY_PATH=$LP${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
 bash bench/run_tsdf_gpu.sh --prebuilt "$P" --sanitize
 rm -f "$OUT/builds.log" "$OUT/bench_cuda.json"
 if [ -x "$P/test_nets_cuda" ]; then
-  timeout 180 "$P/test_nets_cuda" >"$OUT/test_nets_cuda.log" 2>&1
+  timeout 100 "$P/test_nets_cuda" >"$OUT/test_nets_cuda.log" 2>&1
   echo "test_nets_cuda rc=$?: $(grep -E '^\[  (PASSED|FAILED|SKIPPED)' "$OUT/test_nets_cuda.log" | paste -sd' ')"
   grep -E '^\[  FAILED  \]' "$OUT/test_nets_cuda.log" | head -20
 fi
-timeout 150 ncu --kernel-name regex:'classifyKernel|SearchKernel' --launch-skip 6 --launch-count 3 \
+timeout 100 ncu --kernel-name regex:'classifyKernel|SearchKernel' --launch-skip 6 --launch-count 3 \
   --section SpeedOfLight --section Occupancy --section LaunchStats --section WarpStateStats \
   --section SchedulerStats "$P/dss_bench" --benchmark_filter='BM_TSDFCudaBoxes/2000/0/50/64/8' >"$OUT/ncu.txt" 2>&1
 echo "ncu rc=$?"
