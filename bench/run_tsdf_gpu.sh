@@ -16,9 +16,17 @@ mkdir -p "$OUT"
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$ROOT"
 t0=$(date +%s)
-PRE=
-prev=
-for a in "$@"; do [ "$prev" = "--prebuilt" ] && PRE=$a; prev=$a; done
+PRE= QUICK=0 SANITIZE=0 NCU=0
+while [ $# -gt 0 ]; do
+  case $1 in
+  --prebuilt) PRE=${2:?--prebuilt needs a folder}; QUICK=1; shift ;;
+  --quick) QUICK=1 ;;
+  --sanitize) SANITIZE=1 ;;
+  --ncu) NCU=1 ;;
+  *) echo "run_tsdf_gpu.sh: unknown argument $1" >&2; exit 2 ;;
+  esac
+  shift
+done
 if [ -z "$PRE" ]; then
   source .device/setup.sh
 else
@@ -27,9 +35,6 @@ fi
 DEPS=$ROOT/build-tsdf-benchdeps
 export CMAKE_PREFIX_PATH="$DEPS${CMAKE_PREFIX_PATH:+:$CMAKE_PREFIX_PATH}"
 export LD_LIBRARY_PATH="$DEPS/lib/x86_64-linux-gnu:${LD_LIBRARY_PATH:-}"
-QUICK=0
-for a in "$@"; do [ "$a" = "--quick" ] && QUICK=1; done
-[ -n "$PRE" ] && QUICK=1
 J=$(($(nproc) / 2))
 [ $QUICK = 1 ] && J=$(nproc)
 {
@@ -97,14 +102,14 @@ if [ -x "$BEN" ]; then
   echo "bench rc=$?"
   OMP_NUM_THREADS=$(nproc) "$BEN" --benchmark_filter='TSDFCpu' >"$OUT/bench_cpu_device.txt" 2>&1
 fi
-if [[ " $* " == *" --sanitize "* ]]; then
+if [ $SANITIZE = 1 ]; then
   timeout 75 compute-sanitizer --tool memcheck "$T" \
     --gtest_filter='*SceneAndBoxes*directional_float*:*InvalidInput*:*TwoThousand*' \
     >"$OUT/memcheck.log" 2>&1
   echo "memcheck rc=$?: $(grep -E 'ERROR SUMMARY' "$OUT/memcheck.log" | tail -1)" | tee -a "$OUT/env.txt"
   { echo "=== compute-sanitizer memcheck"; cat "$OUT/memcheck.log"; } >>"$OUT/test_cuda.log" && rm -f "$OUT/memcheck.log"
 fi
-if [[ " $* " == *" --ncu "* ]]; then
+if [ $NCU = 1 ]; then
   timeout 150 ncu --kernel-name regex:tsdfKernel --launch-skip 2 --launch-count 1 --section SpeedOfLight \
     --section MemoryWorkloadAnalysis --section Occupancy --section LaunchStats --section WarpStateStats \
     --section SchedulerStats --section ComputeWorkloadAnalysis "$BEN" --benchmark_filter='BM_TSDFCudaBoxes/2000/0/50/1' \
