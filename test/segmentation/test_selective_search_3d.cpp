@@ -532,13 +532,12 @@ TEST (SelectiveSearch3D, DoorOfAHeldOutSyntheticSceneIsRecalled)
   for (const OrientedBox3D& b : f.boxes)
     if (b.label == classLabel ("door"))
       door = &b;
-  // The generator's draws are not yet compiler-independent (several of its expressions take two random numbers in
-  // an unspecified order, e.g. constructor arguments), so the scene of this seed is the GCC build's; under another
-  // compiler (the clang sanitizer build) it is another room. Guarded by the scene itself, not by the compiler.
-  if (door == nullptr || f.name != "synth_kv1_0000007" ||
-      (door->centroid - Eigen::Vector3f (-1.2052f, 2.7075f, -0.6246f)).norm () > 0.01f)
-    GTEST_SKIP () << "held-out scene 7 of seed 11 is not the GCC build's Kinect v1 room with a door here (the "
-                     "synthetic generator's random draws depend on the compiler's evaluation order)";
+  // the scene this test was written for (the generator is compiler-independent: test_synthetic's
+  // SameScenesUnderEveryCompiler); if the generator changes, pick a held-out scene with such a door again
+  ASSERT_NE (door, nullptr) << f.name << " has no door: the synthetic generator changed";
+  ASSERT_EQ (f.name, "synth_kv1_0000007");
+  ASSERT_LT ((door->centroid - Eigen::Vector3f (-1.2052f, 2.7075f, -0.6246f)).norm (), 0.01f)
+      << "the door of " << f.name << " moved: the synthetic generator changed";
   auto best = [&] (const std::vector<SegmentationStrategy>& strategies) {
     SelectiveSearchParams p;
     p.strategies = strategies;

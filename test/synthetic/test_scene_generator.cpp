@@ -89,6 +89,58 @@ TEST (SyntheticSceneGenerator, SameSeedSameFrameBitForBit)
   }
 }
 
+namespace {
+
+/** FNV-1a over the bytes of a frame's depth, colour, Rtilt and boxes (bit patterns of the floats) */
+std::uint64_t
+frameHash (const RGBDFrame& f)
+{
+  std::uint64_t h = 1469598103934665603ull;
+  auto bytes = [&] (const void* p, std::size_t n) {
+    const auto* c = static_cast<const unsigned char*> (p);
+    for (std::size_t i = 0; i < n; ++i)
+      h = (h ^ c[i]) * 1099511628211ull;
+  };
+  bytes (f.depth.data (), f.depth.size () * sizeof (float));
+  bytes (f.rgb.data (), f.rgb.size ());
+  bytes (f.camera.Rtilt.data (), sizeof (float) * 9);
+  for (const OrientedBox3D& b : f.boxes) {
+    bytes (b.centroid.data (), sizeof (float) * 3);
+    bytes (b.basis.data (), sizeof (float) * 9);
+    bytes (b.half_size.data (), sizeof (float) * 3);
+    bytes (&b.label, sizeof (b.label));
+  }
+  bytes (f.scene_type.data (), f.scene_type.size ());
+  return h;
+}
+
+} // namespace
+
+TEST (SyntheticSceneGenerator, SameScenesUnderEveryCompiler)
+{
+  // Scene k of a seed is meant to be one room everywhere, so that numbers measured on synthetic scenes (docs/,
+  // bench/) can be reproduced with any compiler. C++ leaves the order of a call's arguments unspecified; the
+  // generator draws one random number per statement so it does not depend on it. These hashes come from the GCC 12
+  // build; the clang build of CI (ASan + UBSan) checks them too. A deliberate change of the generator changes them:
+  // then the documented synthetic numbers have to be measured again.
+  const SyntheticSceneGenerator gen (smallParams (11));
+  const std::pair<std::uint64_t, std::uint64_t> expected[] = {
+      {0u, 3173855020363255924ull},  // kitchen, RealSense
+      {1u, 15810390809862846015ull}, // bathroom, Kinect v2
+      {2u, 10796631035586092248ull}, // bedroom, Kinect v1
+      {4u, 10722076931197004161ull}, // dining room
+      {7u, 3735443144656932134ull},  // bathroom with a door (test_selective_search_3d's door test)
+      {11u, 12567642480521125943ull}, // living room
+      {13u, 13614919973443018090ull}, // office
+      {15u, 927733934732990100ull},   // conference room, Xtion
+      {41u, 12402857202673037265ull}, // classroom
+  };
+  for (const auto& [k, hash] : expected) {
+    const RGBDFrame f = gen.generate (k);
+    EXPECT_EQ (frameHash (f), hash) << "scene " << k << " (" << f.name << ", " << f.scene_type << ")";
+  }
+}
+
 TEST (SyntheticSceneGenerator, IndependentOfThreadsAndOrder)
 {
   const SyntheticSceneGenerator gen (smallParams (7));

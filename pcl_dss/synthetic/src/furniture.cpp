@@ -84,6 +84,15 @@ FurnitureBuilder::vary (float rel)
 }
 
 Eigen::Vector3f
+FurnitureBuilder::randomHsv (float h0, float h1, float s0, float s1, float v0, float v1)
+{
+  const float v = rng_.uniform (v0, v1);
+  const float s = rng_.uniform (s0, s1);
+  const float h = rng_.uniform (h0, h1);
+  return hsv (h, s, v);
+}
+
+Eigen::Vector3f
 FurnitureBuilder::hsv (float h, float s, float v) const
 {
   h = h - std::floor (h);
@@ -142,7 +151,7 @@ FurnitureBuilder::paintedWood ()
   else if (k == 2)
     m.albedo = Eigen::Vector3f (0.3f, 0.3f, 0.32f);
   else
-    m.albedo = hsv (rng_.uniform (0.f, 1.f), rng_.uniform (0.1f, 0.4f), rng_.uniform (0.5f, 0.85f));
+    m.albedo = randomHsv (0.f, 1.f, 0.1f, 0.4f, 0.5f, 0.85f);
   m.albedo2 = m.albedo * 0.45f;
   m.texture = TextureType::PLAIN;
   m.specular = 0.1f;
@@ -154,9 +163,9 @@ FurnitureBuilder::fabric ()
 {
   SurfaceMaterial m;
   if (rng_.bernoulli (0.45))
-    m.albedo = hsv (rng_.uniform (0.05f, 0.12f), rng_.uniform (0.05f, 0.35f), rng_.uniform (0.35f, 0.85f));
+    m.albedo = randomHsv (0.05f, 0.12f, 0.05f, 0.35f, 0.35f, 0.85f);
   else
-    m.albedo = hsv (rng_.uniform (0.f, 1.f), rng_.uniform (0.2f, 0.7f), rng_.uniform (0.25f, 0.8f));
+    m.albedo = randomHsv (0.f, 1.f, 0.2f, 0.7f, 0.25f, 0.8f);
   m.albedo2 = m.albedo * 0.7f;
   m.texture = TextureType::FABRIC;
   m.texture_scale = 0.05f;
@@ -204,7 +213,7 @@ int
 FurnitureBuilder::plastic ()
 {
   SurfaceMaterial m;
-  m.albedo = rng_.bernoulli (0.5) ? hsv (rng_.uniform (0.f, 1.f), rng_.uniform (0.3f, 0.8f), rng_.uniform (0.4f, 0.9f))
+  m.albedo = rng_.bernoulli (0.5) ? randomHsv (0.f, 1.f, 0.3f, 0.8f, 0.4f, 0.9f)
                                   : Eigen::Vector3f::Constant (rng_.uniform (0.15f, 0.7f));
   m.texture = TextureType::PLAIN;
   m.specular = 0.3f;
@@ -232,7 +241,7 @@ FurnitureBuilder::screen ()
   // glossy screens return next to no depth, matte (anti-glare) ones do, as in SUN RGB-D's frames
   m.ir_absorption = rng_.bernoulli (0.4) ? 0.95f : 0.1f;
   if (rng_.bernoulli (0.3)) { // switched on
-    m.albedo = hsv (rng_.uniform (0.5f, 0.7f), rng_.uniform (0.2f, 0.6f), rng_.uniform (0.5f, 0.9f));
+    m.albedo = randomHsv (0.5f, 0.7f, 0.2f, 0.6f, 0.5f, 0.9f);
     m.albedo2 = Eigen::Vector3f::Constant (0.9f);
     m.texture = TextureType::NOISE;
     m.texture_scale = 0.08f;
@@ -265,7 +274,7 @@ FurnitureBuilder::cardboard ()
     m.texture = TextureType::NOISE;
     m.texture_scale = 0.05f;
   } else {
-    m.albedo = hsv (rng_.uniform (0.f, 1.f), rng_.uniform (0.1f, 0.6f), rng_.uniform (0.4f, 0.95f));
+    m.albedo = randomHsv (0.f, 1.f, 0.1f, 0.6f, 0.4f, 0.95f);
     m.texture = TextureType::PLAIN;
     m.specular = 0.2f;
   }
@@ -299,8 +308,8 @@ int
 FurnitureBuilder::paper ()
 {
   SurfaceMaterial m;
-  m.albedo = hsv (rng_.uniform (0.f, 1.f), rng_.uniform (0.2f, 0.8f), rng_.uniform (0.3f, 0.9f));
-  m.albedo2 = hsv (rng_.uniform (0.f, 1.f), rng_.uniform (0.2f, 0.8f), rng_.uniform (0.3f, 0.9f));
+  m.albedo = randomHsv (0.f, 1.f, 0.2f, 0.8f, 0.3f, 0.9f);
+  m.albedo2 = randomHsv (0.f, 1.f, 0.2f, 0.8f, 0.3f, 0.9f);
   m.texture = TextureType::NOISE;
   m.texture_scale = rng_.uniform (0.05f, 0.2f);
   return add (m);

@@ -191,6 +191,11 @@ private:
 
   Eigen::Vector3f
   hsv (float h, float s, float v) const;
+  /** \brief hsv() of a colour drawn uniformly in [h0, h1) x [s0, s1) x [v0, v1): value first, then saturation, then
+   * hue, one draw per statement (the order GCC gave the former hsv (rng_.uniform (..), ..) calls, so GCC scenes stay
+   * as they were, and now every compiler draws the same). */
+  Eigen::Vector3f
+  randomHsv (float h0, float h1, float s0, float s1, float v0, float v1);
 
   /** \brief A copy of material \a base with \a texture (panels, doors) drawn in \a dark x its albedo every
    * \a scale metres; returns the new material's index. */

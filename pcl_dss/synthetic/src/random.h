@@ -8,6 +8,11 @@
 // std::normal_distribution are implementation-defined, so a scene drawn through them could differ between
 // standard libraries; this one is bit-exact everywhere (xoshiro256** seeded by splitmix64, 24/53-bit
 // mantissas).
+//
+// Callers: never take two draws among the arguments of one call or the operands of one expression
+// (f (rng.uniform (), rng.uniform ()), make () + rng.uniform ()): C++ leaves their order to the compiler, and the
+// scenes would differ between GCC and clang. Draw into named locals first (test_synthetic's
+// SameScenesUnderEveryCompiler checks it).
 
 #include <cmath>
 #include <cstdint>

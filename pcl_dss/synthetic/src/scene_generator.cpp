@@ -226,9 +226,13 @@ public:
     for (int t = 0; t < tries; ++t) {
       const float x = rng_.uniform (lo.x (), hi.x ()), y = rng_.uniform (lo.y (), hi.y ());
       float a = yaw;
-      if (!std::isfinite (a))
-        a = rng_.bernoulli (0.5) ? rng_.uniformInt (0, 3) * 0.5f * kPi + rng_.uniform (-0.15f, 0.15f)
-                                 : rng_.uniform (-kPi, kPi);
+      if (!std::isfinite (a)) {
+        if (rng_.bernoulli (0.5)) { // along the walls, a little off
+          const int quarter = rng_.uniformInt (0, 3);
+          a = quarter * 0.5f * kPi + rng_.uniform (-0.15f, 0.15f);
+        } else
+          a = rng_.uniform (-kPi, kPi);
+      }
       it.ent.yaw = a;
       it.ent.position = Eigen::Vector3f (x, y, -it.lo.z ());
       if (fits (it))
@@ -381,8 +385,16 @@ furnish (const std::string& type, Layout& L, FurnitureBuilder& fb, Rng& rng)
   auto p = [&] (double prob) { return rng.bernoulli (prob); };
   auto randWall = [&] () { return rng.uniformInt (0, 3); };
   auto nan = std::numeric_limits<float>::quiet_NaN ();
+  // As in generate(): at most one random draw among a call's arguments (make() draws too), the others drawn first
+  // into locals, last argument first, the order GCC evaluated them in.
   auto anyWall = [&] (int label, float hint = 0.f, float jitter = 0.06f) {
-    return L.onWall (fb.make (label, hint), randWall (), -1.f, 0.02f, 0.f, jitter);
+    const int wall = randWall ();
+    return L.onWall (fb.make (label, hint), wall, -1.f, 0.02f, 0.f, jitter);
+  };
+  auto tvOnAnyWall = [&] (float z_lo, float z_hi) {
+    const float z = rng.uniform (z_lo, z_hi);
+    const int wall = randWall ();
+    L.onWall (fb.make (TV, 1.f), wall, -1.f, 0.02f, z);
   };
   auto free = [&] (int label, float hint = 0.f) { return L.freeStanding (fb.make (label, hint), nan); };
   auto deskWithChair = [&] (int desk, bool monitors) {
@@ -390,14 +402,19 @@ furnish (const std::string& type, Layout& L, FurnitureBuilder& fb, Rng& rng)
       return;
     const float dw = L.items[desk].hi.x () - L.items[desk].lo.x ();
     const float dd = 0.5f * (L.items[desk].hi.y () - L.items[desk].lo.y ());
-    L.chairAt (fb.make (CHAIR), desk, rng.uniform (-0.2f, 0.2f) * dw, Eigen::Vector2f (0.f, 1.f), dd);
+    const float lateral = rng.uniform (-0.2f, 0.2f) * dw;
+    L.chairAt (fb.make (CHAIR), desk, lateral, Eigen::Vector2f (0.f, 1.f), dd);
     if (monitors && p (0.8)) {
       const int n = p (0.25) ? 2 : 1;
-      for (int k = 0; k < n; ++k)
-        L.onTop (fb.make (MONITOR), desk, n == 1 ? rng.uniform (0.3f, 0.7f) : (k == 0 ? 0.2f : 0.8f), 0.05f, 0.25f);
+      for (int k = 0; k < n; ++k) {
+        const float fx = n == 1 ? rng.uniform (0.3f, 0.7f) : (k == 0 ? 0.2f : 0.8f);
+        L.onTop (fb.make (MONITOR), desk, fx, 0.05f, 0.25f);
+      }
     }
-    if (p (0.2))
-      L.onTop (fb.make (LAMP), desk, p (0.5) ? 0.f : 1.f, 0.1f, 0.3f);
+    if (p (0.2)) {
+      const float fx = p (0.5) ? 0.f : 1.f;
+      L.onTop (fb.make (LAMP), desk, fx, 0.1f, 0.3f);
+    }
     if (p (0.2))
       L.onTop (fb.make (BOX), desk, -1.f, -1.f, 0.5f);
   };
@@ -437,11 +454,13 @@ furnish (const std::string& type, Layout& L, FurnitureBuilder& fb, Rng& rng)
 
   if (type == "bedroom") {
     const int bw = randWall ();
-    const int bed = L.onWall (fb.make (BED), bw, L.wallLength (bw) * rng.uniform (0.35f, 0.65f), 0.02f, 0.f, 0.f, 8);
+    const float bed_along = L.wallLength (bw) * rng.uniform (0.35f, 0.65f);
+    const int bed = L.onWall (fb.make (BED), bw, bed_along, 0.02f, 0.f, 0.f, 8);
     if (bed >= 0) {
       for (int side = -1; side <= 1; side += 2)
         if (p (side < 0 ? 0.8 : 0.5)) {
-          const int ns = L.beside (fb.make (NIGHT_STAND), bed, side, rng.uniform (0.02f, 0.12f));
+          const float gap = rng.uniform (0.02f, 0.12f);
+          const int ns = L.beside (fb.make (NIGHT_STAND), bed, side, gap);
           if (ns >= 0 && p (0.65))
             L.onTop (fb.make (LAMP), ns, -1.f, 0.2f, 0.3f);
           if (ns >= 0 && p (0.15))
@@ -477,17 +496,19 @@ furnish (const std::string& type, Layout& L, FurnitureBuilder& fb, Rng& rng)
     if (p (0.12))
       anyWall (SOFA);
     if (p (0.1))
-      L.onWall (fb.make (TV, 1.f), randWall (), -1.f, 0.02f, rng.uniform (1.0f, 1.4f));
+      tvOnAnyWall (1.0f, 1.4f);
     if (p (0.15))
       free (LAMP, 1.f);
   } else if (type == "living_room") {
     const int sw = randWall ();
-    const int sofa = L.onWall (fb.make (SOFA), sw, L.wallLength (sw) * rng.uniform (0.3f, 0.7f), 0.03f, 0.f, 0.04f);
+    const float sofa_along = L.wallLength (sw) * rng.uniform (0.3f, 0.7f);
+    const int sofa = L.onWall (fb.make (SOFA), sw, sofa_along, 0.03f, 0.f, 0.04f);
     if (sofa >= 0) {
       const int np = rng.uniformInt (0, 3);
-      for (int k = 0; k < np; ++k)
-        L.onTop (fb.make (PILLOW, 1.f), sofa, np == 1 ? rng.uniform (0.f, 1.f) : static_cast<float> (k) / (np - 1),
-                 0.1f, 0.2f);
+      for (int k = 0; k < np; ++k) {
+        const float fx = np == 1 ? rng.uniform (0.f, 1.f) : static_cast<float> (k) / (np - 1);
+        L.onTop (fb.make (PILLOW, 1.f), sofa, fx, 0.1f, 0.2f);
+      }
       // coffee table in front of the sofa
       const Item& s = L.items[sofa];
       const Eigen::Vector2f front (-std::sin (s.ent.yaw), std::cos (s.ent.yaw));
@@ -505,16 +526,21 @@ furnish (const std::string& type, Layout& L, FurnitureBuilder& fb, Rng& rng)
             L.chairAt (fb.make (CHAIR), table, 0.f, Eigen::Vector2f (static_cast<float> (side), 0.f), hx + 0.25f);
           }
       }
-      if (p (0.5))
-        L.beside (fb.make (LAMP, 1.f), sofa, p (0.5) ? 1 : -1, rng.uniform (0.05f, 0.3f));
+      if (p (0.5)) {
+        const float gap = rng.uniform (0.05f, 0.3f);
+        const int side = p (0.5) ? 1 : -1;
+        L.beside (fb.make (LAMP, 1.f), sofa, side, gap);
+      }
       // tv on the opposite wall
       const int ow = (sw + 2) % 4;
       if (p (0.45)) {
         const int stand = L.onWall (fb.make (DRESSER), ow, -1.f, 0.02f, 0.f);
         if (stand >= 0)
           tvOn (stand, 0.3f, 0.05f);
-      } else if (p (0.5))
-        L.onWall (fb.make (TV, 1.f), ow, -1.f, 0.02f, rng.uniform (0.9f, 1.3f));
+      } else if (p (0.5)) {
+        const float z = rng.uniform (0.9f, 1.3f);
+        L.onWall (fb.make (TV, 1.f), ow, -1.f, 0.02f, z);
+      }
     } else
       free (SOFA);
     if (p (0.4))
@@ -581,8 +607,10 @@ furnish (const std::string& type, Layout& L, FurnitureBuilder& fb, Rng& rng)
     const int cw = randWall ();
     const float len = std::min (L.wallLength (cw) - 0.1f, rng.uniform (1.6f, 3.2f));
     const int counter = L.onWall (fb.make (COUNTER, len), cw, -1.f, 0.02f, 0.f, 0.f, 6);
-    if (counter >= 0 && p (0.85))
-      L.onTop (fb.make (SINK), counter, rng.uniform (0.2f, 0.8f), 0.2f, 0.f);
+    if (counter >= 0 && p (0.85)) {
+      const float fx = rng.uniform (0.2f, 0.8f);
+      L.onTop (fb.make (SINK), counter, fx, 0.2f, 0.f);
+    }
     if (counter >= 0 && p (0.35))
       L.onTop (fb.make (BOX), counter, -1.f, -1.f, 0.5f);
     if (p (0.6)) {
@@ -602,7 +630,8 @@ furnish (const std::string& type, Layout& L, FurnitureBuilder& fb, Rng& rng)
     if (p (0.1))
       anyWall (DRESSER);
   } else if (type == "dining_room") {
-    const int t = L.freeStanding (fb.make (TABLE), mid_lo, mid_hi, p (0.7) ? rng.uniformInt (0, 3) * 0.5f * kPi : nan);
+    const float table_yaw = p (0.7) ? rng.uniformInt (0, 3) * 0.5f * kPi : nan;
+    const int t = L.freeStanding (fb.make (TABLE), mid_lo, mid_hi, table_yaw);
     tableWithChairs (t, rng.uniformInt (2, 6));
     if (t >= 0 && p (0.25))
       L.onTop (fb.make (LAMP), t, -1.f, -1.f, 0.3f);
@@ -616,16 +645,17 @@ furnish (const std::string& type, Layout& L, FurnitureBuilder& fb, Rng& rng)
     if (p (0.2))
       anyWall (BOOKSHELF);
     if (p (0.15))
-      L.onWall (fb.make (TV, 1.f), randWall (), -1.f, 0.02f, rng.uniform (1.0f, 1.4f));
+      tvOnAnyWall (1.0f, 1.4f);
     if (p (0.3))
       free (CHAIR);
   } else if (type == "conference_room") {
-    const int t = L.freeStanding (fb.make (TABLE, 2.f), mid_lo, mid_hi, rng.uniformInt (0, 1) * 0.5f * kPi, 20);
+    const float table_yaw = rng.uniformInt (0, 1) * 0.5f * kPi;
+    const int t = L.freeStanding (fb.make (TABLE, 2.f), mid_lo, mid_hi, table_yaw, 20);
     tableWithChairs (t, rng.uniformInt (4, 10));
     if (t >= 0 && p (0.3))
       L.onTop (fb.make (MONITOR), t, -1.f, -1.f, 0.5f);
     if (p (0.5))
-      L.onWall (fb.make (TV, 1.f), randWall (), -1.f, 0.02f, rng.uniform (1.0f, 1.4f));
+      tvOnAnyWall (1.0f, 1.4f);
     if (p (0.5))
       free (GARBAGE_BIN);
     if (p (0.2))
@@ -643,7 +673,8 @@ furnish (const std::string& type, Layout& L, FurnitureBuilder& fb, Rng& rng)
         const float along = (c + 0.5f) * Lw / cols + rng.uniform (-0.1f, 0.1f);
         const float in = 1.8f + r * (depth - 2.4f) / rows + rng.uniform (-0.05f, 0.05f);
         const Eigen::Vector2f xy = L.wallOrigin (front) + along * L.wallAlong (front) + in * L.wallInward (front);
-        const int d = L.atPose (fb.make (DESK, 1.f), xy, yaw + rng.uniform (-0.05f, 0.05f));
+        const float desk_yaw = yaw + rng.uniform (-0.05f, 0.05f);
+        const int d = L.atPose (fb.make (DESK, 1.f), xy, desk_yaw);
         if (d >= 0) {
           const float dd = 0.5f * (L.items[d].hi.y () - L.items[d].lo.y ());
           L.chairAt (fb.make (CHAIR), d, 0.f, Eigen::Vector2f (0.f, 1.f), dd);
@@ -818,22 +849,38 @@ SyntheticSceneGenerator::generate (std::uint64_t scene_index, SyntheticSceneInfo
     lo = P.min_room_side;
     hi = P.max_room_side;
   }
-  const Eigen::Vector3f room (rng.uniform (lo, hi), rng.uniform (lo, hi), rng.uniform (2.4f, 3.1f));
+  // One random draw per statement from here on: C++ leaves the order in which a call's arguments are evaluated to the
+  // compiler, so Eigen::Vector3f (rng.uniform (), rng.uniform (), ..) gave GCC and clang different rooms. The draws
+  // below come in the order GCC evaluated those arguments (last first), so GCC scenes are unchanged.
+  const float room_h = rng.uniform (2.4f, 3.1f);
+  const float room_d = rng.uniform (lo, hi);
+  const float room_w = rng.uniform (lo, hi);
+  const Eigen::Vector3f room (room_w, room_d, room_h);
 
   RayCastScene scene;
   FurnitureBuilder fb (scene, rng);
   // shell materials
   SurfaceMaterial wall;
   const float wv = rng.uniform (0.55f, 0.85f);
-  wall.albedo = rng.bernoulli (0.6) ? Eigen::Vector3f (wv, wv * rng.uniform (0.95f, 1.f), wv * rng.uniform (0.85f, 1.f))
-                                    : Eigen::Vector3f (wv * rng.uniform (0.6f, 1.f), wv * rng.uniform (0.6f, 1.f),
-                                                       wv * rng.uniform (0.6f, 1.f));
+  if (rng.bernoulli (0.6)) { // near-white, a little warm
+    const float b = rng.uniform (0.85f, 1.f);
+    const float g = rng.uniform (0.95f, 1.f);
+    wall.albedo = Eigen::Vector3f (wv, wv * g, wv * b);
+  } else {
+    const float b = rng.uniform (0.6f, 1.f);
+    const float g = rng.uniform (0.6f, 1.f);
+    const float r = rng.uniform (0.6f, 1.f);
+    wall.albedo = wv * Eigen::Vector3f (r, g, b);
+  }
   wall.texture = TextureType::PLAIN;
   const int wall_m = scene.addMaterial (wall);
   int accent_m = wall_m;
   if (rng.bernoulli (0.2)) {
     SurfaceMaterial a = wall;
-    a.albedo = Eigen::Vector3f (rng.uniform (0.2f, 0.7f), rng.uniform (0.2f, 0.7f), rng.uniform (0.2f, 0.7f));
+    const float b = rng.uniform (0.2f, 0.7f);
+    const float g = rng.uniform (0.2f, 0.7f);
+    const float r = rng.uniform (0.2f, 0.7f);
+    a.albedo = Eigen::Vector3f (r, g, b);
     accent_m = scene.addMaterial (a);
   }
   SurfaceMaterial floor;
@@ -852,7 +899,10 @@ SyntheticSceneGenerator::generate (std::uint64_t scene_index, SyntheticSceneInfo
     floor.texture_scale = rng.uniform (0.3f, 0.6f);
     floor.specular = 0.3f;
   } else { // carpet
-    floor.albedo = Eigen::Vector3f (rng.uniform (0.15f, 0.5f), rng.uniform (0.15f, 0.45f), rng.uniform (0.15f, 0.45f));
+    const float b = rng.uniform (0.15f, 0.45f);
+    const float g = rng.uniform (0.15f, 0.45f);
+    const float r = rng.uniform (0.15f, 0.5f);
+    floor.albedo = Eigen::Vector3f (r, g, b);
     floor.albedo2 = floor.albedo * 0.75f;
     floor.texture = TextureType::NOISE;
     floor.texture_scale = 0.02f;
@@ -999,7 +1049,9 @@ SyntheticSceneGenerator::generate (std::uint64_t scene_index, SyntheticSceneInfo
       cp.pos = Eigen::Vector3f (xy.x (), xy.y (), h);
       cp.heading = std::atan2 (in.y (), in.x ()) + rng.uniform (-0.8f, 0.8f);
     } else { // anywhere, looking at some object
-      cp.pos = Eigen::Vector3f (rng.uniform (0.4f, room.x () - 0.4f), rng.uniform (0.4f, room.y () - 0.4f), h);
+      const float y = rng.uniform (0.4f, room.y () - 0.4f);
+      const float x = rng.uniform (0.4f, room.x () - 0.4f);
+      cp.pos = Eigen::Vector3f (x, y, h);
       const Item& o = layout.items[object_items[rng.uniformInt (0, static_cast<int> (object_items.size ()) - 1)]];
       const Eigen::Vector3f oc = o.ent.toRoom (0.5f * (o.lo + o.hi));
       cp.heading = std::atan2 (oc.y () - cp.pos.y (), oc.x () - cp.pos.x ()) + rng.uniform (-0.35f, 0.35f);
@@ -1110,7 +1162,9 @@ SyntheticSceneGenerator::generate (std::uint64_t scene_index, SyntheticSceneInfo
     std::nth_element (lum.begin (), lum.begin () + (lum.size () * 9) / 10, lum.end ());
     const float p90 = std::max (1e-4f, lum[(lum.size () * 9) / 10]);
     const float exposure = rng.uniform (0.6f, 0.85f) / p90;
-    const Eigen::Vector3f wb (rng.uniform (0.94f, 1.06f), 1.f, rng.uniform (0.94f, 1.06f));
+    const float wb_b = rng.uniform (0.94f, 1.06f);
+    const float wb_r = rng.uniform (0.94f, 1.06f);
+    const Eigen::Vector3f wb (wb_r, 1.f, wb_b);
     const float noise = P.color_noise ? rng.uniform (0.008f, 0.025f) : 0.f;
     const float vig = P.color_noise ? rng.uniform (0.1f, 0.3f) : 0.f;
     const float cx = 0.5f * W, cy = 0.5f * H, r2max = cx * cx + cy * cy;
