@@ -10,6 +10,7 @@
  *   (median, 95th percentile, max) against the generator's ground truth.
  */
 #include <pcl/dss/common/error.h>
+#include <pcl/dss/common/strings.h>
 #include <pcl/dss/filters/gravity_alignment.h>
 #include <pcl/dss/filters/room_orientation.h>
 #include <pcl/dss/io/atomic_file.h>
@@ -137,8 +138,7 @@ loadInput (const std::string& path, const IntrinsicsArgs& ia)
     in.rtilt = f.camera.Rtilt;
     return in;
   }
-  std::string ext = p.extension ().string ();
-  std::transform (ext.begin (), ext.end (), ext.begin (), [] (unsigned char c) { return std::tolower (c); });
+  const std::string ext = toLowerAscii (p.extension ().string ());
   in.name = p.stem ().string ();
   if (ext == ".pcd") {
     in.cloud = loadPCD (path);

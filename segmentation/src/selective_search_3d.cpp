@@ -6,6 +6,7 @@
 #include <pcl/dss/segmentation/selective_search_3d.h>
 
 #include <pcl/dss/common/error.h>
+#include <pcl/dss/common/strings.h>
 
 #include <pcl/features/integral_image_normal.h>
 #include <pcl/segmentation/euclidean_cluster_comparator.h>
@@ -17,7 +18,6 @@
 #include <opencv2/ximgproc/segmentation.hpp>
 
 #include <algorithm>
-#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -172,9 +172,7 @@ colorSpaceName (SegmentationColorSpace space)
 SegmentationColorSpace
 colorSpaceFromName (const std::string& name)
 {
-  std::string l;
-  for (const char c : name)
-    l.push_back (static_cast<char> (std::tolower (static_cast<unsigned char> (c))));
+  const std::string l = toLowerAscii (name);
   if (l == "rgb")
     return SegmentationColorSpace::RGB;
   if (l == "hsv")

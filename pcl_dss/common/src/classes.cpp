@@ -3,9 +3,9 @@
  * SPDX-License-Identifier: BSD-3-Clause
  */
 #include <pcl/dss/common/classes.h>
+#include <pcl/dss/common/strings.h>
 
 #include <algorithm>
-#include <cctype>
 #include <unordered_map>
 
 namespace pcl {
@@ -32,8 +32,7 @@ className (int label)
 int
 classLabel (const std::string& raw)
 {
-  std::string n = raw;
-  std::transform (n.begin (), n.end (), n.begin (), [] (unsigned char c) { return static_cast<char> (std::tolower (c)); });
+  std::string n = toLowerAscii (raw);
   std::replace (n.begin (), n.end (), ' ', '_');
   std::replace (n.begin (), n.end (), '-', '_');
   static const std::unordered_map<std::string, int> lut = [] {

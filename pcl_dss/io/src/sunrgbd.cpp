@@ -4,6 +4,7 @@
  */
 #include <pcl/dss/common/classes.h>
 #include <pcl/dss/common/error.h>
+#include <pcl/dss/common/strings.h>
 #include <pcl/dss/io/atomic_file.h>
 #include <pcl/dss/io/image.h>
 #include <pcl/dss/io/sunrgbd.h>
@@ -87,14 +88,6 @@ trim (const std::string& s)
   return s.substr (b, e - b);
 }
 
-std::string
-lower (std::string s)
-{
-  for (char& c : s)
-    c = static_cast<char> (std::tolower (static_cast<unsigned char> (c)));
-  return s;
-}
-
 /** Regular files in \a dir with one of \a exts (lower-case, with dot), sorted by name. */
 std::vector<fs::path>
 filesWithExt (const fs::path& dir, const std::vector<std::string>& exts)
@@ -109,7 +102,7 @@ filesWithExt (const fs::path& dir, const std::vector<std::string>& exts)
     const std::string name = it->path ().filename ().string ();
     if (!name.empty () && name[0] == '.')
       continue;
-    const std::string ext = lower (it->path ().extension ().string ());
+    const std::string ext = toLowerAscii (it->path ().extension ().string ());
     if (std::find (exts.begin (), exts.end (), ext) != exts.end ())
       out.push_back (it->path ());
   }
@@ -265,7 +258,7 @@ parseSUNRGBDAnnotation (const std::string& text, const std::string& source)
         --end;
       name = name.substr (0, end);
     }
-    const std::string lname = lower (trim (name));
+    const std::string lname = toLowerAscii (trim (name));
     if (lname == "wall" || lname == "floor" || lname == "ceiling")
       continue;
     const json& poly = (*pit)[0];
