@@ -125,11 +125,11 @@ TEST (SyntheticSceneGenerator, SameScenesUnderEveryCompiler)
   // then the documented synthetic numbers have to be measured again.
   const SyntheticSceneGenerator gen (smallParams (11));
   const std::pair<std::uint64_t, std::uint64_t> expected[] = {
-      {0u, 3173855020363255924ull},  // kitchen, RealSense
-      {1u, 15810390809862846015ull}, // bathroom, Kinect v2
-      {2u, 10796631035586092248ull}, // bedroom, Kinect v1
-      {4u, 10722076931197004161ull}, // dining room
-      {7u, 3735443144656932134ull},  // bathroom with a door (test_selective_search_3d's door test)
+      {0u, 3173855020363255924ull},   // kitchen, RealSense
+      {1u, 15810390809862846015ull},  // bathroom, Kinect v2
+      {2u, 10796631035586092248ull},  // bedroom, Kinect v1
+      {4u, 10722076931197004161ull},  // dining room
+      {7u, 3735443144656932134ull},   // bathroom with a door (test_selective_search_3d's door test)
       {11u, 12567642480521125943ull}, // living room
       {13u, 13614919973443018090ull}, // office
       {15u, 927733934732990100ull},   // conference room, Xtion
