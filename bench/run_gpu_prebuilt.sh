@@ -3,7 +3,8 @@
 #   here:   CMAKE_PREFIX_PATH=$PWD/build-tsdf-benchdeps cmake -S bench/tsdf_gpu -B build-gpu-prebuilt -G Ninja \
 #             -DCMAKE_CUDA_ARCHITECTURES=90 && cmake --build build-gpu-prebuilt
 #           cp build-nets-dev/test/nets/test_nets_cuda build-gpu-prebuilt/   (optional: the nets GPU tests too)
-#   device: carry ["build-gpu-prebuilt", "build-tsdf-benchdeps"], command: bash bench/run_gpu_prebuilt.sh
+#   device: carry ["build-gpu-prebuilt", "build-tsdf-benchdeps", ".device"], command: bash bench/run_gpu_prebuilt.sh
+#           (.device is optional: with it, binaries that do not load there are rebuilt from source)
 # Runs bench/run_tsdf_gpu.sh --prebuilt (TSDF GPU tests, benchmarks, memcheck), then test_nets_cuda, then ncu on
 # one 2000-box run. Same CUDA 13.0 and a newer glibc on the device, so the binaries run there as they are.
 set -u -o pipefail
@@ -20,7 +21,17 @@ for m in cudnn cublas cuda_runtime; do
   d=$(python3 -c "import nvidia.$m as x; print(list(x.__path__)[0])" 2>/dev/null) && [ -d "$d/lib" ] && LP=$LP:$d/lib
 done
 export LD_LIBRARY_PATH=$LP${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
-bash bench/run_tsdf_gpu.sh --prebuilt "$P" --sanitize
+# binaries that do not load there (a missing library): build from source with the kit instead, when it travelled
+if "$P/test_features_cuda" --gtest_list_tests >/dev/null 2>"$OUT/prebuilt_load.log"; then
+  bash bench/run_tsdf_gpu.sh --prebuilt "$P" --sanitize
+elif [ -f .device/setup.sh ]; then
+  echo "prebuilt binaries do not load ($(head -c 300 "$OUT/prebuilt_load.log")); building with the kit"
+  bash bench/run_tsdf_gpu.sh --quick --sanitize
+  P=$ROOT/build-gpu-tsdf-min
+else
+  echo "prebuilt binaries do not load and no .device kit travelled: $(head -c 300 "$OUT/prebuilt_load.log")"
+  exit 1
+fi
 rm -f "$OUT/builds.log" "$OUT/bench_cuda.json"
 if [ -x "$P/test_nets_cuda" ]; then
   timeout 100 "$P/test_nets_cuda" >"$OUT/test_nets_cuda.log" 2>&1
