@@ -123,6 +123,7 @@ TEST (DepthImageToPointCloud, ColourOfAnotherResolutionIsRegistered)
       // pixel centre (u + 0.5) scaled by 2 lands in colour pixel 2u + 1
       ASSERT_EQ (cloud.at (u, v).r, 2 * u + 1);
       ASSERT_EQ (cloud.at (u, v).g, 2 * v + 1);
+      ASSERT_EQ (cloud.at (u, v).b, (2 * u + 1 + 2 * v + 1) & 0xFF);
       ASSERT_EQ (cloud.at (u, v).a, 255);
     }
   // a smaller colour image: (u + 0.5) * 0.5 -> u / 2
@@ -162,8 +163,12 @@ TEST (DepthImageToPointCloud, RawArraysMaxDepthAndXYZ)
   c2.setDefaultColor (1, 2, 3);
   pcl::PointCloud<pcl::PointXYZRGB> cc;
   c2.compute (cc);
-  EXPECT_EQ (cc[0].r, 1);
-  EXPECT_EQ (cc[0].b, 3);
+  for (const auto& p : cc) {
+    ASSERT_EQ (p.r, 1);
+    ASSERT_EQ (p.g, 2);
+    ASSERT_EQ (p.b, 3);
+    ASSERT_EQ (p.a, 255);
+  }
 }
 
 TEST (DepthImageToPointCloud, FrameToCloudAndPointsAgree)

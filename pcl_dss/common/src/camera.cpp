@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace pcl {
 namespace dss {
@@ -75,32 +76,62 @@ CameraModel::extrinsicsFromRtilt (const Eigen::Matrix3f& Rtilt)
   return flipYZ ().transpose () * Rtilt * b.transpose ();
 }
 
+int
+depthRowToPoints (const float* depth_row, int width, const float* x_factor, float y_factor, const Eigen::Matrix3f* R,
+                  float max_depth, float* x, float* y, float* z)
+{
+  // m = 1 for a valid depth, NaN for a hole: one multiply keeps every valid value's bits (-0 and inf too), and two
+  // single-comparison selects vectorise where (z > 0 && z <= max) does not (GCC 12)
+  const float nan = std::numeric_limits<float>::quiet_NaN ();
+  int valid = 0;
+  if (R == nullptr) {
+    for (int u = 0; u < width; ++u) {
+      const float d = depth_row[u];
+      const float m = (d > 0.f ? 1.f : nan) * (d <= max_depth ? 1.f : nan);
+      x[u] = x_factor[u] * d * m;
+      y[u] = y_factor * d * m;
+      z[u] = d * m;
+      valid += m == 1.f;
+    }
+    return valid;
+  }
+  const float r00 = (*R) (0, 0), r01 = (*R) (0, 1), r02 = (*R) (0, 2), r10 = (*R) (1, 0), r11 = (*R) (1, 1),
+              r12 = (*R) (1, 2), r20 = (*R) (2, 0), r21 = (*R) (2, 1), r22 = (*R) (2, 2);
+  for (int u = 0; u < width; ++u) {
+    const float d = depth_row[u];
+    const float m = (d > 0.f ? 1.f : nan) * (d <= max_depth ? 1.f : nan);
+    const float px = x_factor[u] * d, py = y_factor * d;
+    // Eigen's order for R * p: (r_i0 x + r_i1 y) + r_i2 z
+    x[u] = (r00 * px + r01 * py + r02 * d) * m;
+    y[u] = (r10 * px + r11 * py + r12 * d) * m;
+    z[u] = (r20 * px + r21 * py + r22 * d) * m;
+    valid += m == 1.f;
+  }
+  return valid;
+}
+
 std::size_t
 depthToPoints (const float* depth, const CameraModel& camera, PointFrame frame, float* xyz, float max_depth)
 {
-  const float nan = std::numeric_limits<float>::quiet_NaN ();
   const Eigen::Matrix3f R = camera.cameraToUpright ();
-  const bool up = frame == PointFrame::UPRIGHT;
   const float ifx = 1.f / camera.fx, ify = 1.f / camera.fy;
   const float ox = camera.pixel_offset - camera.cx, oy = camera.pixel_offset - camera.cy;
+  const int w = camera.width;
+  std::vector<float> buf (4 * static_cast<std::size_t> (w));
+  float *xf = buf.data (), *bx = xf + w, *by = bx + w, *bz = by + w;
+  for (int u = 0; u < w; ++u)
+    xf[u] = (static_cast<float> (u) + ox) * ifx;
   std::size_t valid = 0;
   for (int v = 0; v < camera.height; ++v) {
     const float yv = (static_cast<float> (v) + oy) * ify;
-    const float* drow = depth + static_cast<std::size_t> (v) * camera.width;
-    float* out = xyz + static_cast<std::size_t> (v) * camera.width * 3;
-    for (int u = 0; u < camera.width; ++u, out += 3) {
-      const float z = drow[u];
-      if (!(z > 0.f) || !(z <= max_depth)) {
-        out[0] = out[1] = out[2] = nan;
-        continue;
-      }
-      Eigen::Vector3f p ((static_cast<float> (u) + ox) * ifx * z, yv * z, z);
-      if (up)
-        p = R * p;
-      out[0] = p.x ();
-      out[1] = p.y ();
-      out[2] = p.z ();
-      ++valid;
+    valid += static_cast<std::size_t> (depthRowToPoints (depth + static_cast<std::size_t> (v) * w, w, xf, yv,
+                                                         frame == PointFrame::UPRIGHT ? &R : nullptr, max_depth, bx, by,
+                                                         bz));
+    float* out = xyz + static_cast<std::size_t> (v) * w * 3;
+    for (int u = 0; u < w; ++u) {
+      out[3 * u] = bx[u];
+      out[3 * u + 1] = by[u];
+      out[3 * u + 2] = bz[u];
     }
   }
   return valid;

@@ -97,6 +97,20 @@ enum class PointFrame
   UPRIGHT ///< x right, y forward, z up (after Rtilt)
 };
 
+/** \brief One image row of depthToPoints, as three arrays: the converter's inner loop, shared by depthToPoints and
+ * DepthImageToPointCloud so both give the same floats. Branch-free (a hole is a NaN, not a jump), so compilers
+ * vectorise it.
+ * \param[in] depth_row \a width depths in metres; 0, negative, NaN or > \a max_depth = missing
+ * \param[in] x_factor per column, (u + pixel_offset - cx) * (1 / fx)
+ * \param[in] y_factor of the row, (v + pixel_offset - cy) * (1 / fy)
+ * \param[in] R camera-to-upright rotation (CameraModel::cameraToUpright), or nullptr for the camera frame
+ * \param[out] x, y, z \a width coordinates each; NaN where depth is missing
+ * \return the number of valid pixels of the row
+ */
+int
+depthRowToPoints (const float* depth_row, int width, const float* x_factor, float y_factor, const Eigen::Matrix3f* R,
+                  float max_depth, float* x, float* y, float* z);
+
 /** \brief PCL-free core of depth-to-cloud conversion.
  *
  * \param[in] depth row-major depth in metres, width x height; 0, negative, NaN or > \a max_depth = missing
@@ -107,8 +121,7 @@ enum class PointFrame
  * \return the number of valid points
  */
 std::size_t
-depthToPoints (const float* depth, const CameraModel& camera, PointFrame frame, float* xyz,
-               float max_depth = 8.f);
+depthToPoints (const float* depth, const CameraModel& camera, PointFrame frame, float* xyz, float max_depth = 8.f);
 
 } // namespace dss
 } // namespace pcl

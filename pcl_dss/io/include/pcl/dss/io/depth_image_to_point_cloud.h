@@ -129,6 +129,7 @@ private:
   bool color_size_mismatch_ = false; ///< setInputFrame got a frame whose rgb size disagrees with its colour size
   std::vector<int> col_u_;           ///< scratch: byte offset of each column's colour pixel in a colour row
   std::vector<float> x_factor_;      ///< scratch: (u + pixel_offset - cx) / fx per column
+  std::vector<float> row_xyz_;       ///< scratch: one row's x, y and z (depthRowToPoints)
 };
 
 /** \brief Convenience: the organised XYZRGB cloud of \a frame in \a point_frame (max depth 8 m). */

@@ -89,21 +89,22 @@ DepthImageToPointCloud<PointT>::compute (PointCloud& out)
   }
   const double sy = has_rgb ? double (color_height_) / height_ : 0.0;
 
-  // one pass, the same arithmetic as pcl::dss::depthToPoints (so both give the same floats): per-column x factors,
-  // per-row y factor, R applied in the upright frame
-  const float nan = std::numeric_limits<float>::quiet_NaN ();
+  // row by row through depthRowToPoints, depthToPoints' own row kernel (so both give the same floats): per-column x
+  // factors, per-row y factor, R applied in the upright frame
   const Eigen::Matrix3f R = cam.cameraToUpright ();
-  const bool up = output_frame_ == PointFrame::UPRIGHT;
+  const Eigen::Matrix3f* rot = output_frame_ == PointFrame::UPRIGHT ? &R : nullptr;
   const float ifx = 1.f / cam.fx, ify = 1.f / cam.fy;
   const float ox = cam.pixel_offset - cam.cx, oy = cam.pixel_offset - cam.cy;
   x_factor_.resize (width_);
   for (int u = 0; u < width_; ++u)
     x_factor_[u] = (static_cast<float> (u) + ox) * ifx;
-  const float max_depth = max_depth_;
+  row_xyz_.resize (3 * static_cast<std::size_t> (width_));
+  float *rx = row_xyz_.data (), *ry = rx + width_, *rz = ry + width_;
   std::size_t valid = 0;
   for (int v = 0; v < height_; ++v) {
     const float yv = (static_cast<float> (v) + oy) * ify;
-    const float* drow = depth_ + static_cast<std::size_t> (v) * width_;
+    valid += static_cast<std::size_t> (depthRowToPoints (depth_ + static_cast<std::size_t> (v) * width_, width_,
+                                                         x_factor_.data (), yv, rot, max_depth_, rx, ry, rz));
     PointT* orow = &out[static_cast<std::size_t> (v) * width_];
     const std::uint8_t* crow
         = has_rgb ? rgb_
@@ -112,30 +113,13 @@ DepthImageToPointCloud<PointT>::compute (PointCloud& out)
                   : nullptr;
     for (int u = 0; u < width_; ++u) {
       PointT& q = orow[u];
-      const float z = drow[u];
-      if (!(z > 0.f) || !(z <= max_depth)) {
-        q.x = q.y = q.z = nan;
-      } else {
-        Eigen::Vector3f p (x_factor_[u] * z, yv * z, z);
-        if (up)
-          p = R * p;
-        q.x = p.x ();
-        q.y = p.y ();
-        q.z = p.z ();
-        ++valid;
-      }
+      q.x = rx[u];
+      q.y = ry[u];
+      q.z = rz[u];
       if constexpr (pcl::traits::has_color_v<PointT>) {
-        if (has_rgb) {
-          const std::uint8_t* c = crow + col_u_[u];
-          q.r = c[0];
-          q.g = c[1];
-          q.b = c[2];
-        } else {
-          q.r = default_rgb_[0];
-          q.g = default_rgb_[1];
-          q.b = default_rgb_[2];
-        }
-        q.a = 255;
+        // one 32-bit store (PCL's rgba: b in the low byte, then g, r, a) instead of four byte stores
+        const std::uint8_t* c = has_rgb ? crow + col_u_[u] : default_rgb_;
+        q.rgba = 0xff000000u | (std::uint32_t (c[0]) << 16) | (std::uint32_t (c[1]) << 8) | std::uint32_t (c[2]);
       }
     }
   }
