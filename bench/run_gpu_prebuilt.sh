@@ -38,7 +38,7 @@ if [ -x "$P/test_nets_cuda" ]; then
   echo "test_nets_cuda rc=$?: $(grep -E '^\[  (PASSED|FAILED|SKIPPED)' "$OUT/test_nets_cuda.log" | paste -sd' ')"
   grep -E '^\[  FAILED  \]' "$OUT/test_nets_cuda.log" | head -20
 fi
-timeout 100 ncu --kernel-name regex:'classifyKernel|SearchKernel' --launch-skip 6 --launch-count 3 \
+timeout 100 ncu --kernel-name regex:tsdfKernel --launch-skip 2 --launch-count 1 \
   --section SpeedOfLight --section Occupancy --section LaunchStats --section WarpStateStats \
-  --section SchedulerStats "$P/dss_bench" --benchmark_filter='BM_TSDFCudaBoxes/2000/0/50/64/8' >"$OUT/ncu.txt" 2>&1
+  --section SchedulerStats "$P/dss_bench" --benchmark_filter='BM_TSDFCudaBoxes/2000/0/50/1' >"$OUT/ncu.txt" 2>&1
 echo "ncu rc=$?"
