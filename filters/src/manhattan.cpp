@@ -23,21 +23,42 @@ struct Support
   int h = 0, v = 0;
 };
 
+/** Unit normals as three coordinate arrays, so that the support counts over them vectorise. */
+struct NormalArrays
+{
+  std::vector<float> x, y, z;
+
+  explicit NormalArrays (const std::vector<Eigen::Vector3f>& n)
+  {
+    x.reserve (n.size ());
+    y.reserve (n.size ());
+    z.reserve (n.size ());
+    for (const auto& m : n) {
+      x.push_back (m.x ());
+      y.push_back (m.y ());
+      z.push_back (m.z ());
+    }
+  }
+};
+
 Support
-countSupport (const std::vector<Eigen::Vector3f>& n, const Eigen::Vector3f& u, float inlier_deg)
+countSupport (const NormalArrays& n, const Eigen::Vector3f& u, float inlier_deg)
 {
   const float cos_h = std::cos (inlier_deg * kDeg), sin_v = std::sin (inlier_deg * kDeg);
-  Support s;
-  for (const auto& m : n) {
-    const float c = std::abs (m.dot (u));
-    s.h += c > cos_h;
-    s.v += c < sin_v;
+  const float u0 = u.x (), u1 = u.y (), u2 = u.z ();
+  const float *x = n.x.data (), *y = n.y.data (), *z = n.z.data ();
+  int h = 0, v = 0;
+  for (std::size_t i = 0; i < n.x.size (); ++i) {
+    // summed as Eigen's Vector3f::dot sums, m0 u0 + (m1 u1 + m2 u2), so the counts are those of m.dot (u)
+    const float c = std::abs (x[i] * u0 + (y[i] * u1 + z[i] * u2));
+    h += c > cos_h;
+    v += c < sin_v;
   }
-  return s;
+  return {h, v};
 }
 
 float
-score (const std::vector<Eigen::Vector3f>& n, const Eigen::Vector3f& u, float inlier_deg, float wall_weight)
+score (const NormalArrays& n, const Eigen::Vector3f& u, float inlier_deg, float wall_weight)
 {
   const Support s = countSupport (n, u, inlier_deg);
   return static_cast<float> (s.h) + wall_weight * static_cast<float> (s.v);
@@ -80,6 +101,7 @@ estimateUpDirection (const std::vector<Eigen::Vector3f>& normals, const Eigen::V
       sub.push_back (all[static_cast<std::size_t> (i * step)]);
   } else
     sub = all;
+  const NormalArrays grid (sub);
 
   const float max_tilt = std::clamp (params.max_tilt_deg, 0.f, 90.f) * kDeg;
   const float cstep = std::max (0.1f, params.coarse_step_deg) * kDeg;
@@ -89,13 +111,13 @@ estimateUpDirection (const std::vector<Eigen::Vector3f>& normals, const Eigen::V
   const Eigen::Vector3f a = prior.unitOrthogonal ();
   const Eigen::Vector3f b = prior.cross (a);
   Eigen::Vector3f best = prior;
-  float best_score = score (sub, prior, params.coarse_inlier_deg, w);
+  float best_score = score (grid, prior, params.coarse_inlier_deg, w);
   for (float theta = cstep; theta <= max_tilt + 1e-6f; theta += cstep) {
     const int nphi = std::max (6, static_cast<int> (std::ceil (2.0 * kPi * std::sin (theta) / cstep)));
     for (int k = 0; k < nphi; ++k) {
       const float phi = static_cast<float> (2.0 * kPi * k / nphi);
       const Eigen::Vector3f u = std::cos (theta) * prior + std::sin (theta) * (std::cos (phi) * a + std::sin (phi) * b);
-      const float s = score (sub, u, params.coarse_inlier_deg, w);
+      const float s = score (grid, u, params.coarse_inlier_deg, w);
       if (s > best_score) {
         best_score = s;
         best = u;
@@ -114,7 +136,7 @@ estimateUpDirection (const std::vector<Eigen::Vector3f>& normals, const Eigen::V
     for (int i = -K; i <= K; ++i)
       for (int j = -K; j <= K; ++j) {
         const Eigen::Vector3f u = (c + std::tan (i * fstep) * ca + std::tan (j * fstep) * cb).normalized ();
-        const float s = score (sub, u, params.fine_inlier_deg, w);
+        const float s = score (grid, u, params.fine_inlier_deg, w);
         if (s > fbest) {
           fbest = s;
           best = u;
@@ -169,7 +191,7 @@ estimateUpDirection (const std::vector<Eigen::Vector3f>& normals, const Eigen::V
     u = -u;
   out.up = u;
   out.constrained = constrained;
-  const Support s = countSupport (all, u, params.fine_inlier_deg);
+  const Support s = countSupport (NormalArrays (all), u, params.fine_inlier_deg);
   out.horizontal_support = s.h;
   out.vertical_support = s.v;
   return out;
