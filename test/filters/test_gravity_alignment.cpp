@@ -21,11 +21,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <random>
 
 using namespace pcl::dss;
-using pcl::dss::test::RoomSpec;
 using pcl::dss::test::randomRoom;
+using pcl::dss::test::RoomSpec;
 
 namespace {
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
@@ -120,6 +122,74 @@ TEST (GravityAlignment, ColourIsKeptAndGivenRtiltIsExact)
   EXPECT_EQ (ga.getStatus (), GravityStatus::FLOOR);
   EXPECT_LT (tiltErrorDeg (ga.getRtilt (), cam.Rtilt), 0.5);
   EXPECT_THROW (ga.setRtilt (Eigen::Matrix3f::Constant (0.5f)), InvalidInput);
+}
+
+TEST (GravityAlignment, RotationKeepsEveryFieldAndTheHoles)
+{
+  // random organised clouds with holes of every kind: each finite point is R (x, z, -y) (float64 reference), each
+  // other point and every colour come out as they went in, and the cloud's shape and header are kept
+  std::mt19937 rng (20261218);
+  std::uniform_real_distribution<float> coord (-5.f, 5.f);
+  const float nan = std::numeric_limits<float>::quiet_NaN (), inf = std::numeric_limits<float>::infinity ();
+  for (int trial = 0; trial < 4; ++trial) {
+    auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZRGB>> (64 + 13 * trial, 48 + 5 * trial);
+    cloud->is_dense = false;
+    cloud->header.frame_id = "camera_" + std::to_string (trial);
+    cloud->header.stamp = 1234567u + static_cast<std::uint64_t> (trial);
+    cloud->sensor_origin_ = Eigen::Vector4f (0.1f * trial, 2.f, -1.f, 0.f);
+    for (auto& p : *cloud) {
+      p.x = coord (rng);
+      p.y = coord (rng);
+      p.z = coord (rng);
+      p.rgba = static_cast<std::uint32_t> (rng ());
+      switch (rng () % 8) {
+      case 0:
+        p.x = p.y = p.z = nan;
+        break;
+      case 1:
+        p.z = inf;
+        break;
+      case 2:
+        p.y = -inf;
+        break;
+      default:
+        break;
+      }
+    }
+    GravityAlignment<pcl::PointXYZRGB> ga;
+    ga.setInputCloud (cloud);
+    const Eigen::Matrix3f given = pcl::dss::test::rtiltFromPitchRoll (30.f * trial - 40.f, 7.f - 3.f * trial);
+    ga.setRtilt (given);
+    pcl::PointCloud<pcl::PointXYZRGB> out;
+    out.resize (3); // the output's previous contents do not matter
+    ga.filter (out);
+    ASSERT_EQ (out.width, cloud->width);
+    ASSERT_EQ (out.height, cloud->height);
+    ASSERT_EQ (out.size (), cloud->size ());
+    EXPECT_FALSE (out.is_dense);
+    EXPECT_EQ (out.header.frame_id, cloud->header.frame_id);
+    EXPECT_EQ (out.header.stamp, cloud->header.stamp);
+    const Eigen::Matrix3d R = given.cast<double> ();
+    int finite = 0;
+    for (std::size_t i = 0; i < cloud->size (); ++i) {
+      const auto &p = (*cloud)[i], &q = out[i];
+      ASSERT_EQ (q.rgba, p.rgba) << i;
+      if (!std::isfinite (p.x) || !std::isfinite (p.y) || !std::isfinite (p.z)) {
+        EXPECT_EQ (std::memcmp (p.data, q.data, 3 * sizeof (float)), 0) << "hole " << i << " changed";
+        continue;
+      }
+      ++finite;
+      const Eigen::Vector3d ref = R * Eigen::Vector3d (p.x, p.z, -p.y);
+      ASSERT_NEAR (q.x, ref.x (), 1e-5) << i;
+      ASSERT_NEAR (q.y, ref.y (), 1e-5) << i;
+      ASSERT_NEAR (q.z, ref.z (), 1e-5) << i;
+    }
+    EXPECT_GT (finite, static_cast<int> (cloud->size ()) / 2);
+    // in place: the same cloud
+    ga.filter (*cloud);
+    ASSERT_EQ (cloud->size (), out.size ());
+    EXPECT_EQ (std::memcmp (cloud->points.data (), out.points.data (), out.size () * sizeof (pcl::PointXYZRGB)), 0);
+  }
 }
 
 TEST (GravityAlignment, UnorganisedAndIndexedInput)

@@ -93,10 +93,28 @@ GravityAlignment<PointT>::applyFilter (PointCloud& output)
   }
   Eigen::Affine3f T = Eigen::Affine3f::Identity ();
   T.linear () = getCameraToUpright ();
-  if (fake_indices_)
-    pcl::transformPointCloud (*input_, output, T, true);
-  else
+  if (!fake_indices_) {
     pcl::transformPointCloud (*input_, *indices_, output, T, true);
+    return;
+  }
+  // pcl::transformPointCloud's result, in one pass over the cloud instead of a copy and then a pass rotating it:
+  // each point is copied with all its fields and, if finite, gets PCL's transform of its coordinates
+  const PointCloud& in = *input_;
+  output.header = in.header;
+  output.is_dense = in.is_dense;
+  output.sensor_origin_ = in.sensor_origin_;
+  output.sensor_orientation_ = in.sensor_orientation_;
+  output.points.clear ();
+  output.points.reserve (in.size ());
+  const pcl::detail::Transformer<float> tf (T.matrix ());
+  for (const PointT& p : in.points) {
+    PointT q = p;
+    if (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z))
+      tf.se3 (p.data, q.data);
+    output.points.push_back (q);
+  }
+  output.width = in.width;
+  output.height = in.height;
 }
 
 } // namespace dss
