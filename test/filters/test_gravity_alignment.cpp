@@ -5,6 +5,7 @@
 #include <pcl/dss/common/error.h>
 #include <pcl/dss/filters/gravity_alignment.h>
 
+#include "random_holes.h"
 #include "room_scene.h"
 
 #include <dss_test_utils.h>
@@ -130,7 +131,6 @@ TEST (GravityAlignment, RotationKeepsEveryFieldAndTheHoles)
   // other point and every colour come out as they went in, and the cloud's shape and header are kept
   std::mt19937 rng (20261218);
   std::uniform_real_distribution<float> coord (-5.f, 5.f);
-  const float nan = std::numeric_limits<float>::quiet_NaN (), inf = std::numeric_limits<float>::infinity ();
   for (int trial = 0; trial < 4; ++trial) {
     auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZRGB>> (64 + 13 * trial, 48 + 5 * trial);
     cloud->is_dense = false;
@@ -142,19 +142,7 @@ TEST (GravityAlignment, RotationKeepsEveryFieldAndTheHoles)
       p.y = coord (rng);
       p.z = coord (rng);
       p.rgba = static_cast<std::uint32_t> (rng ());
-      switch (rng () % 8) {
-      case 0:
-        p.x = p.y = p.z = nan;
-        break;
-      case 1:
-        p.z = inf;
-        break;
-      case 2:
-        p.y = -inf;
-        break;
-      default:
-        break;
-      }
+      pcl::dss::test::maybeHole (p, rng, 12);
     }
     GravityAlignment<pcl::PointXYZRGB> ga;
     ga.setInputCloud (cloud);

@@ -7,6 +7,8 @@
  */
 #include <pcl/dss/filters/impl/sampling.hpp>
 
+#include "random_holes.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -62,8 +64,7 @@ randomCloud (std::uint32_t w, std::uint32_t h, bool quantise, std::mt19937& rng)
 {
   Cloud c (w, h);
   std::uniform_real_distribution<float> coord (-4.f, 4.f), depth (0.2f, 12.f);
-  std::uniform_int_distribution<int> kind (0, 19), level (-3, 3);
-  const float inf = std::numeric_limits<float>::infinity (), nan = std::numeric_limits<float>::quiet_NaN ();
+  std::uniform_int_distribution<int> level (-3, 3);
   for (auto& p : c) {
     if (quantise) {
       // coordinates of a few values only, signs mixed: equal squared ranges at different pixels
@@ -75,22 +76,7 @@ randomCloud (std::uint32_t w, std::uint32_t h, bool quantise, std::mt19937& rng)
       p.y = coord (rng);
       p.z = depth (rng);
     }
-    switch (kind (rng)) {
-    case 0:
-      p.x = p.y = p.z = nan;
-      break;
-    case 1:
-      p.z = inf;
-      break;
-    case 2:
-      p.x = -inf;
-      break;
-    case 3:
-      p.y = nan;
-      break;
-    default:
-      break;
-    }
+    pcl::dss::test::maybeHole (p, rng, 20);
   }
   return c;
 }
