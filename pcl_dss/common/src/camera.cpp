@@ -4,6 +4,7 @@
  */
 #include <pcl/dss/common/camera.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -39,8 +40,8 @@ CameraModel::K () const
 bool
 CameraModel::isValid () const
 {
-  return std::isfinite (fx) && std::isfinite (fy) && std::isfinite (cx) && std::isfinite (cy) && fx > 0.f &&
-         fy > 0.f && width > 0 && height > 0 && Rtilt.allFinite ();
+  return std::isfinite (fx) && std::isfinite (fy) && std::isfinite (cx) && std::isfinite (cy) && fx > 0.f && fy > 0.f
+         && width > 0 && height > 0 && Rtilt.allFinite ();
 }
 
 Eigen::Matrix3f
@@ -74,6 +75,17 @@ CameraModel::extrinsicsFromRtilt (const Eigen::Matrix3f& Rtilt)
   Eigen::Matrix3f b;
   b << 1, 0, 0, 0, 0, -1, 0, 1, 0;
   return flipYZ ().transpose () * Rtilt * b.transpose ();
+}
+
+void
+PixelFactors::setCamera (const CameraModel& camera)
+{
+  const float ifx = 1.f / camera.fx, ox = camera.pixel_offset - camera.cx;
+  ify_ = 1.f / camera.fy;
+  oy_ = camera.pixel_offset - camera.cy;
+  x_.resize (static_cast<std::size_t> (std::max (0, camera.width)));
+  for (std::size_t u = 0; u < x_.size (); ++u)
+    x_[u] = (static_cast<float> (u) + ox) * ifx;
 }
 
 int
@@ -114,19 +126,16 @@ std::size_t
 depthToPoints (const float* depth, const CameraModel& camera, PointFrame frame, float* xyz, float max_depth)
 {
   const Eigen::Matrix3f R = camera.cameraToUpright ();
-  const float ifx = 1.f / camera.fx, ify = 1.f / camera.fy;
-  const float ox = camera.pixel_offset - camera.cx, oy = camera.pixel_offset - camera.cy;
   const int w = camera.width;
-  std::vector<float> buf (4 * static_cast<std::size_t> (w));
-  float *xf = buf.data (), *bx = xf + w, *by = bx + w, *bz = by + w;
-  for (int u = 0; u < w; ++u)
-    xf[u] = (static_cast<float> (u) + ox) * ifx;
+  PixelFactors f;
+  f.setCamera (camera);
+  std::vector<float> buf (3 * static_cast<std::size_t> (w));
+  float *bx = buf.data (), *by = bx + w, *bz = by + w;
   std::size_t valid = 0;
   for (int v = 0; v < camera.height; ++v) {
-    const float yv = (static_cast<float> (v) + oy) * ify;
-    valid += static_cast<std::size_t> (depthRowToPoints (depth + static_cast<std::size_t> (v) * w, w, xf, yv,
-                                                         frame == PointFrame::UPRIGHT ? &R : nullptr, max_depth, bx, by,
-                                                         bz));
+    valid += static_cast<std::size_t> (depthRowToPoints (depth + static_cast<std::size_t> (v) * w, w, f.columns (),
+                                                         f.row (v), frame == PointFrame::UPRIGHT ? &R : nullptr,
+                                                         max_depth, bx, by, bz));
     float* out = xyz + static_cast<std::size_t> (v) * w * 3;
     for (int u = 0; u < w; ++u) {
       out[3 * u] = bx[u];

@@ -28,7 +28,7 @@ struct CameraModel
 
   CameraModel () = default;
   CameraModel (float fx_, float fy_, float cx_, float cy_, int w, int h, float offset = 1.f)
-  : fx (fx_), fy (fy_), cx (cx_), cy (cy_), width (w), height (h), pixel_offset (offset)
+      : fx (fx_), fy (fy_), cx (cx_), cy (cy_), width (w), height (h), pixel_offset (offset)
   {}
 
   /** \brief From a 3x3 intrinsics matrix K = [fx 0 cx; 0 fy cy; 0 0 1]. */
@@ -97,12 +97,39 @@ enum class PointFrame
   UPRIGHT ///< x right, y forward, z up (after Rtilt)
 };
 
+/** \brief The back-projection factors of a camera's pixels, (u + pixel_offset - cx) / fx per column and
+ * (v + pixel_offset - cy) / fy per row, as depthRowToPoints takes them. Both converters (depthToPoints and
+ * DepthImageToPointCloud) get them from here, so they give the same floats. */
+class PixelFactors
+{
+public:
+  /** \brief Fills the column factors of \a camera (reusing the storage of a previous call). */
+  void
+  setCamera (const CameraModel& camera);
+  /** \brief camera.width factors, one per column. */
+  const float*
+  columns () const
+  {
+    return x_.data ();
+  }
+  /** \brief The factor of row \a v. */
+  float
+  row (int v) const
+  {
+    return (static_cast<float> (v) + oy_) * ify_;
+  }
+
+private:
+  std::vector<float> x_;
+  float oy_ = 0.f, ify_ = 0.f;
+};
+
 /** \brief One image row of depthToPoints, as three arrays: the converter's inner loop, shared by depthToPoints and
  * DepthImageToPointCloud so both give the same floats. Branch-free (a hole is a NaN, not a jump), so compilers
  * vectorise it.
  * \param[in] depth_row \a width depths in metres; 0, negative, NaN or > \a max_depth = missing
- * \param[in] x_factor per column, (u + pixel_offset - cx) * (1 / fx)
- * \param[in] y_factor of the row, (v + pixel_offset - cy) * (1 / fy)
+ * \param[in] x_factor per column, (u + pixel_offset - cx) * (1 / fx) (PixelFactors::columns)
+ * \param[in] y_factor of the row, (v + pixel_offset - cy) * (1 / fy) (PixelFactors::row)
  * \param[in] R camera-to-upright rotation (CameraModel::cameraToUpright), or nullptr for the camera frame
  * \param[out] x, y, z \a width coordinates each; NaN where depth is missing
  * \return the number of valid pixels of the row

@@ -128,7 +128,7 @@ private:
   bool depth_size_mismatch_ = false; ///< setInputFrame got a frame whose depth size disagrees with its camera
   bool color_size_mismatch_ = false; ///< setInputFrame got a frame whose rgb size disagrees with its colour size
   std::vector<int> col_u_;           ///< scratch: byte offset of each column's colour pixel in a colour row
-  std::vector<float> x_factor_;      ///< scratch: (u + pixel_offset - cx) / fx per column
+  PixelFactors factors_;             ///< scratch: the back-projection factors of the camera
   std::vector<float> row_xyz_;       ///< scratch: one row's x, y and z (depthRowToPoints)
 };
 

@@ -93,18 +93,14 @@ DepthImageToPointCloud<PointT>::compute (PointCloud& out)
   // factors, per-row y factor, R applied in the upright frame
   const Eigen::Matrix3f R = cam.cameraToUpright ();
   const Eigen::Matrix3f* rot = output_frame_ == PointFrame::UPRIGHT ? &R : nullptr;
-  const float ifx = 1.f / cam.fx, ify = 1.f / cam.fy;
-  const float ox = cam.pixel_offset - cam.cx, oy = cam.pixel_offset - cam.cy;
-  x_factor_.resize (width_);
-  for (int u = 0; u < width_; ++u)
-    x_factor_[u] = (static_cast<float> (u) + ox) * ifx;
+  factors_.setCamera (cam);
   row_xyz_.resize (3 * static_cast<std::size_t> (width_));
   float *rx = row_xyz_.data (), *ry = rx + width_, *rz = ry + width_;
   std::size_t valid = 0;
   for (int v = 0; v < height_; ++v) {
-    const float yv = (static_cast<float> (v) + oy) * ify;
     valid += static_cast<std::size_t> (depthRowToPoints (depth_ + static_cast<std::size_t> (v) * width_, width_,
-                                                         x_factor_.data (), yv, rot, max_depth_, rx, ry, rz));
+                                                         factors_.columns (), factors_.row (v), rot, max_depth_, rx, ry,
+                                                         rz));
     PointT* orow = &out[static_cast<std::size_t> (v) * width_];
     const std::uint8_t* crow
         = has_rgb ? rgb_
