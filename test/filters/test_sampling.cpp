@@ -40,7 +40,7 @@ referenceSample (const Cloud& in, int stride, float max_range)
           if (!std::isfinite (p.x) || !std::isfinite (p.y) || !std::isfinite (p.z))
             continue;
           const float r2 = p.x * p.x + p.y * p.y + p.z * p.z;
-          if (r2 <= r2max)
+          if (std::isfinite (r2) && r2 <= r2max)
             valid.emplace_back (r2, y, x);
         }
       auto& q = out[static_cast<std::size_t> (v) * sw + u];
@@ -58,7 +58,8 @@ referenceSample (const Cloud& in, int stride, float max_range)
   return out;
 }
 
-/** A random organised cloud with holes (NaN, inf, -inf), far points and, when \a quantise, many equal ranges. */
+/** A random organised cloud with holes (NaN, inf, -inf, overflowing ranges), far points and, when \a quantise, many
+ * equal ranges. */
 Cloud
 randomCloud (std::uint32_t w, std::uint32_t h, bool quantise, std::mt19937& rng)
 {
@@ -77,6 +78,8 @@ randomCloud (std::uint32_t w, std::uint32_t h, bool quantise, std::mt19937& rng)
       p.z = depth (rng);
     }
     pcl::dss::test::maybeHole (p, rng, 20);
+    if (rng () % 50 == 0)
+      p.x *= 1e19f; // finite, but of a squared range over FLT_MAX (at |x| > 1.8e19): a hole to the sampler
   }
   return c;
 }
@@ -146,6 +149,19 @@ TEST (BlockMedianSample, FixedBlock)
   EXPECT_EQ (out[0].x, -1.f);
   EXPECT_EQ (out[0].y, 0.f);
   EXPECT_EQ (out[0].z, 0.f);
+  // finite coordinates whose squared range overflows are holes too, with or without a range cut
+  c[0].x = 1e20f;
+  c[1].y = -3e19f;
+  c[2].z = 2e19f;
+  for (const float max_range : {10.f, std::numeric_limits<float>::max (), std::numeric_limits<float>::infinity ()}) {
+    pcl::dss::detail::blockMedianSample (c, 3, max_range, out);
+    EXPECT_EQ (out[0].x, 0.f) << max_range; // the upper median of the three left, all of range 1: pixel 4
+    EXPECT_EQ (out[0].y, -1.f) << max_range;
+    EXPECT_EQ (out[0].z, 0.f) << max_range;
+  }
+  // NaN max_range keeps nothing
+  pcl::dss::detail::blockMedianSample (c, 3, nan, out);
+  EXPECT_TRUE (std::isnan (out[0].x));
   // a block with no valid point gives NaN
   for (auto& p : c)
     p.z = nan;

@@ -54,17 +54,19 @@ stableRankSelect (const float* key, std::uint32_t n, std::uint32_t k,
 }
 
 /** \brief Organised block sampling: each stride x stride block of an organised cloud gives its point of median range
- * (distance from the origin, the viewpoint) among its finite points within \a max_range, NaN if none. Unlike taking
- * every stride-th pixel this bridges the scattered holes of depth sensors, which would otherwise shrink the
- * integral-image normal windows (PCL treats NaN neighbours as depth edges). Of an even count the upper median is
- * taken; of equal ranges the first in row-major order within the block. */
+ * (distance from the origin, the viewpoint) among its points of finite squared range within \a max_range, NaN if none
+ * (so NaN and infinite coordinates are holes, and so are points beyond 1.8e19 m). Unlike taking every stride-th pixel
+ * this bridges the scattered holes of depth sensors, which would otherwise shrink the integral-image normal windows
+ * (PCL treats NaN neighbours as depth edges). Of an even count the upper median is taken; of equal ranges the first
+ * in row-major order within the block. */
 template <typename PointT>
 void
 blockMedianSample (const pcl::PointCloud<PointT>& in, int stride, float max_range, pcl::PointCloud<pcl::PointXYZ>& out)
 {
   const float nan = std::numeric_limits<float>::quiet_NaN ();
-  const float r2max = max_range * max_range;
-  const bool finite_cut = std::isfinite (r2max);
+  // a squared range over FLT_MAX is infinite: a NaN or infinite coordinate gives an infinite or NaN r2, so one compare
+  // keeps exactly the points of finite coordinates and finite r2 within the cut (NaN max_range keeps none)
+  const float r2max = std::min (max_range * max_range, std::numeric_limits<float>::max ());
   const std::uint32_t s = static_cast<std::uint32_t> (std::max (1, stride));
   const std::uint32_t sw = (in.width + s - 1) / s, sh = (in.height + s - 1) / s;
   out.resize (static_cast<std::size_t> (sw) * sh);
@@ -84,9 +86,7 @@ blockMedianSample (const pcl::PointCloud<PointT>& in, int stride, float max_rang
         for (std::uint32_t x = u * s; x < u1; ++x) {
           const PointT& p = row[x];
           const float r2 = p.x * p.x + p.y * p.y + p.z * p.z;
-          // below a finite cut r2 <= r2max fails for NaN and infinite coordinates already; without one, x - x is 0
-          // for a finite x and NaN for an infinite or NaN one
-          const bool ok = r2 <= r2max && (finite_cut || (p.x - p.x) + (p.y - p.y) + (p.z - p.z) == 0.f);
+          const bool ok = r2 <= r2max;
           key[n] = r2;
           pt[n] = &p;
           n += ok;
