@@ -28,12 +28,14 @@ struct NormalArrays
 {
   std::vector<float> x, y, z;
 
-  explicit NormalArrays (const std::vector<Eigen::Vector3f>& n)
+  /** Every \a stride-th normal of \a n (stride 1: all of them), \a count of them. */
+  NormalArrays (const std::vector<Eigen::Vector3f>& n, std::size_t count, double stride = 1.0)
   {
-    x.reserve (n.size ());
-    y.reserve (n.size ());
-    z.reserve (n.size ());
-    for (const auto& m : n) {
+    x.reserve (count);
+    y.reserve (count);
+    z.reserve (count);
+    for (std::size_t i = 0; i < count; ++i) {
+      const Eigen::Vector3f& m = n[static_cast<std::size_t> (i * stride)];
       x.push_back (m.x ());
       y.push_back (m.y ());
       z.push_back (m.z ());
@@ -92,16 +94,10 @@ estimateUpDirection (const std::vector<Eigen::Vector3f>& normals, const Eigen::V
     return out;
 
   // Evenly strided subset for the grid searches.
-  std::vector<Eigen::Vector3f> sub;
   const std::size_t cap = static_cast<std::size_t> (std::max (1, params.max_normals));
-  if (all.size () > cap) {
-    sub.reserve (cap);
-    const double step = static_cast<double> (all.size ()) / static_cast<double> (cap);
-    for (std::size_t i = 0; i < cap; ++i)
-      sub.push_back (all[static_cast<std::size_t> (i * step)]);
-  } else
-    sub = all;
-  const NormalArrays grid (sub);
+  const NormalArrays grid = all.size () > cap
+                                ? NormalArrays (all, cap, static_cast<double> (all.size ()) / static_cast<double> (cap))
+                                : NormalArrays (all, all.size ());
 
   const float max_tilt = std::clamp (params.max_tilt_deg, 0.f, 90.f) * kDeg;
   const float cstep = std::max (0.1f, params.coarse_step_deg) * kDeg;
@@ -191,7 +187,7 @@ estimateUpDirection (const std::vector<Eigen::Vector3f>& normals, const Eigen::V
     u = -u;
   out.up = u;
   out.constrained = constrained;
-  const Support s = countSupport (NormalArrays (all), u, params.fine_inlier_deg);
+  const Support s = countSupport (NormalArrays (all, all.size ()), u, params.fine_inlier_deg);
   out.horizontal_support = s.h;
   out.vertical_support = s.v;
   return out;
