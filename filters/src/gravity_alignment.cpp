@@ -51,8 +51,12 @@ GravityEstimate::tiltAngle () const
   return static_cast<float> (std::atan2 (u.head<2> ().norm (), u.z ()));
 }
 
+namespace {
+/** estimateGravity without the sample: \a pts and \a nrm get the sampled points with normals, (x, z, -y) frame
+ * (left empty when the estimate fails before computing normals). */
 GravityEstimate
-estimateGravity (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, const GravityEstimationParams& params)
+estimateInTiltFrame (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, const GravityEstimationParams& params,
+                     const pcl::PointCloud<pcl::PointXYZ>::Ptr& pts, const pcl::PointCloud<pcl::Normal>::Ptr& nrm)
 {
   GravityEstimate est;
   if (!cloud) {
@@ -73,8 +77,6 @@ estimateGravity (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, const Gr
   np.normal_radius = params.normal_radius;
   np.smoothing = params.normal_smoothing;
   np.threads = params.threads;
-  auto pts = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
-  auto nrm = pcl::make_shared<pcl::PointCloud<pcl::Normal>> ();
   detail::computeSampleNormals (cloud, np, cameraToTiltFrame (), *pts, *nrm);
   est.num_normals = static_cast<int> (nrm->size ());
   if (est.num_normals < params.min_normals) {
@@ -231,6 +233,34 @@ estimateGravity (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, const Gr
     est.message = buf;
   }
   est.Rtilt = tiltRotationFromUp (est.up);
+  return est;
+}
+} // namespace
+
+GravityEstimate
+estimateGravity (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, const GravityEstimationParams& params,
+                 UprightSample* sample)
+{
+  auto pts = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
+  auto nrm = pcl::make_shared<pcl::PointCloud<pcl::Normal>> ();
+  GravityEstimate est = estimateInTiltFrame (cloud, params, pts, nrm);
+  if (!sample)
+    return est;
+  *sample = UprightSample ();
+  if (est.status == GravityStatus::FAILED)
+    return est;
+  // the upright frame of the estimate: Rtilt * (x, z, -y); pts and nrm are in (x, z, -y) already
+  const Eigen::Matrix3f R = est.Rtilt * cameraToTiltFrame ();
+  sample->cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> (*cloud);
+  for (auto& p : *sample->cloud)
+    if (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z))
+      p.getVector3fMap () = R * p.getVector3fMap ();
+  for (auto& p : *pts)
+    p.getVector3fMap () = est.Rtilt * p.getVector3fMap ();
+  for (auto& n : *nrm)
+    n.getNormalVector3fMap () = est.Rtilt * n.getNormalVector3fMap ();
+  sample->points = pts;
+  sample->normals = nrm;
   return est;
 }
 

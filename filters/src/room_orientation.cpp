@@ -11,6 +11,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace pcl {
 namespace dss {
@@ -25,28 +28,53 @@ flipYZ ()
   p << 1, 0, 0, 0, 0, 1, 0, -1, 0;
   return p;
 }
+constexpr const char* kWhere = "pcl::dss::RoomOrientation::compute";
+
+/** z of the valid points of \a cloud; throws when fewer than params.min_points. */
+std::vector<float>
+validHeights (const pcl::PointCloud<pcl::PointXYZ>& cloud, const RoomLayoutParams& params)
+{
+  std::vector<float> all_z;
+  all_z.reserve (cloud.size ());
+  for (const auto& p : cloud)
+    if (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z))
+      all_z.push_back (p.z);
+  if (all_z.size () < static_cast<std::size_t> (std::max (0, params.min_points)))
+    DSS_THROW (InvalidInput, kWhere,
+               "only " + std::to_string (all_z.size ()) + " valid points (need " + std::to_string (params.min_points)
+                   + ")");
+  return all_z;
+}
+
+/** Yaw and floor from the sampled points with their normals (\a pts, \a nrm: facing the camera) and every sampled
+ * point (\a cloud, whose valid heights are \a all_z). */
+RoomLayout
+layoutFromNormals (const pcl::PointCloud<pcl::PointXYZ>& cloud, std::vector<float> all_z,
+                   const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& pts,
+                   const pcl::PointCloud<pcl::Normal>::ConstPtr& nrm, const RoomLayoutParams& params);
 } // namespace
+
+RoomLayout
+estimateRoomLayout (const UprightSample& sample, const RoomLayoutParams& params)
+{
+  if (!sample.cloud || !sample.points || !sample.normals)
+    DSS_THROW (InvalidInput, kWhere, "incomplete upright sample (a null cloud, points or normals)");
+  if (sample.points->size () != sample.normals->size ())
+    DSS_THROW (InvalidInput, kWhere,
+               "upright sample: " + std::to_string (sample.normals->size ()) + " normals for "
+                   + std::to_string (sample.points->size ()) + " points");
+  return layoutFromNormals (*sample.cloud, validHeights (*sample.cloud, params), sample.points, sample.normals, params);
+}
 
 RoomLayout
 estimateRoomLayout (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud,
                     const pcl::PointCloud<pcl::Normal>::ConstPtr& given, const RoomLayoutParams& params)
 {
-  const char* where = "pcl::dss::RoomOrientation::compute";
   if (!cloud)
-    DSS_THROW (InvalidInput, where, "no input cloud");
+    DSS_THROW (InvalidInput, kWhere, "no input cloud");
   if (given && given->size () != cloud->size ())
-    DSS_THROW (InvalidInput, where, "normals do not match the cloud");
-  RoomLayout out;
-  std::vector<float> all_z;
-  all_z.reserve (cloud->size ());
-  for (const auto& p : *cloud)
-    if (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z))
-      all_z.push_back (p.z);
-  out.num_points = static_cast<int> (all_z.size ());
-  if (out.num_points < params.min_points)
-    DSS_THROW (InvalidInput, where,
-               "only " + std::to_string (out.num_points) + " valid points (need " + std::to_string (params.min_points)
-                   + ")");
+    DSS_THROW (InvalidInput, kWhere, "normals do not match the cloud");
+  std::vector<float> all_z = validHeights (*cloud, params);
 
   auto pts = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
   auto nrm = pcl::make_shared<pcl::PointCloud<pcl::Normal>> ();
@@ -91,6 +119,17 @@ estimateRoomLayout (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud,
     } else
       detail::computeSampleNormals (cloud, np, Eigen::Matrix3f::Identity (), *pts, *nrm);
   }
+  return layoutFromNormals (*cloud, std::move (all_z), pts, nrm, params);
+}
+
+namespace {
+RoomLayout
+layoutFromNormals (const pcl::PointCloud<pcl::PointXYZ>& cloud, std::vector<float> all_z,
+                   const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& pts,
+                   const pcl::PointCloud<pcl::Normal>::ConstPtr& nrm, const RoomLayoutParams& params)
+{
+  RoomLayout out;
+  out.num_points = static_cast<int> (all_z.size ());
   out.num_normals = static_cast<int> (nrm->size ());
 
   // yaw
@@ -175,7 +214,7 @@ estimateRoomLayout (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud,
       const float h = -plane (3);
       // points of the whole sample (with or without normals) clearly below the plane
       std::size_t below = 0;
-      for (const auto& p : *cloud)
+      for (const auto& p : cloud)
         below += plane.head<3> ().dot (p.getVector3fMap ()) + plane (3) < -params.floor_below_margin; // NaN: false
       out.floor_points_below = static_cast<int> (below);
       const double allowed = std::max (static_cast<double> (params.floor_max_below_points),
@@ -196,6 +235,7 @@ estimateRoomLayout (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud,
   }
   return out;
 }
+} // namespace
 
 } // namespace dss
 } // namespace pcl

@@ -220,6 +220,8 @@ align (const Cloud::ConstPtr& cloud, const Cloud::Ptr& upright, const Eigen::Mat
   rp.threads = threads;
   ro.setParams (rp);
   ro.setInputCloud (upright);
+  // an estimated Rtilt: yaw and floor reuse the estimate's sampled points and normals (null with a given Rtilt)
+  ro.setUprightSample (ga.getUprightSample ());
   try {
     ro.compute (out.room);
     out.room_ok = true;

@@ -98,7 +98,8 @@ BM_RoomOrientation_640x480 (benchmark::State& state)
 }
 BENCHMARK (BM_RoomOrientation_640x480)->Unit (benchmark::kMillisecond);
 
-/** The whole per-frame job of dss_align: estimate + rotate, then yaw and floor on the result. Target < 30 ms. */
+/** The whole per-frame job of dss_align: estimate + rotate, then yaw and floor on the result (from the estimate's
+ * sample and normals, as dss_align does). Target < 30 ms. */
 void
 BM_AlignFrame_640x480 (benchmark::State& state)
 {
@@ -111,9 +112,12 @@ BM_AlignFrame_640x480 (benchmark::State& state)
     ga.setInputCloud (f.camera_cloud);
     ga.filter (*up);
     ro.setInputCloud (up);
+    ro.setUprightSample (ga.getUprightSample ());
     ro.compute (L);
     benchmark::ClobberMemory ();
   }
+  if (!ga.getUprightSample ())
+    state.SkipWithError ("no upright sample");
 }
 BENCHMARK (BM_AlignFrame_640x480)->Unit (benchmark::kMillisecond);
 

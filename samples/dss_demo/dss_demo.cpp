@@ -180,6 +180,8 @@ main (int argc, char** argv)
     t = now ();
     RoomOrientation<pcl::PointXYZRGB> room;
     room.setInputCloud (upright);
+    if (estimate_tilt && g.status != GravityStatus::FAILED) // the estimate's frame: reuse its sample and normals
+      room.setUprightSample (align.getUprightSample ());
     RoomLayout layout;
     room.compute (layout);
     summary["room"] = {{"yaw_deg", layout.yaw * 180.0 / M_PI},

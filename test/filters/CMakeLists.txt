@@ -14,6 +14,7 @@ if(TARGET pcl_dss_synthetic)
 endif()
 dss_add_gtest(test_filters
   SOURCES test_manhattan.cpp test_gravity_alignment.cpp test_room_orientation.cpp test_sampling.cpp
+          test_upright_sample.cpp
   DEPS ${_deps})
 target_compile_definitions(test_filters PRIVATE ${_defs})
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <pcl/dss/filters/manhattan.h>
+#include <pcl/dss/filters/upright_sample.h>
 
 #include <pcl/filters/filter.h>
 #include <pcl/point_cloud.h>
@@ -82,16 +83,20 @@ struct GravityEstimate
   EIGEN_MAKE_ALIGNED_OPERATOR_NEW
 };
 
-/** \brief PCL-free-of-templates core: estimate Rtilt from a cloud expressed in the (x, z, -y) frame.
+/** \brief PCL-free-of-templates core: estimate Rtilt from a (sampled) camera-frame cloud.
  *
- * \param[in] cloud_p points in the (x, z, -y) frame (camera (x, y, z) -> (x, z, -y)); organised (height > 1,
- *            sampled as it is, any stride already applied) or not (voxel-downsampled inside). NaN points allowed.
+ * \param[in] cloud points in the camera frame (x right, y down, z forward); organised (height > 1, sampled as it
+ *            is, any stride already applied) or not (voxel-downsampled inside). NaN points allowed. Normals and
+ *            planes are worked out in the (x, z, -y) frame, which Rtilt then rotates upright.
  * \param[in] params thresholds
+ * \param[out] sample optional: unless the status is FAILED, the points of \a cloud and the ones with normals,
+ *             with their normals, rotated into the upright frame of the estimate (Rtilt * (x, z, -y)); emptied
+ *             (null members) on FAILED
  * Never throws for bad clouds: the status says FAILED or FALLBACK (Rtilt identity) with a message.
  */
 GravityEstimate
-estimateGravity (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud_p,
-                 const GravityEstimationParams& params = GravityEstimationParams ());
+estimateGravity (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud,
+                 const GravityEstimationParams& params = GravityEstimationParams (), UprightSample* sample = nullptr);
 
 /** \brief The axis swap of DESIGN.md: camera (x, y, z) -> (x, z, -y). */
 Eigen::Matrix3f
@@ -217,17 +222,31 @@ public:
   GravityStatus
   estimate ();
 
+  /** \brief The sampled points and normals the last estimate ran on, in its upright frame (the frame filter()
+   * rotates into), for \ref RoomOrientation::setUprightSample. Null before any estimate, after a FAILED one and
+   * with a given Rtilt (nothing sampled). Each estimate makes a new sample: a pointer kept stays valid. */
+  UprightSample::ConstPtr
+  getUprightSample () const
+  {
+    return sample_;
+  }
+
 protected:
   /** \brief Estimates (unless fixed) and rotates. */
   void
   applyFilter (PointCloud& output) override;
 
-  /** \brief The sampled (x, z, -y) cloud the estimate runs on. */
+  /** \brief The sampled camera-frame cloud the estimate runs on. */
   pcl::PointCloud<pcl::PointXYZ>::Ptr
   makeSample () const;
 
+  /** \brief Estimates from makeSample () into estimate_ and sample_. */
+  void
+  estimateFromSample ();
+
   GravityEstimationParams params_;
   GravityEstimate estimate_;
+  UprightSample::ConstPtr sample_; ///< of the last estimate
   bool fixed_rtilt_ = false;
   bool allow_fallback_ = true;
 };

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <pcl/dss/filters/manhattan.h>
+#include <pcl/dss/filters/upright_sample.h>
 
 #include <pcl/pcl_base.h>
 #include <pcl/point_cloud.h>
@@ -75,14 +76,24 @@ estimateRoomLayout (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud,
                     const pcl::PointCloud<pcl::Normal>::ConstPtr& normals,
                     const RoomLayoutParams& params = RoomLayoutParams ());
 
+/** \brief \ref estimateRoomLayout on a sample whose normals are known (e.g. \ref GravityAlignment::getUprightSample):
+ * nothing is sampled and no normal is computed.
+ * \param[in] sample upright points (\a sample.cloud: every sampled point, for the floor's checks and fallback) and
+ *            the points with normals (\a sample.points, \a sample.normals: unit normals facing the camera)
+ * \throws InvalidInput when a member is null, points and normals differ in size, or fewer than params.min_points
+ *         points of \a sample.cloud are valid
+ */
+RoomLayout
+estimateRoomLayout (const UprightSample& sample, const RoomLayoutParams& params = RoomLayoutParams ());
+
 /** \brief The room's major horizontal directions (yaw) and the floor height of an upright cloud.
  *
  * Yaw: the histogram of the wall normals' angles modulo 90 degrees, refined by a circular mean
  * (\ref estimateRoomYaw). Floor: the lowest large horizontal plane (the lowest well-supported level of upward
  * normals, then pcl::SACSegmentationFromNormals with a plane normal near +z); when none is found, a low percentile
  * of z, flagged by floor_from_plane = false. Normals are computed (integral images on organised clouds, voxel grid
- * + normal estimation otherwise) unless given with \ref setInputNormals. Used by the anchors (room_yaw) and by
- * 3D Selective Search.
+ * + normal estimation otherwise) unless given with \ref setInputNormals, or the whole sample is taken from the
+ * gravity stage (\ref setUprightSample). Used by the anchors (room_yaw) and by 3D Selective Search.
  */
 template <typename PointT> class RoomOrientation : public pcl::PCLBase<PointT>
 {
@@ -98,6 +109,30 @@ public:
   using ConstPtr = pcl::shared_ptr<const RoomOrientation<PointT>>;
 
   RoomOrientation () = default;
+
+  /** \brief The upright cloud. Forgets a sample set with \ref setUprightSample (it belongs to another cloud). */
+  void
+  setInputCloud (const typename PointCloud::ConstPtr& cloud) override
+  {
+    sample_.reset ();
+    pcl::PCLBase<PointT>::setInputCloud (cloud);
+  }
+
+  /** \brief Use the gravity stage's sample of this frame (\ref GravityAlignment::getUprightSample) instead of
+   * sampling the input cloud and computing normals again: compute() then reads neither the input cloud, its indices
+   * nor \ref setInputNormals, and the sample's normals are the gravity stage's (its normal parameters, not these).
+   * Set it after setInputCloud, which forgets it; null: sample the input again. */
+  void
+  setUprightSample (const UprightSample::ConstPtr& sample)
+  {
+    sample_ = sample;
+  }
+  /** \brief See \ref setUprightSample. */
+  const UprightSample::ConstPtr&
+  getUprightSample () const
+  {
+    return sample_;
+  }
 
   /** \brief Normals of the input cloud (same size; e.g. from a pcl::NormalEstimation run); null: computed. */
   void
@@ -119,8 +154,8 @@ public:
     return params_;
   }
 
-  /** \brief Estimate yaw and floor height. \throws InvalidInput on no input, fewer than min_points valid points
-   * or mismatched normals. */
+  /** \brief Estimate yaw and floor height. \throws InvalidInput on no input (neither cloud nor sample), fewer than
+   * min_points valid points, mismatched normals or an incomplete sample. */
   void
   compute (RoomLayout& layout);
 
@@ -151,6 +186,7 @@ public:
 
 protected:
   NormalCloud::ConstPtr normals_;
+  UprightSample::ConstPtr sample_;
   RoomLayoutParams params_;
   RoomLayout layout_;
 };

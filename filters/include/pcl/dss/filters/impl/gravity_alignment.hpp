@@ -25,6 +25,7 @@ GravityAlignment<PointT>::setRtilt (const Eigen::Matrix3f& Rtilt)
       || Rtilt.determinant () < 0.f)
     DSS_THROW (InvalidInput, "pcl::dss::GravityAlignment::setRtilt", "Rtilt is not a rotation matrix");
   fixed_rtilt_ = true;
+  sample_.reset ();
   estimate_ = GravityEstimate ();
   estimate_.status = GravityStatus::OK;
   estimate_.Rtilt = Rtilt;
@@ -40,7 +41,7 @@ GravityAlignment<PointT>::makeSample () const
   auto sample = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
   const PointCloud& in = *input_;
   const float r2 = params_.max_range * params_.max_range;
-  // Points stay in the camera frame here: the organised normal estimation wants z = depth. estimateGravity gets
+  // Points stay in the camera frame here: the organised normal estimation wants z = depth. estimateGravity goes to
   // (x, z, -y) through the rotation it applies to its sampled points and normals.
   auto keep = [&] (const PointT& p) {
     return std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z) && p.x * p.x + p.y * p.y + p.z * p.z <= r2;
@@ -64,17 +65,27 @@ GravityAlignment<PointT>::makeSample () const
 }
 
 template <typename PointT>
+void
+GravityAlignment<PointT>::estimateFromSample ()
+{
+  auto sample = pcl::make_shared<UprightSample> ();
+  estimate_ = estimateGravity (makeSample (), params_, sample.get ());
+  sample_ = sample->cloud ? sample : nullptr;
+}
+
+template <typename PointT>
 GravityStatus
 GravityAlignment<PointT>::estimate ()
 {
   if (fixed_rtilt_)
     return GravityStatus::OK;
+  sample_.reset ();
   if (!this->initCompute ()) {
     estimate_ = GravityEstimate ();
     estimate_.message = "no input cloud";
     return estimate_.status;
   }
-  estimate_ = estimateGravity (makeSample (), params_);
+  estimateFromSample ();
   this->deinitCompute ();
   return estimate_.status;
 }
@@ -84,7 +95,7 @@ void
 GravityAlignment<PointT>::applyFilter (PointCloud& output)
 {
   if (!fixed_rtilt_) {
-    estimate_ = estimateGravity (makeSample (), params_);
+    estimateFromSample ();
     if (estimate_.status == GravityStatus::FAILED)
       DSS_THROW (InvalidInput, "pcl::dss::GravityAlignment::applyFilter", estimate_.message);
     if (estimate_.status == GravityStatus::FALLBACK && !allow_fallback_)

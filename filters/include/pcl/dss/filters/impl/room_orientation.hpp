@@ -19,6 +19,11 @@ template <typename PointT>
 void
 RoomOrientation<PointT>::compute (RoomLayout& layout)
 {
+  if (sample_) {
+    layout_ = estimateRoomLayout (*sample_, params_);
+    layout = layout_;
+    return;
+  }
   if (!input_)
     DSS_THROW (InvalidInput, "pcl::dss::RoomOrientation::compute", "no input cloud");
   if (normals_ && normals_->size () != input_->size ())
