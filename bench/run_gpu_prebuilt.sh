@@ -33,6 +33,14 @@ else
   exit 1
 fi
 rm -f "$OUT/builds.log" "$OUT/bench_cuda.json"
+# the baseline on the same card, interleaved with the new build: copy a dss_bench of main (v3) as dss_bench_v3
+if [ -x "$P/dss_bench_v3" ]; then
+  for b in v3 new v3 new; do
+    bin=$P/dss_bench; [ $b = v3 ] && bin=$P/dss_bench_v3
+    timeout 60 "$bin" --benchmark_filter='TSDFCudaBoxes/2000' --benchmark_repetitions=3 \
+      --benchmark_report_aggregates_only=true 2>&1 | grep -E '^BM_.*median' | sed "s/^/$b /"
+  done | tee "$OUT/bench_ab.txt"
+fi
 if [ -x "$P/test_nets_cuda" ]; then
   timeout 100 "$P/test_nets_cuda" >"$OUT/test_nets_cuda.log" 2>&1
   echo "test_nets_cuda rc=$?: $(grep -E '^\[  (PASSED|FAILED|SKIPPED)' "$OUT/test_nets_cuda.log" | paste -sd' ')"
