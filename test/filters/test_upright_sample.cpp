@@ -162,6 +162,44 @@ TEST (UprightSample, RoomLayoutFromItMatchesTheLayoutOfTheUprightCloud)
   EXPECT_GE (floors, 6);
 }
 
+TEST (UprightSample, OfAnUnorganisedCloud)
+{
+  std::mt19937 rng (pcl::dss::test::testSeed () + 44);
+  const Room room = makeRoom (rng, 960);
+  auto flat = pcl::make_shared<pcl::PointCloud<pcl::PointXYZRGB>> ();
+  for (const auto& p : *room.cloud)
+    if (std::isfinite (p.x))
+      flat->push_back (p);
+  GravityAlignment<pcl::PointXYZRGB> ga;
+  ga.setInputCloud (flat);
+  auto up = pcl::make_shared<pcl::PointCloud<pcl::PointXYZRGB>> ();
+  ga.filter (*up);
+  ASSERT_EQ (ga.getStatus (), GravityStatus::FLOOR) << ga.getEstimate ().message;
+  const UprightSample::ConstPtr s = ga.getUprightSample ();
+  ASSERT_TRUE (s);
+  // the cloud: every valid point, rotated like the filter's output; the points with normals: voxel centroids
+  ASSERT_EQ (s->cloud->size (), up->size ());
+  double max_err = 0.0;
+  for (std::size_t i = 0; i < up->size (); ++i)
+    max_err = std::max (max_err,
+                        ((*s->cloud)[i].getVector3fMap () - (*up)[i].getVector3fMap ()).cwiseAbs ().maxCoeff () * 1.0);
+  EXPECT_LT (max_err, 1e-5);
+  EXPECT_EQ (static_cast<int> (s->normals->size ()), ga.getEstimate ().num_normals);
+  EXPECT_LT (s->points->size (), up->size () / 4);
+  RoomOrientation<pcl::PointXYZRGB> own, shared;
+  own.setInputCloud (up);
+  shared.setUprightSample (s);
+  RoomLayout a, b;
+  own.compute (a);
+  shared.compute (b);
+  EXPECT_EQ (a.num_points, b.num_points);
+  ASSERT_TRUE (a.yaw_valid && b.yaw_valid);
+  EXPECT_LT (yawDifferenceMod90 (a.yaw, b.yaw) / kDeg, 1.0);
+  EXPECT_LT (yawDifferenceMod90 (b.yaw, room.spec.yaw) / kDeg, 1.5);
+  EXPECT_EQ (a.floor_from_plane, b.floor_from_plane);
+  EXPECT_NEAR (a.floor_height, b.floor_height, 0.02f);
+}
+
 TEST (UprightSample, BelongsToOneFrame)
 {
   std::mt19937 rng (pcl::dss::test::testSeed () + 42);
