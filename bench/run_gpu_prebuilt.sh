@@ -37,7 +37,7 @@ rm -f "$OUT/builds.log" "$OUT/bench_cuda.json"
 if [ -x "$P/dss_bench_v3" ]; then
   for b in v3 new v3 new; do
     bin=$P/dss_bench; [ $b = v3 ] && bin=$P/dss_bench_v3
-    timeout 60 "$bin" --benchmark_filter='TSDFCudaBoxes/2000' --benchmark_repetitions=3 \
+    timeout 60 "$bin" --benchmark_filter='TSDFCudaBoxes/2000/[01]/50/(1|64/8)/' --benchmark_repetitions=3 \
       --benchmark_report_aggregates_only=true 2>&1 | grep -E '^BM_.*median' | sed "s/^/$b /"
   done | tee "$OUT/bench_ab.txt"
 fi
@@ -46,7 +46,8 @@ if [ -x "$P/test_nets_cuda" ]; then
   echo "test_nets_cuda rc=$?: $(grep -E '^\[  (PASSED|FAILED|SKIPPED)' "$OUT/test_nets_cuda.log" | paste -sd' ')"
   grep -E '^\[  FAILED  \]' "$OUT/test_nets_cuda.log" | head -20
 fi
-timeout 100 ncu --kernel-name regex:tsdfKernel --launch-skip 2 --launch-count 1 \
+# kernel names of v3 (tsdfKernel) and v4 (classifyKernel, *SearchKernel)
+timeout 100 ncu --kernel-name regex:'tsdfKernel|classifyKernel|SearchKernel' --launch-skip 2 --launch-count 3 \
   --section SpeedOfLight --section Occupancy --section LaunchStats --section WarpStateStats \
-  --section SchedulerStats "$P/dss_bench" --benchmark_filter='BM_TSDFCudaBoxes/2000/0/50/1' >"$OUT/ncu.txt" 2>&1
+  --section SchedulerStats "$P/dss_bench" --benchmark_filter='BM_TSDFCudaBoxes/2000/0/50/(1|64/8)/' >"$OUT/ncu.txt" 2>&1
 echo "ncu rc=$?"
