@@ -12,6 +12,7 @@
 
 #include <dss_test_utils.h>
 
+#include <pcl/common/point_tests.h>
 #include <pcl/features/integral_image_normal.h>
 #include <pcl/search/kdtree.h>
 
@@ -30,12 +31,6 @@ using pcl::dss::test::RoomSpec;
 
 namespace {
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
-
-bool
-finite (const pcl::PointXYZ& p)
-{
-  return std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z);
-}
 
 /** A camera-frame cloud of a random room, its camera (true Rtilt) and its spec. */
 struct Room
@@ -79,8 +74,8 @@ TEST (UprightSample, IsTheEstimatesSampleInItsUprightFrame)
     double max_err = 0.0;
     int valid = 0;
     for (std::size_t i = 0; i < cam_sample.size (); ++i) {
-      ASSERT_EQ (finite ((*s->cloud)[i]), finite (cam_sample[i])) << "room " << k << " point " << i;
-      if (!finite (cam_sample[i]))
+      ASSERT_EQ (pcl::isFinite ((*s->cloud)[i]), pcl::isFinite (cam_sample[i])) << "room " << k << " point " << i;
+      if (!pcl::isFinite (cam_sample[i]))
         continue;
       ++valid;
       const Eigen::Vector3d ref = R * cam_sample[i].getVector3fMap ().cast<double> ();
@@ -109,7 +104,7 @@ TEST (UprightSample, IsTheEstimatesSampleInItsUprightFrame)
     double max_point_err = 0.0, max_normal_err = 0.0;
     for (std::size_t i = 0; i < cam_sample.size (); ++i) {
       const Eigen::Vector3d n = ref_normals[i].getNormalVector3fMap ().cast<double> ();
-      if (!finite (cam_sample[i]) || !n.allFinite () || !(n.norm () > 0.5))
+      if (!pcl::isFinite (cam_sample[i]) || !n.allFinite () || !(n.norm () > 0.5))
         continue;
       ASSERT_LT (j, s->points->size ()) << "room " << k << ": too few normals";
       const Eigen::Vector3d p = cam_sample[i].getVector3fMap ().cast<double> ();
