@@ -339,7 +339,6 @@ main (int argc, char** argv)
     if (segments_strategy >= static_cast<int> (base_params.strategies.size ()))
       throw InvalidInput ("--segments-strategy " + std::to_string (segments_strategy) + ": there are only "
                           + std::to_string (base_params.strategies.size ()) + " strategies");
-    fs::create_directories (output);
 
     // ---- frames
     std::vector<FrameSource> sources;
@@ -377,6 +376,7 @@ main (int argc, char** argv)
       if (!fs::is_directory (methods.back ().folder))
         throw IOError (methods.back ().folder, "not a folder (--proposals " + e + ")");
     }
+    createFolder (output); // once the inputs are known to be there
     BoxesPerImage ground_truth (nf);
     std::vector<std::string> names (nf);
 

@@ -458,7 +458,7 @@ evalSynthetic (int n, int first, std::uint64_t seed, float image_scale, int thre
   std::cout << (pass ? "targets met\n" : "targets NOT met\n");
 
   if (!output.empty ()) {
-    fs::create_directories (output);
+    createFolder (output);
     std::ostringstream csv;
     csv << "name,status,failed,tilt_deg,yaw_deg,yaw_true_tilt_deg,floor_cm,yaw_valid,floor_from_plane,"
            "true_pitch_deg,true_roll_deg,true_yaw_deg,true_height_m,ms,cpu_ms,gravity_floor_cm,room_floor_inliers,true_"
@@ -561,10 +561,7 @@ main (int argc, char** argv)
     const Input in = loadInput (input, ia);
     if (use_dataset && !in.has_rtilt)
       throw InvalidInput ("[dss_align] --use-dataset-rtilt: " + input + " has no extrinsics (no dataset Rtilt)");
-    std::error_code ec;
-    fs::create_directories (output, ec);
-    if (!fs::is_directory (output))
-      throw IOError (output, "cannot create the output folder");
+    createFolder (output);
     const auto upright = pcl::make_shared<Cloud> ();
     const AlignOutcome o = align (in.cloud, upright, use_dataset ? &in.rtilt : nullptr, !no_fallback, threads);
     const json j = outcomeJSON (in, o, use_dataset);

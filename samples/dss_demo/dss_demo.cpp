@@ -110,7 +110,9 @@ main (int argc, char** argv)
   nlohmann::json summary;
   summary["stages"] = nlohmann::json::array ();
   try {
-    fs::create_directories (output);
+    if (!input.empty () && !fs::is_directory (input))
+      throw IOError (input, "not a folder (a SUN RGB-D frame folder is expected)");
+    createFolder (output);
     const fs::path out (output);
     double t = now ();
 

@@ -342,7 +342,7 @@ main (int argc, char** argv)
       wo.instances = instances;
       const nlohmann::ordered_json desc = datasetDescription (p, sensor, split, instances, jpg);
       if (write) {
-        fs::create_directories (output);
+        createFolder (output);
         const fs::path dj = fs::path (output) / "dataset.json";
         std::error_code ec;
         if (fs::exists (dj, ec)) {
@@ -387,7 +387,6 @@ main (int argc, char** argv)
               writeSyntheticFrame (f, info, (fs::path (output) / f.name).string (), wo);
               if (k < preview) {
                 const fs::path pdir = fs::path (output) / "preview";
-                fs::create_directories (pdir);
                 writePNG ((pdir / (f.name + ".png")).string (), previewOf (f, max_depth));
               }
             }
@@ -448,9 +447,6 @@ main (int argc, char** argv)
              + " test frames listed in train.txt / test.txt");
       }
       if (n_montage > 0) {
-        const fs::path mp (montage);
-        if (mp.has_parent_path ())
-          fs::create_directories (mp.parent_path ());
         writePNG (montage, montageOf (panels, montage_width));
         say ("montage of " + std::to_string (n_montage) + " scenes -> " + montage);
       }

@@ -99,6 +99,27 @@ TEST (AtomicFile, FolderIsReplacedWholeOrNotAtAll)
   fs::remove_all (dir);
 }
 
+TEST (AtomicFile, CreateFolderMakesParentsOrNamesTheProblem)
+{
+  const fs::path dir = test::tempDir ("atomic");
+  const fs::path deep = dir / "a" / "b" / "c";
+  createFolder (deep.string ());
+  EXPECT_TRUE (fs::is_directory (deep));
+  createFolder (deep.string ()); // already there: nothing happens
+  writeBytes (deep / "keep.txt", "k");
+  createFolder (deep.string ());
+  EXPECT_EQ (readBytes (deep / "keep.txt"), "k");
+  // a file where the folder should go, or where one of its parents should go
+  writeBytes (dir / "plain", "x");
+  test::expectIOError ([&] { createFolder ((dir / "plain").string ()); }, (dir / "plain").string (),
+                       "a file of that name exists");
+  test::expectIOError ([&] { createFolder ((dir / "plain" / "sub").string ()); }, (dir / "plain" / "sub").string (),
+                       "cannot create the folder");
+  EXPECT_EQ (readBytes (dir / "plain"), "x");
+  test::expectIOError ([&] { createFolder (""); }, "<empty path>", "empty name");
+  fs::remove_all (dir);
+}
+
 TEST (AtomicFile, ReadFileErrorsNameTheFile)
 {
   const fs::path dir = test::tempDir ("atomic");

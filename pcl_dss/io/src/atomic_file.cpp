@@ -36,8 +36,8 @@ ensureParent (const fs::path& p)
   std::error_code ec;
   fs::create_directories (parent, ec);
   if (ec || !fs::is_directory (parent))
-    throw IOError (p.string (), "cannot create parent folder " + parent.string () +
-                                    (ec ? " (" + ec.message () + ")" : ""));
+    throw IOError (p.string (),
+                   "cannot create parent folder " + parent.string () + (ec ? " (" + ec.message () + ")" : ""));
 }
 } // namespace
 
@@ -61,8 +61,7 @@ atomicWrite (const std::string& path, const std::function<void (const std::strin
   const std::string tmp = temporaryPathFor (path);
   try {
     writer (tmp);
-  }
-  catch (...) {
+  } catch (...) {
     std::error_code ec;
     fs::remove (tmp, ec);
     throw;
@@ -113,8 +112,7 @@ atomicWriteFolder (const std::string& folder, const std::function<void (const st
     throw IOError (target.string (), "cannot create temporary folder " + tmp.string () + ": " + ec.message ());
   try {
     writer (tmp.string ());
-  }
-  catch (...) {
+  } catch (...) {
     fs::remove_all (tmp, ec);
     throw;
   }
@@ -142,6 +140,19 @@ atomicWriteFolder (const std::string& folder, const std::function<void (const st
   }
   if (!old.empty ())
     fs::remove_all (old, ec);
+}
+
+void
+createFolder (const std::string& folder)
+{
+  if (folder.empty ())
+    throw IOError ("<empty path>", "cannot create a folder: empty name");
+  std::error_code ec;
+  if (fs::exists (folder, ec) && !fs::is_directory (folder, ec))
+    throw IOError (folder, "cannot create the folder: a file of that name exists");
+  fs::create_directories (folder, ec);
+  if (!fs::is_directory (folder, ec))
+    throw IOError (folder, "cannot create the folder" + (ec ? ": " + ec.message () : std::string ()));
 }
 
 std::string

@@ -33,6 +33,13 @@ atomicWriteString (const std::string& path, const std::string& data);
 void
 atomicWriteFolder (const std::string& folder, const std::function<void (const std::string& tmp_folder)>& writer);
 
+/** \brief Create the folder \a folder and its missing parents (an output folder of a tool). Nothing happens if it
+ * exists as a folder; throws IOError naming it and the reason if it cannot be made (a file of that name, no
+ * permission, an empty name).
+ */
+void
+createFolder (const std::string& folder);
+
 /** \brief The whole content of a file. Throws IOError if it is missing, not a regular file or unreadable. */
 std::string
 readFileToString (const std::string& path);
