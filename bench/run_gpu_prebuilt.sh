@@ -5,11 +5,15 @@
 #           cp build-nets-dev/test/nets/test_nets_cuda build-gpu-prebuilt/   (optional: the nets GPU tests too)
 #   device: carry ["build-gpu-prebuilt", "build-tsdf-benchdeps", ".device"], command: bash bench/run_gpu_prebuilt.sh
 #           (.device is optional: with it, binaries that do not load there are rebuilt from source)
+# --lean (a short device budget): the TSDF tests, benchmarks, memcheck and the v3 / new A/B only (no device-CPU
+# benchmarks, no test_nets_cuda, no ncu).
 # Runs bench/run_tsdf_gpu.sh --prebuilt (TSDF GPU tests, benchmarks, memcheck), then test_nets_cuda, then ncu on
 # one 2000-box run. Same CUDA 13.0 and a newer glibc on the device, so the binaries run there as they are.
 set -u -o pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$ROOT"
+LEAN=0
+[ "${1:-}" = --lean ] && LEAN=1
 OUT=${OUT:-/tmp/gpu_prebuilt_out}
 export OUT
 mkdir -p "$OUT"
@@ -23,7 +27,8 @@ done
 export LD_LIBRARY_PATH=$LP${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
 # binaries that do not load there (a missing library): build from source with the kit instead, when it travelled
 if "$P/test_features_cuda" --gtest_list_tests >/dev/null 2>"$OUT/prebuilt_load.log"; then
-  bash bench/run_tsdf_gpu.sh --prebuilt "$P" --sanitize
+  if [ $LEAN = 1 ]; then bash bench/run_tsdf_gpu.sh --prebuilt "$P" --sanitize --no-cpu-bench
+  else bash bench/run_tsdf_gpu.sh --prebuilt "$P" --sanitize; fi
 elif [ -f .device/setup.sh ]; then
   echo "prebuilt binaries do not load ($(head -c 300 "$OUT/prebuilt_load.log")); building with the kit"
   bash bench/run_tsdf_gpu.sh --quick --sanitize
@@ -41,6 +46,7 @@ if [ -x "$P/dss_bench_v3" ]; then
       --benchmark_report_aggregates_only=true 2>&1 | grep -E '^BM_.*median' | sed "s/^/$b /"
   done | tee "$OUT/bench_ab.txt"
 fi
+[ $LEAN = 1 ] && exit 0
 if [ -x "$P/test_nets_cuda" ]; then
   timeout 100 "$P/test_nets_cuda" >"$OUT/test_nets_cuda.log" 2>&1
   echo "test_nets_cuda rc=$?: $(grep -E '^\[  (PASSED|FAILED|SKIPPED)' "$OUT/test_nets_cuda.log" | paste -sd' ')"

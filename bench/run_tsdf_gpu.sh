@@ -4,6 +4,7 @@
 #   here, once:   bash bench/pack_tsdf_benchdeps.sh        (google-benchmark + CLI11, which the device kit lacks)
 #   device call:  carry [".device", "build-tsdf-benchdeps"], command: bash bench/run_tsdf_gpu.sh [--sanitize] [--ncu] [--quick]
 # --quick (for a short device budget): bench/tsdf_gpu only, on every core, and the benchmarks once each, not 3 times.
+# --no-cpu-bench: skip the TSDFCpu benchmarks on the device host's cores.
 # --prebuilt DIR: no kit, no build; run the binaries of a bench/tsdf_gpu build made on the development machine
 #   (here: CMAKE_PREFIX_PATH=$PWD/build-tsdf-benchdeps cmake -S bench/tsdf_gpu -B build-gpu-prebuilt -G Ninja
 #   -DCMAKE_CUDA_ARCHITECTURES=90 && cmake --build build-gpu-prebuilt; carry it and build-tsdf-benchdeps). Implies --quick.
@@ -16,13 +17,14 @@ mkdir -p "$OUT"
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$ROOT"
 t0=$(date +%s)
-PRE= QUICK=0 SANITIZE=0 NCU=0
+PRE= QUICK=0 SANITIZE=0 NCU=0 CPUBENCH=1
 while [ $# -gt 0 ]; do
   case $1 in
   --prebuilt) PRE=${2:?--prebuilt needs a folder}; QUICK=1; shift ;;
   --quick) QUICK=1 ;;
   --sanitize) SANITIZE=1 ;;
   --ncu) NCU=1 ;;
+  --no-cpu-bench) CPUBENCH=0 ;;
   *) echo "run_tsdf_gpu.sh: unknown argument $1" >&2; exit 2 ;;
   esac
   shift
@@ -83,12 +85,12 @@ echo
 if [ $oka = 1 ]; then T=$A/test/features/test_features_cuda C=$A/test/features/test_features_core
 else T=$B/test_features_cuda C=$B/test_features_core; fi
 [ -x "$T" ] || { echo "no test binary"; exit 1; }
-"$T" --gtest_output=xml:"$OUT/test_features_cuda.xml" >"$OUT/test_cuda.log" 2>&1
+timeout 180 "$T" --gtest_output=xml:"$OUT/test_features_cuda.xml" >"$OUT/test_cuda.log" 2>&1
 echo "test_features_cuda rc=$? ($T)" | tee -a "$OUT/env.txt"
 grep -E "^\[  (FAILED|PASSED|SKIPPED) |Failure|max abs|error" "$OUT/test_cuda.log" | head -30
 grep -oE 'name="[^"]*" .*max_abs_diff[^/]*' "$OUT/test_features_cuda.xml" | sed -E 's/ (status|result|time|timestamp|classname)="[^"]*"//g' |
   head -20
-"$C" >"$OUT/test_core.log" 2>&1
+timeout 120 "$C" >"$OUT/test_core.log" 2>&1
 echo "test_features_core rc=$? ($C): $(grep -E '^\[  (PASSED|FAILED)' "$OUT/test_core.log" | paste -sd' ')" |
   tee -a "$OUT/env.txt"
 rm -f "$OUT/test_core.log"
@@ -100,7 +102,7 @@ if [ -x "$BEN" ]; then
   "$BEN" --benchmark_filter='TSDFCuda' --benchmark_repetitions=$REPS --benchmark_report_aggregates_only=true \
     --benchmark_out="$OUT/bench_cuda.json" --benchmark_out_format=json >"$OUT/bench_cuda.txt" 2>&1
   echo "bench rc=$?"
-  OMP_NUM_THREADS=$(nproc) "$BEN" --benchmark_filter='TSDFCpu' >"$OUT/bench_cpu_device.txt" 2>&1
+  [ $CPUBENCH = 1 ] && OMP_NUM_THREADS=$(nproc) "$BEN" --benchmark_filter='TSDFCpu' >"$OUT/bench_cpu_device.txt" 2>&1
 fi
 if [ $SANITIZE = 1 ]; then
   timeout 75 compute-sanitizer --tool memcheck "$T" \
