@@ -25,10 +25,24 @@ for m in cudnn cublas cuda_runtime; do
   d=$(python3 -c "import nvidia.$m as x; print(list(x.__path__)[0])" 2>/dev/null) && [ -d "$d/lib" ] && LP=$LP:$d/lib
 done
 export LD_LIBRARY_PATH=$LP${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
+# the baseline on the same card, interleaved with the new build: copy a dss_bench of main (v3) as dss_bench_v3
+ab () {
+  [ -x "$P/dss_bench_v3" ] || return 0
+  for b in v3 new v3 new; do
+    bin=$P/dss_bench; [ $b = v3 ] && bin=$P/dss_bench_v3
+    timeout 60 "$bin" --benchmark_filter='TSDFCudaBoxes/2000/[01]/50/(1|64/8)/' --benchmark_repetitions=3 \
+      --benchmark_report_aggregates_only=true 2>&1 | grep -E '^BM_.*median' | sed "s/^/$b /"
+  done | tee "$OUT/bench_ab.txt"
+}
 # binaries that do not load there (a missing library): build from source with the kit instead, when it travelled
 if "$P/test_features_cuda" --gtest_list_tests >/dev/null 2>"$OUT/prebuilt_load.log"; then
-  if [ $LEAN = 1 ]; then bash bench/run_tsdf_gpu.sh --prebuilt "$P" --sanitize --no-cpu-bench
-  else bash bench/run_tsdf_gpu.sh --prebuilt "$P" --sanitize; fi
+  if [ $LEAN = 1 ]; then # the v3 / new decision first, in case the budget ends the run
+    echo "=== $(nvidia-smi --query-gpu=name --format=csv,noheader | head -1)"
+    ab
+    bash bench/run_tsdf_gpu.sh --prebuilt "$P" --sanitize --no-cpu-bench
+    exit 0
+  fi
+  bash bench/run_tsdf_gpu.sh --prebuilt "$P" --sanitize
 elif [ -f .device/setup.sh ]; then
   echo "prebuilt binaries do not load ($(head -c 300 "$OUT/prebuilt_load.log")); building with the kit"
   bash bench/run_tsdf_gpu.sh --quick --sanitize
@@ -38,15 +52,7 @@ else
   exit 1
 fi
 rm -f "$OUT/builds.log" "$OUT/bench_cuda.json"
-# the baseline on the same card, interleaved with the new build: copy a dss_bench of main (v3) as dss_bench_v3
-if [ -x "$P/dss_bench_v3" ]; then
-  for b in v3 new v3 new; do
-    bin=$P/dss_bench; [ $b = v3 ] && bin=$P/dss_bench_v3
-    timeout 60 "$bin" --benchmark_filter='TSDFCudaBoxes/2000/[01]/50/(1|64/8)/' --benchmark_repetitions=3 \
-      --benchmark_report_aggregates_only=true 2>&1 | grep -E '^BM_.*median' | sed "s/^/$b /"
-  done | tee "$OUT/bench_ab.txt"
-fi
-[ $LEAN = 1 ] && exit 0
+ab
 if [ -x "$P/test_nets_cuda" ]; then
   timeout 100 "$P/test_nets_cuda" >"$OUT/test_nets_cuda.log" 2>&1
   echo "test_nets_cuda rc=$?: $(grep -E '^\[  (PASSED|FAILED|SKIPPED)' "$OUT/test_nets_cuda.log" | paste -sd' ')"
