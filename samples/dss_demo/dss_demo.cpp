@@ -110,22 +110,23 @@ main (int argc, char** argv)
   nlohmann::json summary;
   summary["stages"] = nlohmann::json::array ();
   try {
-    if (!input.empty () && !fs::is_directory (input))
-      throw IOError (input, "not a folder (a SUN RGB-D frame folder is expected)");
-    createFolder (output);
     const fs::path out (output);
     double t = now ();
 
-    // ---- input: a frame in the SUN RGB-D layout
+    // ---- input: a frame in the SUN RGB-D layout, read (and so checked) before the output folder is made
     // ----------------------------------------------------------------
-    std::string frame_dir = input;
-    if (input.empty ()) {
+    RGBDFrame frame;
+    if (!input.empty ()) {
+      frame = loadSUNRGBDFrame (input);
+      createFolder (output);
+    } else {
+      createFolder (output);
       SyntheticSceneGenerator::Params params;
       params.seed = seed;
       SyntheticSceneGenerator gen (params);
       SyntheticSceneInfo info;
       const RGBDFrame synth = gen.generate (scene, &info);
-      frame_dir = (out / synth.name).string ();
+      const std::string frame_dir = (out / synth.name).string ();
       fs::remove_all (frame_dir);
       saveSUNRGBDFrame (synth, frame_dir);
       summary["synthetic"] = {{"seed", seed},
@@ -138,8 +139,8 @@ main (int argc, char** argv)
       report (summary, "synthesize", now () - t,
               synth.name + ", " + info.scene_type + ", " + std::to_string (synth.boxes.size ()) + " labelled objects");
       t = now ();
+      frame = loadSUNRGBDFrame (frame_dir); // the demo reads what it wrote, as it would a real frame
     }
-    const RGBDFrame frame = loadSUNRGBDFrame (frame_dir);
     summary["frame"] = frame.name;
     report (summary, "read SUN RGB-D frame", now () - t,
             frame.name + ": " + std::to_string (frame.camera.width) + "x" + std::to_string (frame.camera.height) + ", "

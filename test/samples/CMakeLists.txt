@@ -1,0 +1,16 @@
+# The tools end to end where no module's suite covers them: dss_demo on the synthetic frame it makes itself (the
+# README's demo command), and bad input that must fail with a one-line reason and leave no output folder behind.
+if(TARGET dss_demo)
+  set(_out ${CMAKE_CURRENT_BINARY_DIR}/dss_demo_out)
+  add_test(NAME dss_demo.synthetic_frame
+           COMMAND sh -c "rm -rf '${_out}' && $<TARGET_FILE:dss_demo> --output '${_out}' --quiet && \
+for f in summary.json cloud_upright.pcd tsdf.npy tsdf.png birdseye.png; do test -s '${_out}'/$f || exit 1; done && \
+grep -q '\"stages\"' '${_out}/summary.json' && echo demo-outputs-present")
+  set_tests_properties(dss_demo.synthetic_frame PROPERTIES PASS_REGULAR_EXPRESSION "demo-outputs-present")
+  set(_never ${CMAKE_CURRENT_BINARY_DIR}/dss_demo_never)
+  add_test(NAME dss_demo.bad_input_leaves_no_output
+           COMMAND sh -c "rm -rf '${_never}'; if $<TARGET_FILE:dss_demo> --input '${CMAKE_CURRENT_LIST_FILE}' \
+--output '${_never}' 2>&1; then exit 1; fi; test ! -e '${_never}' && echo no-output-left")
+  set_tests_properties(dss_demo.bad_input_leaves_no_output PROPERTIES PASS_REGULAR_EXPRESSION
+                       "CMakeLists\\.txt: .*no-output-left")
+endif()
