@@ -7,10 +7,6 @@ if(TARGET dss_demo)
 for f in summary.json cloud_upright.pcd tsdf.npy tsdf.png birdseye.png; do test -s '${_out}'/$f || exit 1; done && \
 grep -q '\"stages\"' '${_out}/summary.json' && echo demo-outputs-present")
   set_tests_properties(dss_demo.synthetic_frame PROPERTIES PASS_REGULAR_EXPRESSION "demo-outputs-present")
-  set(_never ${CMAKE_CURRENT_BINARY_DIR}/dss_demo_never)
-  add_test(NAME dss_demo.bad_input_leaves_no_output
-           COMMAND sh -c "rm -rf '${_never}'; if $<TARGET_FILE:dss_demo> --input '${CMAKE_CURRENT_LIST_FILE}' \
---output '${_never}' 2>&1; then exit 1; fi; test ! -e '${_never}' && echo no-output-left")
-  set_tests_properties(dss_demo.bad_input_leaves_no_output PROPERTIES PASS_REGULAR_EXPRESSION
-                       "CMakeLists\\.txt: .*no-output-left")
+  dss_add_bad_input_test(NAME dss_demo.bad_input_leaves_no_output TOOL dss_demo INPUT ${CMAKE_CURRENT_LIST_FILE}
+                         EXPECT "CMakeLists\\.txt: ")
 endif()

@@ -52,10 +52,6 @@ if(TARGET dss_3dss)
   set_tests_properties(dss_3dss.model_old_graph_k PROPERTIES PASS_REGULAR_EXPRESSION
                        "\"graph_k\" is now per initial segmentation")
   # a bad --input fails before the output folder is made: no empty folder is left behind
-  set(_never ${CMAKE_CURRENT_BINARY_DIR}/dss_3dss_never)
-  add_test(NAME dss_3dss.bad_input_leaves_no_output
-           COMMAND sh -c "rm -rf '${_never}'; if $<TARGET_FILE:dss_3dss> --input '${_models}/strategies.json' \
---output '${_never}' 2>&1; then exit 1; fi; test ! -e '${_never}' && echo no-output-left")
-  set_tests_properties(dss_3dss.bad_input_leaves_no_output PROPERTIES PASS_REGULAR_EXPRESSION
-                       "strategies\\.json: not a folder.*no-output-left")
+  dss_add_bad_input_test(NAME dss_3dss.bad_input_leaves_no_output TOOL dss_3dss INPUT ${_models}/strategies.json
+                         EXPECT "strategies\\.json: not a folder")
 endif()
