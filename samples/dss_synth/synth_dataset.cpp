@@ -178,10 +178,7 @@ writeSyntheticFrame (const RGBDFrame& frame, const SyntheticSceneInfo& info, con
     atomicWriteString ((fs::path (tmp) / kInfoFile).string (), info_text);
     if (options.instances) {
       const fs::path dir = fs::path (tmp) / "instances";
-      std::error_code ec;
-      fs::create_directories (dir, ec);
-      if (ec)
-        throw IOError (dir.string (), "cannot create folder: " + ec.message ());
+      createFolder (dir.string ());
       const cv::Mat ids (frame.camera.height, frame.camera.width, CV_16UC1,
                          const_cast<std::uint16_t*> (info.instance_ids.data ()));
       writePNG ((dir / (frame.name + ".png")).string (), ids);

@@ -432,12 +432,8 @@ saveSUNRGBDFrame (const RGBDFrame& frame, const std::string& folder_in, const SU
 
   atomicWriteFolder (target.string (), [&] (const std::string& tmp_s) {
     const fs::path tmp (tmp_s);
-    std::error_code ec;
-    for (const char* sub : {"depth", "image", "extrinsics", "annotation3Dfinal"}) {
-      fs::create_directories (tmp / sub, ec);
-      if (ec)
-        throw IOError ((tmp / sub).string (), "cannot create folder: " + ec.message ());
-    }
+    for (const char* sub : {"depth", "image", "extrinsics", "annotation3Dfinal"})
+      createFolder ((tmp / sub).string ());
     DepthImage d;
     d.width = cam.width;
     d.height = cam.height;
