@@ -30,7 +30,7 @@ ab () {
   [ -x "$P/dss_bench_v3" ] || return 0
   for b in v3 new v3 new; do
     bin=$P/dss_bench; [ $b = v3 ] && bin=$P/dss_bench_v3
-    timeout 60 "$bin" --benchmark_filter='TSDFCudaBoxes/2000/[01]/50/(1|64/8)/' --benchmark_repetitions=3 \
+    timeout 60 "$bin" --benchmark_filter='TSDFCudaBoxes/2000/[01]/(50/(0|1|64/8)|25/64/8)/' --benchmark_repetitions=3 \
       --benchmark_report_aggregates_only=true 2>&1 | grep -E '^BM_.*median' | sed "s/^/$b /"
   done | tee "$OUT/bench_ab.txt"
 }
