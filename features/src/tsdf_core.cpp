@@ -228,12 +228,13 @@ makeTSDFPlan (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::
   return plan;
 }
 
-/** Summed-area table of the cell counts (satIndex layout) from the CSR offsets: three running sums, along z, y, x. */
-std::vector<int>
-cellCountTable (const TSDFCellGridPOD& cg, const std::vector<int>& cell_start, int threads)
+/** Summed-area table of the cell counts (satIndex layout) from the CSR offsets into \a sat (resized): three
+ * running sums, along z, y, x. */
+void
+cellCountTable (const TSDFCellGridPOD& cg, const std::vector<int>& cell_start, int threads, std::vector<int>& sat)
 {
   const int n0 = cg.n[0], n1 = cg.n[1], n2 = cg.n[2];
-  std::vector<int> sat (static_cast<std::size_t> (n0 + 1) * (n1 + 1) * (n2 + 1), 0);
+  sat.assign (static_cast<std::size_t> (n0 + 1) * (n1 + 1) * (n2 + 1), 0);
 #ifdef _OPENMP
   const int nt = threads > 0 ? threads : omp_get_max_threads ();
 #else
@@ -265,50 +266,118 @@ cellCountTable (const TSDFCellGridPOD& cg, const std::vector<int>& cell_start, i
     for (int x = 2; x <= n0; ++x)
       for (int z = 1; z <= n2; ++z)
         sat[satIndex (cg, x, y, z)] += sat[satIndex (cg, x - 1, y, z)];
-  return sat;
 }
 
 } // namespace detail
+
+struct TSDFWorkspace::Buffers
+{
+  std::vector<float> depth;           ///< camera z of each pixel's point, 0 where missing
+  std::vector<int> cell;              ///< cell of each pixel's point, -1 outside the cell grid or missing
+  std::vector<int> rank;              ///< rank of each pixel's point in its cell (pixel order)
+  std::vector<int> cell_start;        ///< CSR offsets of the cells (num_cells + 1)
+  std::vector<detail::TSDFPoint> pts; ///< the points bucketed by cell
+  std::vector<int> sat;               ///< summed-area table of the cell counts
+};
+
+TSDFWorkspace::TSDFWorkspace () : buf_ (new Buffers) {}
+TSDFWorkspace::~TSDFWorkspace () = default;
+TSDFWorkspace::TSDFWorkspace (const TSDFWorkspace&) : buf_ (new Buffers) {}
+TSDFWorkspace&
+TSDFWorkspace::operator= (const TSDFWorkspace&)
+{
+  return *this; // scratch, not state: the buffers are kept
+}
+TSDFWorkspace::TSDFWorkspace (TSDFWorkspace&& o) noexcept : buf_ (std::move (o.buf_)) {}
+TSDFWorkspace&
+TSDFWorkspace::operator= (TSDFWorkspace&& o) noexcept
+{
+  buf_ = std::move (o.buf_);
+  return *this;
+}
+
+TSDFWorkspace::Buffers&
+TSDFWorkspace::buffers ()
+{
+  if (!buf_) // moved from
+    buf_.reset (new Buffers);
+  return *buf_;
+}
+
+std::size_t
+TSDFWorkspace::capacityBytes () const
+{
+  if (!buf_)
+    return 0;
+  const Buffers& b = *buf_;
+  return b.depth.capacity () * sizeof (float)
+         + (b.cell.capacity () + b.rank.capacity () + b.cell_start.capacity () + b.sat.capacity ()) * sizeof (int)
+         + b.pts.capacity () * sizeof (detail::TSDFPoint);
+}
+
+void
+TSDFWorkspace::release ()
+{
+  buf_.reset (new Buffers);
+}
 
 void
 computeTSDF (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::Vector3i& dims,
              const TSDFOptions& opt, TSDFVolume& out)
 {
+  TSDFWorkspace ws;
+  computeTSDF (frame, grids, dims, opt, out, ws);
+}
+
+void
+computeTSDF (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::Vector3i& dims, const TSDFOptions& opt,
+             TSDFVolume& out, TSDFWorkspace& workspace)
+{
   using namespace detail;
   const TSDFPlan plan = makeTSDFPlan (frame, grids, dims, opt, "pcl::dss::computeTSDF");
   const std::size_t npix = frame.numPixels ();
+  TSDFWorkspace::Buffers& ws = workspace.buffers ();
 
   // observed depth per pixel: camera z of its point
-  std::vector<float> depth (npix, 0.f);
+  std::vector<float>& depth = ws.depth;
+  depth.resize (npix);
   const TSDFCameraPOD& cam = plan.camera;
   for (std::size_t i = 0; i < npix; ++i) {
     const float* p = frame.points + 3 * i;
-    if (std::isfinite (p[0]) && std::isfinite (p[1]) && std::isfinite (p[2]))
-      depth[i] = cam.R[6] * p[0] + cam.R[7] * p[1] + cam.R[8] * p[2] + cam.t[2];
+    depth[i] = std::isfinite (p[0]) && std::isfinite (p[1]) && std::isfinite (p[2])
+                   ? cam.R[6] * p[0] + cam.R[7] * p[1] + cam.R[8] * p[2] + cam.t[2]
+                   : 0.f;
   }
 
-  // bucket the points: counting sort by cell, stable in pixel index
-  std::vector<long long> key (npix);
-  std::vector<int> cell_start (plan.num_cells + 1, 0);
-  for (std::size_t i = 0; i < npix; ++i) {
-    key[i] = pointCell (frame.points + 3 * i, plan.cells);
-    if (key[i] >= 0)
-      ++cell_start[key[i] + 1];
-  }
-  for (std::size_t c = 0; c < plan.num_cells; ++c)
-    cell_start[c + 1] += cell_start[c];
-  std::vector<TSDFPoint> pts (static_cast<std::size_t> (cell_start[plan.num_cells]));
-  {
-    std::vector<int> fill (cell_start.begin (), cell_start.end () - 1);
-    for (std::size_t i = 0; i < npix; ++i)
-      if (key[i] >= 0) {
-        const float* p = frame.points + 3 * i;
-        pts[static_cast<std::size_t> (fill[key[i]]++)] = {p[0], p[1], p[2], static_cast<int> (i)};
-      }
-  }
-
+  // bucket the points (not needed by the projective encoding): counting sort by cell, stable in pixel index (each
+  // point's rank in its cell is taken while counting, so the scatter needs no second copy of the offsets)
   const bool projective = opt.encoding == TSDFEncoding::PROJECTIVE_DIRECTIONAL;
-  const std::vector<int> sat = projective ? std::vector<int> () : cellCountTable (plan.cells, cell_start, opt.threads);
+  std::vector<int>& cell_start = ws.cell_start;
+  std::vector<TSDFPoint>& pts = ws.pts;
+  if (!projective) {
+    std::vector<int>& cell = ws.cell;
+    std::vector<int>& rank = ws.rank;
+    cell.resize (npix);
+    rank.resize (npix);
+    cell_start.assign (plan.num_cells + 1, 0);
+    for (std::size_t i = 0; i < npix; ++i) {
+      const long long c = pointCell (frame.points + 3 * i, plan.cells); // < 2^24 cells: fits an int
+      cell[i] = static_cast<int> (c);
+      if (c >= 0)
+        rank[i] = cell_start[static_cast<std::size_t> (c) + 1]++;
+    }
+    for (std::size_t c = 0; c < plan.num_cells; ++c)
+      cell_start[c + 1] += cell_start[c];
+    pts.resize (static_cast<std::size_t> (cell_start[plan.num_cells]));
+    for (std::size_t i = 0; i < npix; ++i)
+      if (cell[i] >= 0) {
+        const float* p = frame.points + 3 * i;
+        pts[static_cast<std::size_t> (cell_start[static_cast<std::size_t> (cell[i])] + rank[i])]
+            = {p[0], p[1], p[2], static_cast<int> (i)};
+      }
+    cellCountTable (plan.cells, cell_start, opt.threads, ws.sat);
+  }
+  const int* sat = projective ? nullptr : ws.sat.data ();
 
   prepareTSDFVolume (grids, dims, opt, out);
   const int nx = dims.x (), ny = dims.y (), nz = dims.z ();
@@ -351,8 +420,8 @@ computeTSDF (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::V
         else {
           float d2;
           const int b = plan.params.batched
-                            ? nearestPointBatched (v, mu, plan.cells, cell_start.data (), pts.data (), sat.data (), d2)
-                            : nearestPoint (v, mu, plan.cells, cell_start.data (), pts.data (), sat.data (), d2);
+                            ? nearestPointBatched (v, mu, plan.cells, cell_start.data (), pts.data (), sat, d2)
+                            : nearestPoint (v, mu, plan.cells, cell_start.data (), pts.data (), sat, d2);
           if (b >= 0) {
             found = true;
             q[0] = pts[b].x, q[1] = pts[b].y, q[2] = pts[b].z;

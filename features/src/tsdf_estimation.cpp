@@ -26,10 +26,13 @@ tsdfCudaCompiledIn ()
 
 void
 computeTSDFOnDevice (TSDFDevice device, const TSDFFrame& frame, const TSDFGridVector& grids,
-                     const Eigen::Vector3i& dims, const TSDFOptions& opt, TSDFVolume& out)
+                     const Eigen::Vector3i& dims, const TSDFOptions& opt, TSDFVolume& out, TSDFWorkspace* workspace)
 {
   if (device == TSDFDevice::CPU) {
-    computeTSDF (frame, grids, dims, opt, out);
+    if (workspace)
+      computeTSDF (frame, grids, dims, opt, out, *workspace);
+    else
+      computeTSDF (frame, grids, dims, opt, out);
     return;
   }
 #ifdef DSS_FEATURES_WITH_CUDA

@@ -12,7 +12,8 @@ namespace {
 
 using namespace pcl::dss;
 
-/** The paper's scene volume (208 x 208 x 100 at 2.5 cm, 4.3 M voxels), directional TSDF, float. */
+/** The paper's scene volume (208 x 208 x 100 at 2.5 cm, 4.3 M voxels), float. Args: encoding, workspace kept
+ * between calls (1: a loop over frames, as TSDFEstimation does) or a fresh one per call (0). */
 void
 BM_TSDFCpuScene (benchmark::State& st)
 {
@@ -22,14 +23,25 @@ BM_TSDFCpuScene (benchmark::State& st)
   TSDFOptions opt;
   opt.encoding = static_cast<TSDFEncoding> (st.range (0));
   TSDFVolume vol;
+  TSDFWorkspace ws;
+  computeTSDF (fr.frame (), grids, g.dims, opt, vol, ws); // warm-up: the output and the workspace are allocated
   for (auto _ : st) {
-    computeTSDF (fr.frame (), grids, g.dims, opt, vol);
+    if (st.range (1) != 0)
+      computeTSDF (fr.frame (), grids, g.dims, opt, vol, ws);
+    else
+      computeTSDF (fr.frame (), grids, g.dims, opt, vol);
     benchmark::DoNotOptimize (vol.data.data ());
   }
   st.SetLabel (encodingName (opt.encoding));
   st.counters["voxels/s"] = benchmark::Counter (static_cast<double> (g.numVoxels ()), benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK (BM_TSDFCpuScene)->Arg (0)->Arg (1)->Unit (benchmark::kMillisecond)->Iterations (2)->UseRealTime ();
+BENCHMARK (BM_TSDFCpuScene)
+    ->Args ({0, 1})
+    ->Args ({0, 0})
+    ->Args ({1, 1})
+    ->Unit (benchmark::kMillisecond)
+    ->Iterations (3)
+    ->UseRealTime ();
 
 /** Proposal boxes, 30^3 each, padded x1.25, directional TSDF. */
 void
@@ -41,8 +53,10 @@ BM_TSDFCpuBoxes (benchmark::State& st)
       gridsFromBoxes (dss_bench_tsdf::makeProposals (fr, static_cast<int> (st.range (0))), 1.25f, dims);
   TSDFOptions opt;
   TSDFVolume vol;
+  TSDFWorkspace ws;
+  computeTSDF (fr.frame (), grids, dims, opt, vol, ws);
   for (auto _ : st) {
-    computeTSDF (fr.frame (), grids, dims, opt, vol);
+    computeTSDF (fr.frame (), grids, dims, opt, vol, ws);
     benchmark::DoNotOptimize (vol.data.data ());
   }
   st.counters["voxels/s"] =

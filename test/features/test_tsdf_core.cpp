@@ -230,6 +230,61 @@ TEST (TSDFCore, CellSizeDoesNotChangeTheResult)
   }
 }
 
+TEST (TSDFCore, WorkspaceReuseGivesTheFreshResult)
+{
+  // one workspace through calls of growing and shrinking size (frames, cell grids, encodings, boxes and scene grids):
+  // each result equals a call with fresh scratch memory, bit for bit, and the first one matches the brute force
+  const unsigned seed = testSeed (406);
+  std::mt19937 rng (seed);
+  const SyntheticFrame big = makeSyntheticFrame (64, 48, seed), small = makeSyntheticFrame (24, 18, seed + 1);
+  // the big frame with every other pixel missing: the same cell grid, so stale offsets or points of the call before
+  // would be found as nearest points
+  SyntheticFrame sparse = big;
+  for (std::size_t i = 0; i < sparse.depth.size (); i += 2) {
+    sparse.depth[i] = 0.f;
+    for (int a = 0; a < 3; ++a)
+      sparse.points[3 * i + a] = std::numeric_limits<float>::quiet_NaN ();
+  }
+  const Eigen::Vector3i bdims (10, 10, 10), sdims (28, 30, 18);
+  TSDFWorkspace ws;
+  EXPECT_EQ (ws.capacityBytes (), 0u);
+  struct Call
+  {
+    const SyntheticFrame* s;
+    TSDFGridVector grids;
+    Eigen::Vector3i dims;
+    TSDFEncoding enc;
+    float cell_fraction;
+  };
+  const std::vector<Call> calls
+      = {{&big, sceneGridAround (big, sdims, 0.12f, 0.2f), sdims, TSDFEncoding::DIRECTIONAL_RGB, 0.5f},
+         {&sparse, sceneGridAround (big, sdims, 0.12f, 0.2f), sdims, TSDFEncoding::DIRECTIONAL_RGB, 0.5f},
+         {&small, gridsFromBoxes (randomBoxes (small.points, 3, rng), 1.25f, bdims), bdims, TSDFEncoding::DIRECTIONAL,
+          1.7f},
+         {&big, gridsFromBoxes (randomBoxes (big.points, 7, rng), 1.25f, bdims), bdims, TSDFEncoding::SINGLE, 0.13f},
+         {&small, sceneGridAround (small, sdims, 0.12f, -0.3f), sdims, TSDFEncoding::PROJECTIVE_DIRECTIONAL, 0.5f},
+         {&small, sceneGridAround (small, sdims, 0.12f, -0.3f), sdims, TSDFEncoding::DIRECTIONAL, 0.5f}};
+  for (std::size_t c = 0; c < calls.size (); ++c) {
+    TSDFOptions opt;
+    opt.encoding = calls[c].enc;
+    opt.cell_fraction = calls[c].cell_fraction;
+    TSDFVolume reused, fresh;
+    computeTSDF (calls[c].s->frame (), calls[c].grids, calls[c].dims, opt, reused, ws);
+    computeTSDF (calls[c].s->frame (), calls[c].grids, calls[c].dims, opt, fresh);
+    EXPECT_EQ (reused.data, fresh.data) << "call " << c << " seed " << seed;
+    if (c == 0) {
+      std::size_t amb = 0, near = 0;
+      EXPECT_EQ (compareBruteForce (*calls[c].s, reused, amb, near) + amb, reused.voxelsPerGrid ());
+      EXPECT_GT (near, 0u);
+    }
+  }
+  EXPECT_GT (ws.capacityBytes (), 0u);
+  const TSDFWorkspace copy (ws); // scratch, not state
+  EXPECT_EQ (copy.capacityBytes (), 0u);
+  ws.release ();
+  EXPECT_EQ (ws.capacityBytes (), 0u);
+}
+
 TEST (TSDFCore, KnownGeometrySinglePoint)
 {
   // one point straight ahead of the camera at 1 m; a voxel just in front of it and one just behind

@@ -199,6 +199,40 @@ TEST (TSDFEstimation, RandomCloudsMatchKdTree)
   }
 }
 
+TEST (TSDFEstimation, OneEstimatorOverAStreamOfFramesMatchesKdTree)
+{
+  // the estimator keeps its CPU scratch memory between calls: a frame, then the same frame with every other pixel
+  // missing on the same grid (stale points of the first call would be found), then a copy of the estimator
+  const unsigned seed = testSeed (905);
+  const SyntheticFrame s = makeSyntheticFrame (80, 60, seed);
+  SyntheticFrame sparse = s;
+  for (std::size_t i = 0; i < sparse.depth.size (); i += 2) {
+    sparse.depth[i] = 0.f;
+    for (int a = 0; a < 3; ++a)
+      sparse.points[3 * i + a] = std::numeric_limits<float>::quiet_NaN ();
+  }
+  const auto up = uprightOf (s);
+  TSDFEstimation<pcl::PointXYZRGB> est;
+  est.setCameraModel (s.camera);
+  est.setEncoding (TSDFEncoding::DIRECTIONAL_RGB);
+  est.setSceneGrid (gridAtMedian (up, Eigen::Vector3i (32, 30, 24), 0.05f));
+  for (const SyntheticFrame* f : {&s, static_cast<const SyntheticFrame*> (&sparse), &s}) {
+    est.setInputCloud (cloudFromSynthetic<pcl::PointXYZRGB> (*f));
+    TSDFVolume vol;
+    est.compute (vol);
+    std::size_t near = 0, amb = 0;
+    checkAgainstKdTree (uprightOf (*f), colourOf (f->rgb), f->camera, vol, near, amb);
+    EXPECT_GT (near, 200u) << "seed " << seed;
+  }
+  TSDFEstimation<pcl::PointXYZRGB> copy = est;
+  copy.setInputCloud (cloudFromSynthetic<pcl::PointXYZRGB> (sparse));
+  TSDFVolume a, b;
+  copy.compute (a);
+  est.setInputCloud (cloudFromSynthetic<pcl::PointXYZRGB> (sparse));
+  est.compute (b);
+  EXPECT_EQ (a.data, b.data);
+}
+
 TEST (TSDFEstimation, RoomYawTurnsTheGrid)
 {
   // a grid turned by the room yaw equals the unturned grid over points turned by -yaw (channels along room axes)

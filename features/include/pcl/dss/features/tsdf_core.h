@@ -11,7 +11,9 @@
 
 #include <Eigen/Core>
 
+#include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace pcl {
@@ -75,6 +77,42 @@ validateTSDFInput (const TSDFFrame& frame, const TSDFGridVector& grids, const Ei
 TSDFGridVector
 gridsFromBoxes (const OrientedBox3DVector& boxes, float padding, const Eigen::Vector3i& dims);
 
+/** \brief Scratch memory of the CPU TSDF (each pixel's depth and cell, the bucketed points, the cell offsets and
+ * their summed-area table: about 60 MB for the scene grid), kept between calls.
+ *
+ * A loop over frames that passes the same workspace to computeTSDF does not allocate that memory and fault it in
+ * again on every call (about half of a scene grid's time on a small machine). Not shared between threads: one
+ * workspace per thread. Copies start empty (the buffers are scratch, not state), so an object that holds one (such
+ * as TSDFEstimation) stays copyable. */
+class TSDFWorkspace
+{
+public:
+  TSDFWorkspace ();
+  ~TSDFWorkspace ();
+  TSDFWorkspace (const TSDFWorkspace&);
+  TSDFWorkspace&
+  operator= (const TSDFWorkspace&);
+  TSDFWorkspace (TSDFWorkspace&&) noexcept;
+  TSDFWorkspace&
+  operator= (TSDFWorkspace&&) noexcept;
+
+  /** \brief Bytes of scratch memory held (capacity). */
+  std::size_t
+  capacityBytes () const;
+
+  /** \brief Free the scratch memory (the next call allocates it again). */
+  void
+  release ();
+
+  /** \brief The buffers (defined by the library only). */
+  struct Buffers;
+  Buffers&
+  buffers ();
+
+private:
+  std::unique_ptr<Buffers> buf_;
+};
+
 /** \brief The CPU TSDF (exact nearest point through a uniform cell grid, OpenMP over voxels).
  *
  * Per voxel: the nearest observed point within the truncation radius mu = truncation x largest voxel edge (ties:
@@ -86,6 +124,11 @@ gridsFromBoxes (const OrientedBox3DVector& boxes, float padding, const Eigen::Ve
 void
 computeTSDF (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::Vector3i& dims,
              const TSDFOptions& opt, TSDFVolume& out);
+
+/** \brief computeTSDF with the scratch memory of \a workspace (reused from the previous call; same result). */
+void
+computeTSDF (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::Vector3i& dims, const TSDFOptions& opt,
+             TSDFVolume& out, TSDFWorkspace& workspace);
 
 /** \brief Fit pinhole intrinsics to an organised cloud in the camera frame (least squares on u = fx x/z + cx and
  * v = fy y/z + cy over the valid points, pixel_offset 0), for clouds that come without a camera (PCD). Throws

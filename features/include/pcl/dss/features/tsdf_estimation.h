@@ -215,15 +215,18 @@ protected:
   bool use_boxes_ = false;               ///< boxes instead of the scene grid
   TSDFOptions options_;                  ///< encoding, truncation, precision, threads
   TSDFDevice device_ = TSDFDevice::CPU;  ///< where to compute
+  TSDFWorkspace workspace_;              ///< CPU scratch memory, kept between calls to compute
 
 public:
   EIGEN_MAKE_ALIGNED_OPERATOR_NEW
 };
 
-/** \brief Run the CPU core or, in builds with CUDA, the CUDA one (throws InvalidInput otherwise). */
+/** \brief Run the CPU core (with the scratch memory of \a workspace when given) or, in builds with CUDA, the CUDA
+ * one (throws InvalidInput otherwise). */
 void
 computeTSDFOnDevice (TSDFDevice device, const TSDFFrame& frame, const TSDFGridVector& grids,
-                     const Eigen::Vector3i& dims, const TSDFOptions& opt, TSDFVolume& out);
+                     const Eigen::Vector3i& dims, const TSDFOptions& opt, TSDFVolume& out,
+                     TSDFWorkspace* workspace = nullptr);
 
 /** \brief True if this build of pcl_dss_features can run the CUDA TSDF (a device may still be missing). */
 bool

@@ -92,7 +92,7 @@ TSDFEstimation<PointT>::compute (TSDFVolume& output)
   frame.rgb = rgb.empty () ? nullptr : rgb.data ();
   frame.camera = camera_;
   frame.world_to_camera = c2u.transpose ();
-  computeTSDFOnDevice (device_, frame, grids, dims, options_, output);
+  computeTSDFOnDevice (device_, frame, grids, dims, options_, output, &workspace_);
 }
 
 } // namespace dss
