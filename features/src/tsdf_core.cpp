@@ -268,6 +268,29 @@ cellCountTable (const TSDFCellGridPOD& cg, const std::vector<int>& cell_start, i
         sat[satIndex (cg, x, y, z)] += sat[satIndex (cg, x - 1, y, z)];
 }
 
+/** Voxels along k checked together for an empty search box (CPU). */
+constexpr int kSkipRun = 8;
+
+/** True if no voxel (i, j, k0 .. k1) of \a gr has a point in its search box (so nearestPoint returns -1 for each).
+ * A voxel's centre is monotonic in k along every world axis (voxelCenter adds the k term last, and float rounding
+ * keeps the order), so the cells of the run's two end voxels, grown by mu, cover every cell the run's searches
+ * would count. */
+bool
+emptyRun (const TSDFGridPOD& gr, int i, int j, int k0, int k1, float mu, const TSDFCellGridPOD& cg, const int* sat)
+{
+  float a[3], b[3];
+  voxelCenter (gr, i, j, k0, a);
+  voxelCenter (gr, i, j, k1, b);
+  int lo[3], hi[3];
+  for (int d = 0; d < 3; ++d) {
+    lo[d] = std::max (0, cellCoord (std::min (a[d], b[d]) - mu, cg.lo[d], cg.inv));
+    hi[d] = std::min (cg.n[d] - 1, cellCoord (std::max (a[d], b[d]) + mu, cg.lo[d], cg.inv));
+    if (lo[d] > hi[d])
+      return true;
+  }
+  return pointsInCells (cg, sat, lo, hi) == 0;
+}
+
 } // namespace detail
 
 struct TSDFWorkspace::Buffers
@@ -399,8 +422,11 @@ computeTSDF (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::V
     const int i = static_cast<int> (row % nx);
     const TSDFGridPOD& gr = plan.grids[g];
     const float mu = plan.params.truncation * maxVoxel (gr);
+    int skip_to = 0; // voxels k < skip_to of the current run have no point in their search boxes
     for (int j = 0; j < ny; ++j)
       for (int k = 0; k < nz; ++k) {
+        if (sat && k % kSkipRun == 0)
+          skip_to = emptyRun (gr, i, j, k, std::min (k + kSkipRun, nz) - 1, mu, plan.cells, sat) ? k + kSkipRun : k;
         float v[3];
         voxelCenter (gr, i, j, k, v);
         int pixel;
@@ -416,8 +442,7 @@ computeTSDF (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::V
               q[0] = p[0], q[1] = p[1], q[2] = p[2];
             }
           }
-        }
-        else {
+        } else if (k >= skip_to) {
           float d2;
           const int b = plan.params.batched
                             ? nearestPointBatched (v, mu, plan.cells, cell_start.data (), pts.data (), sat, d2)
