@@ -5,6 +5,7 @@
 #           cp build-nets-dev/test/nets/test_nets_cuda build-gpu-prebuilt/   (optional: the nets GPU tests too)
 #   device: carry ["build-gpu-prebuilt", "build-tsdf-benchdeps", ".device"], command: bash bench/run_gpu_prebuilt.sh
 #           (.device is optional: with it, binaries that do not load there are rebuilt from source)
+# --min (a few minutes of budget): the v3 / new A/B, then test_features_cuda, nothing else.
 # --lean (a short device budget): the TSDF tests, benchmarks, memcheck and the v3 / new A/B only (no device-CPU
 # benchmarks, no test_nets_cuda, no ncu).
 # Runs bench/run_tsdf_gpu.sh --prebuilt (TSDF GPU tests, benchmarks, memcheck), then test_nets_cuda, then ncu on
@@ -14,6 +15,7 @@ ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$ROOT"
 LEAN=0
 [ "${1:-}" = --lean ] && LEAN=1
+[ "${1:-}" = --min ] && LEAN=2
 OUT=${OUT:-/tmp/gpu_prebuilt_out}
 export OUT
 mkdir -p "$OUT"
@@ -36,9 +38,15 @@ ab () {
 }
 # binaries that do not load there (a missing library): build from source with the kit instead, when it travelled
 if "$P/test_features_cuda" --gtest_list_tests >/dev/null 2>"$OUT/prebuilt_load.log"; then
-  if [ $LEAN = 1 ]; then # the v3 / new decision first, in case the budget ends the run
+  if [ $LEAN != 0 ]; then # the v3 / new decision first, in case the budget ends the run
     echo "=== $(nvidia-smi --query-gpu=name --format=csv,noheader | head -1)"
     ab
+    if [ $LEAN = 2 ]; then # --min: then the GPU tests alone (a few minutes of budget)
+      timeout 150 "$P/test_features_cuda" >"$OUT/test_cuda.log" 2>&1
+      echo "test_features_cuda rc=$?"
+      grep -E "^\[  (FAILED|PASSED|SKIPPED) |Failure|max abs" "$OUT/test_cuda.log" | head -30
+      exit 0
+    fi
     bash bench/run_tsdf_gpu.sh --prebuilt "$P" --sanitize --no-cpu-bench
     exit 0
   fi
