@@ -78,7 +78,7 @@ echo "build: official tree ok=$oka, bench/tsdf_gpu ok=$okb, $(($(date +%s) - t0)
 grep -hE "warning" "$OUT"/build_*.log | grep -E "features|tsdf" | sort -u | head -20
 
 LIB=$(find "$B" -name tsdf_kernels.cu.o | head -1)
-[ -n "$LIB" ] && cuobjdump --dump-resource-usage "$LIB" 2>&1 | grep -A1 -E "classifyKernel|SearchKernel|depthKeyKernel|sat[XYZ]*Kernel|scatterKernel" |
+[ -n "$LIB" ] && cuobjdump --dump-resource-usage "$LIB" 2>&1 | grep -A1 -E "tsdfKernel|depthKeyKernel|offsetsKernel|gatherKernel" |
   grep -oE "(Function [^:]*|REG:[0-9]+|STACK:[0-9]+|SHARED:[0-9]+|LOCAL:[0-9]+)" | paste -sd' ' |
   sed 's/Function /\n/g' | tee -a "$OUT/env.txt"
 echo
@@ -106,15 +106,15 @@ if [ -x "$BEN" ]; then
 fi
 if [ $SANITIZE = 1 ]; then
   timeout 75 compute-sanitizer --tool memcheck "$T" \
-    --gtest_filter='*SceneAndBoxes*directional_float*:*InvalidInput*:*TwoThousand*:*Ties*' \
+    --gtest_filter='*SceneAndBoxes*directional_float*:*InvalidInput*:*TwoThousand*' \
     >"$OUT/memcheck.log" 2>&1
   echo "memcheck rc=$?: $(grep -E 'ERROR SUMMARY' "$OUT/memcheck.log" | tail -1)" | tee -a "$OUT/env.txt"
   { echo "=== compute-sanitizer memcheck"; cat "$OUT/memcheck.log"; } >>"$OUT/test_cuda.log" && rm -f "$OUT/memcheck.log"
 fi
 if [ $NCU = 1 ]; then
-  timeout 150 ncu --kernel-name regex:'classifyKernel|SearchKernel' --launch-skip 6 --launch-count 3 --section SpeedOfLight \
+  timeout 150 ncu --kernel-name regex:tsdfKernel --launch-skip 2 --launch-count 1 --section SpeedOfLight \
     --section MemoryWorkloadAnalysis --section Occupancy --section LaunchStats --section WarpStateStats \
-    --section SchedulerStats --section ComputeWorkloadAnalysis "$BEN" --benchmark_filter='BM_TSDFCudaBoxes/2000/0/50/64/8' \
+    --section SchedulerStats --section ComputeWorkloadAnalysis "$BEN" --benchmark_filter='BM_TSDFCudaBoxes/2000/0/50/1' \
     >"$OUT/ncu.txt" 2>&1
   echo "ncu rc=$?"
 fi

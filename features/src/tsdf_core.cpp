@@ -79,10 +79,6 @@ validateTSDFInputNoScan (const TSDFFrame& frame, const TSDFGridVector& grids, co
     DSS_THROW (InvalidInput, where, "truncation " + std::to_string (opt.truncation) + " not in (0, 1000] voxels");
   if (!(std::isfinite (opt.cell_fraction) && opt.cell_fraction >= 0.05f && opt.cell_fraction <= 4.f))
     DSS_THROW (InvalidInput, where, "cell_fraction " + std::to_string (opt.cell_fraction) + " not in [0.05, 4]");
-  const int lanes = opt.shared_search_lanes;
-  if (lanes < 1 || lanes > 32 || (lanes & (lanes - 1)) != 0)
-    DSS_THROW (InvalidInput, where,
-               "shared_search_lanes " + std::to_string (lanes) + " is not one of 1, 2, 4, 8, 16, 32");
   const int ch = numChannels (opt.encoding);
   const std::size_t values = grids.size () * static_cast<std::size_t> (ch) * dims.x () * dims.y () * dims.z ();
   if (values > kMaxValues)
@@ -166,8 +162,7 @@ makeTSDFPlan (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::
   for (int a = 0; a < 3; ++a)
     plan.params.dims[a] = dims[a];
   plan.params.truncation = opt.truncation;
-  plan.params.shared_points = opt.shared_search_points;
-  plan.params.shared_lanes = opt.shared_search_lanes;
+  plan.params.batched = opt.batched_search ? 1 : 0;
   plan.voxels_per_grid = static_cast<std::size_t> (dims.x ()) * dims.y () * dims.z ();
 
   const CameraModel& c = frame.camera;
@@ -403,11 +398,6 @@ computeTSDF (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::V
         pts[static_cast<std::size_t> (cell_start[static_cast<std::size_t> (cell[i])] + rank[i])]
             = {p[0], p[1], p[2], static_cast<int> (i)};
       }
-    // each cell's points in ascending z, so that a row of cells is sorted by z (testRow stops early)
-    for (std::size_t c = 0; c < plan.num_cells; ++c)
-      if (cell_start[c + 1] - cell_start[c] > 1)
-        std::sort (pts.begin () + cell_start[c], pts.begin () + cell_start[c + 1],
-                   [] (const TSDFPoint& a, const TSDFPoint& b) { return a.z < b.z || (a.z == b.z && a.idx < b.idx); });
     cellCountTable (plan.cells, cell_start, opt.threads, ws.sat);
   }
   const int* sat = projective ? nullptr : ws.sat.data ();
@@ -452,21 +442,16 @@ computeTSDF (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::V
               q[0] = p[0], q[1] = p[1], q[2] = p[2];
             }
           }
-        } else {
+        } else if (k >= skip_to) {
           float d2;
-          int b;
-          if (k >= skip_to)
-            b = nearestPoint (v, mu, plan.cells, cell_start.data (), pts.data (), sat, P, depth.data (), pixel, d2);
-          else { // no point in the run's search boxes: only the voxel's own pixel can give one, as in nearestPoint
-            seedCandidate (v, mu * mu, P, depth.data (), pixel, d2, b);
-            b = b == 0x7fffffff ? -1 : b;
-          }
+          const int b = plan.params.batched
+                            ? nearestPointBatched (v, mu, plan.cells, cell_start.data (), pts.data (), sat, d2)
+                            : nearestPoint (v, mu, plan.cells, cell_start.data (), pts.data (), sat, d2);
           if (b >= 0) {
             found = true;
-            const float* p = P + 3 * static_cast<std::size_t> (b);
-            q[0] = p[0], q[1] = p[1], q[2] = p[2];
+            q[0] = pts[b].x, q[1] = pts[b].y, q[2] = pts[b].z;
             if (rgb)
-              col = rgb + 3 * static_cast<std::size_t> (b);
+              col = rgb + 3 * static_cast<std::size_t> (pts[b].idx);
           }
         }
         const std::size_t base = (g * ch * nx + i) * static_cast<std::size_t> (ny) * nz +

@@ -63,8 +63,7 @@ struct TSDFParamsPOD
   int channels;
   int dims[3];
   float truncation; ///< in voxels (the paper: 2)
-  int shared_points; ///< CUDA: voxels with more points than this in their search box share the search
-  int shared_lanes;  ///< CUDA: threads per shared search (power of two, <= 32)
+  int batched;      ///< nearestPointBatched (1) or nearestPoint (0)
 };
 
 /** \brief A point as stored in the sorted cell arrays: x, y, z and the original (pixel) index. */
@@ -159,42 +158,36 @@ pointsInCells (const TSDFCellGridPOD& cg, const int* sat, const int* lo, const i
          sat[satIndex (cg, x1, y0, z0)] - sat[satIndex (cg, x0, y0, z0)];
 }
 
-/** \brief The search box of a voxel at \a v with truncation radius \a mu: the cells [lo, hi] (clamped to the grid)
- * that can hold a point within mu, and the voxel's own cell \a c0 (clamped into the box). False when the box misses
- * the grid. */
-DSS_HD bool
-searchBox (const float* v, float mu, const TSDFCellGridPOD& cg, int* lo, int* hi, int* c0)
+/** \brief Nearest point to \a v within \a mu among the bucketed points (ties: lowest index).
+ *
+ * \a offsets has num_cells + 1 entries (CSR: the points of cell c are sorted[offsets[c] .. offsets[c+1])), so the
+ * cells of one row along the cell grid's z are one contiguous range. Rows (x, y cell columns) are visited in rings
+ * of growing Chebyshev distance around the voxel's column; a row is skipped when its xy distance exceeds the best
+ * distance so far, its z range is cut to the best distance, and the rings stop once the next ring is further than
+ * the best point. With the summed-area table \a sat of the cell counts (may be null), a voxel whose whole search box
+ * of cells is empty returns at once. The pruning is conservative (strict comparisons and a small margin), so the
+ * result is the exact nearest point, whatever the cell size or the visiting order. Returns the index in the sorted
+ * array or -1. */
+DSS_HD int
+nearestPoint (const float* v, float mu, const TSDFCellGridPOD& cg, const int* offsets, const TSDFPoint* pts,
+              const int* sat, float& best_d2)
 {
+  int lo[3], hi[3], c0[3];
+  best_d2 = mu * mu;
   for (int a = 0; a < 3; ++a) {
     lo[a] = cellCoord (v[a] - mu, cg.lo[a], cg.inv);
     hi[a] = cellCoord (v[a] + mu, cg.lo[a], cg.inv);
     lo[a] = lo[a] < 0 ? 0 : lo[a];
     hi[a] = hi[a] >= cg.n[a] ? cg.n[a] - 1 : hi[a];
     if (lo[a] > hi[a])
-      return false;
+      return -1;
     c0[a] = cellCoord (v[a], cg.lo[a], cg.inv);
     c0[a] = c0[a] < lo[a] ? lo[a] : c0[a] > hi[a] ? hi[a] : c0[a];
   }
-  return true;
-}
-
-/** \brief Visit the rows of cells of a search box that can still hold a point nearer than \a best_d2: calls
- * \a row (s, m, e) with the range sorted[s .. e) of each such row's points, sorted[m] being the first point of the
- * voxel's own z cell (m = s or e when that cell is outside the range); \a row tests them and lowers \a best_d2.
- *
- * \a offsets has num_cells + 1 entries (CSR: the points of cell c are sorted[offsets[c] .. offsets[c+1]), each
- * cell's points in ascending z), so the cells of one row along the cell grid's z are one contiguous range, sorted by
- * z. Rows (x, y cell columns) are visited in rings
- * of growing Chebyshev distance around the voxel's column; a row is skipped when its xy distance exceeds the best
- * distance so far, its z range is cut to the best distance, and the rings stop once the next ring is further than
- * the best point. The pruning is conservative (strict comparisons and a small margin) and only ever uses an upper
- * bound of the nearest distance, so the nearest point is found whatever the cell size, the visiting order or how
- * late \a row lowers \a best_d2. */
-template <typename RowFn>
-DSS_HD void
-walkRows (const float* v, const TSDFCellGridPOD& cg, const int* offsets, const int* lo, const int* hi,
-          const int* c0, float& best_d2, RowFn&& row)
-{
+  // no point in any cell the search could visit (most voxels of a scene or box grid): done in 8 loads
+  if (sat && pointsInCells (cg, sat, lo, hi) == 0)
+    return -1;
+  int best = -1, best_idx = 0x7fffffff;
   const float C = cg.cell;
   int kmax = c0[0] - lo[0];
   kmax = hi[0] - c0[0] > kmax ? hi[0] - c0[0] : kmax;
@@ -237,90 +230,140 @@ walkRows (const float* v, const TSDFCellGridPOD& cg, const int* offsets, const i
           continue;
         const int base = (cx * cg.n[1] + cy) * cg.n[2];
         const int s = offsets[base + z0], e = offsets[base + z1 + 1];
-        if (s < e) {
-          // first point of the voxel's own z cell (or the end the voxel lies beyond): the row's points before it
-          // lie below the voxel
-          const int cz = c0[2] < z0 ? z0 : c0[2] > z1 ? z1 + 1 : c0[2];
-          row (s, offsets[base + cz], e);
+        for (int p = s; p < e; ++p) {
+          const TSDFPoint q = pts[p];
+          const float d2 = dist2 (q.x - v[0], q.y - v[1], q.z - v[2]);
+          if (d2 < best_d2 || (d2 == best_d2 && q.idx < best_idx)) {
+            best_d2 = d2;
+            best = p;
+            best_idx = q.idx;
+          }
         }
       }
     }
   }
+  return best;
 }
 
-/** \brief The first candidate of a voxel's search: the observed point of the pixel the voxel projects onto (\a pixel
- * from voxelSign, -1 for none), if it lies within \a mu (squared: \a mu2). Near a surface it is close to the nearest
- * point, so the search starts with a tight bound. Sets \a best_d2 and \a best_idx (pixel index; 0x7fffffff for
- * none: then a point at exactly mu with any pixel index still counts, as in the search). Any observed point is a
- * valid candidate, so the result stays the exact nearest point (ties: lowest pixel index). */
+/** \brief Test the points sorted[s .. e) against \a v (two loads in flight per step). */
 DSS_HD void
-seedCandidate (const float* v, float mu2, const float* points, const float* depth, int pixel, float& best_d2,
-               int& best_idx)
+testPoints (const float* v, const TSDFPoint* pts, int s, int e, float& best_d2, int& best, int& best_idx)
 {
-  best_d2 = mu2;
-  best_idx = 0x7fffffff;
-  if (pixel < 0 || !(depth[pixel] > 0.f))
-    return;
-  const float* p = points + 3 * static_cast<std::size_t> (pixel);
-  const float d2 = dist2 (p[0] - v[0], p[1] - v[1], p[2] - v[2]);
-  if (d2 <= mu2) {
-    best_d2 = d2;
-    best_idx = pixel;
+  int p = s;
+  for (; p + 1 < e; p += 2) {
+    const TSDFPoint a = pts[p], b = pts[p + 1];
+    const float da = dist2 (a.x - v[0], a.y - v[1], a.z - v[2]);
+    const float db = dist2 (b.x - v[0], b.y - v[1], b.z - v[2]);
+    if (da < best_d2 || (da == best_d2 && a.idx < best_idx)) {
+      best_d2 = da;
+      best = p;
+      best_idx = a.idx;
+    }
+    if (db < best_d2 || (db == best_d2 && b.idx < best_idx)) {
+      best_d2 = db;
+      best = p + 1;
+      best_idx = b.idx;
+    }
+  }
+  if (p < e) {
+    const TSDFPoint a = pts[p];
+    const float da = dist2 (a.x - v[0], a.y - v[1], a.z - v[2]);
+    if (da < best_d2 || (da == best_d2 && a.idx < best_idx)) {
+      best_d2 = da;
+      best = p;
+      best_idx = a.idx;
+    }
   }
 }
 
-/** \brief Test one point against the best so far (squared distance, then the lowest pixel index). Returns
- * dz * dz, the point's squared height difference to \a v, a lower bound of its squared distance. */
-DSS_HD float
-testPoint (const float* v, const TSDFPoint& q, float& best_d2, int& best_idx)
-{
-  const float dz = q.z - v[2];
-  const float d2 = dist2 (q.x - v[0], q.y - v[1], dz);
-  if (d2 < best_d2 || (d2 == best_d2 && q.idx < best_idx)) {
-    best_d2 = d2;
-    best_idx = q.idx;
-  }
-  return dz * dz;
-}
-
-/** \brief The points sorted[s .. e) of one row (ascending z; sorted[m] the first of the voxel's own cell), one
- * thread: upwards from m until a point above the voxel is further in z alone than the best distance, then downwards
- * from m - 1 (all below the voxel) likewise. A point whose height difference alone exceeds the best distance cannot
- * win or tie (a float sum of squares is not below any of its terms), nor can any point beyond it. */
-DSS_HD void
-testRow (const float* v, const TSDFPoint* pts, int s, int m, int e, float& best_d2, int& best_idx)
-{
-  for (int p = m; p < e; ++p) {
-    const TSDFPoint q = pts[p];
-    const float dz2 = testPoint (v, q, best_d2, best_idx);
-    if (dz2 > best_d2 && q.z > v[2])
-      break;
-  }
-  for (int p = m - 1; p >= s; --p) {
-    const float dz2 = testPoint (v, pts[p], best_d2, best_idx);
-    if (dz2 > best_d2)
-      break;
-  }
-}
-
-/** \brief Nearest observed point to \a v within \a mu (ties: lowest pixel index), one thread: the seed candidate
- * (seedCandidate: \a points is the organised cloud, \a pixel the voxel's pixel or -1), then searchBox; with the
- * summed-area table \a sat of the cell counts (may be null) a voxel whose whole search box of cells is empty stops
- * there; then walkRows testing every point of a row in turn. Returns the pixel index of the nearest point or -1;
- * \a best_d2 is its squared distance. */
+/** \brief nearestPoint with the rows of a ring in batches of 4 (an experiment, TSDFOptions::batched_search; the same
+ * result): the bounds of a batch's rows are loaded together (one memory round trip instead of four), then their
+ * points are tested (testPoints). Rows are pruned with the best distance from before their batch. Slower than
+ * nearestPoint on the H100 (more registers, half the occupancy, more integer work: bench/NOTES.md). */
 DSS_HD int
-nearestPoint (const float* v, float mu, const TSDFCellGridPOD& cg, const int* offsets, const TSDFPoint* pts,
-              const int* sat, const float* points, const float* depth, int pixel, float& best_d2)
+nearestPointBatched (const float* v, float mu, const TSDFCellGridPOD& cg, const int* offsets, const TSDFPoint* pts,
+              const int* sat, float& best_d2)
 {
   int lo[3], hi[3], c0[3];
-  int best_idx;
-  seedCandidate (v, mu * mu, points, depth, pixel, best_d2, best_idx);
+  best_d2 = mu * mu;
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = cellCoord (v[a] - mu, cg.lo[a], cg.inv);
+    hi[a] = cellCoord (v[a] + mu, cg.lo[a], cg.inv);
+    lo[a] = lo[a] < 0 ? 0 : lo[a];
+    hi[a] = hi[a] >= cg.n[a] ? cg.n[a] - 1 : hi[a];
+    if (lo[a] > hi[a])
+      return -1;
+    c0[a] = cellCoord (v[a], cg.lo[a], cg.inv);
+    c0[a] = c0[a] < lo[a] ? lo[a] : c0[a] > hi[a] ? hi[a] : c0[a];
+  }
   // no point in any cell the search could visit (most voxels of a scene or box grid): done in 8 loads
-  if (!searchBox (v, mu, cg, lo, hi, c0) || (sat && pointsInCells (cg, sat, lo, hi) == 0))
-    return best_idx == 0x7fffffff ? -1 : best_idx;
-  walkRows (v, cg, offsets, lo, hi, c0, best_d2,
-            [&] (int s, int m, int e) { testRow (v, pts, s, m, e, best_d2, best_idx); });
-  return best_idx == 0x7fffffff ? -1 : best_idx;
+  if (sat && pointsInCells (cg, sat, lo, hi) == 0)
+    return -1;
+  int best = -1, best_idx = 0x7fffffff;
+  const float C = cg.cell;
+  int kmax = c0[0] - lo[0];
+  kmax = hi[0] - c0[0] > kmax ? hi[0] - c0[0] : kmax;
+  kmax = c0[1] - lo[1] > kmax ? c0[1] - lo[1] : kmax;
+  kmax = hi[1] - c0[1] > kmax ? hi[1] - c0[1] : kmax;
+  constexpr int kBatch = 4;
+  for (int k = 0; k <= kmax; ++k) {
+    // everything outside rings 0 .. k-1 is at least (k - 1) * C + (distance to the own column's faces) away (less a
+    // margin for the rounding of the cell assignment)
+    const float ring = static_cast<float> (k - 1) * C * 0.9999f;
+    if (k >= 2 && ring * ring > best_d2)
+      break;
+    // ring k has 8k rows (1 for k = 0): the two y edges (2k + 1 each), then the two x edges without corners
+    const int count = k == 0 ? 1 : 8 * k;
+    for (int t0 = 0; t0 < count; t0 += kBatch) {
+      int rs[kBatch], re[kBatch];
+#if defined(__CUDA_ARCH__)
+#pragma unroll
+#endif
+      for (int u = 0; u < kBatch; ++u) {
+        rs[u] = re[u] = 0;
+        const int t = t0 + u;
+        if (t >= count)
+          continue;
+        int cx, cy;
+        if (t < 2 * k + 1)
+          cx = c0[0] - k + t, cy = c0[1] - k;
+        else if (t < 4 * k + 2)
+          cx = c0[0] - k + (t - 2 * k - 1), cy = c0[1] + k;
+        else if (t < 6 * k + 1)
+          cx = c0[0] - k, cy = c0[1] - k + 1 + (t - 4 * k - 2);
+        else
+          cx = c0[0] + k, cy = c0[1] - k + 1 + (t - 6 * k - 1);
+        if (cx < lo[0] || cx > hi[0] || cy < lo[1] || cy > hi[1])
+          continue;
+        const float ax = cg.lo[0] + static_cast<float> (cx) * C;
+        const float ay = cg.lo[1] + static_cast<float> (cy) * C;
+        float dx = ax - v[0], dy = ay - v[1];
+        const float dx2 = v[0] - (ax + C), dy2 = v[1] - (ay + C);
+        dx = dx > dx2 ? dx : dx2;
+        dx = dx > 0.f ? dx : 0.f;
+        dy = dy > dy2 ? dy : dy2;
+        dy = dy > 0.f ? dy : 0.f;
+        const float dxy2 = dist2 (dx, dy, 0.f) * 0.9998f; // margin as above
+        if (dxy2 > best_d2)
+          continue;
+        const float rz = sqrtf (best_d2 - dxy2) * 1.0001f + 1e-6f;
+        int z0 = cellCoord (v[2] - rz, cg.lo[2], cg.inv), z1 = cellCoord (v[2] + rz, cg.lo[2], cg.inv);
+        z0 = z0 < lo[2] ? lo[2] : z0;
+        z1 = z1 > hi[2] ? hi[2] : z1;
+        if (z0 > z1)
+          continue;
+        const int base = (cx * cg.n[1] + cy) * cg.n[2];
+        rs[u] = offsets[base + z0];
+        re[u] = offsets[base + z1 + 1];
+      }
+#if defined(__CUDA_ARCH__)
+#pragma unroll
+#endif
+      for (int u = 0; u < kBatch; ++u)
+        testPoints (v, pts, rs[u], re[u], best_d2, best, best_idx);
+    }
+  }
+  return best;
 }
 
 /** \brief Write the channels of one voxel. \a found: a surface point \a q (world) within the truncation radius,

@@ -63,22 +63,11 @@ runBatch (benchmark::State& st, const TSDFGridVector& grids, const Eigen::Vector
   st.counters["out_GB/s"] = benchmark::Counter (voxels * numChannels (opt.encoding) * (opt.half ? 2 : 4) * 1e-9,
                                                 benchmark::Counter::kIsIterationInvariantRate);
   st.SetLabel (encodingName (opt.encoding) + (opt.half ? " half" : " float") + " cell " +
-               std::to_string (opt.cell_fraction).substr (0, 4) + " shared>" +
-               std::to_string (opt.shared_search_points) + " x" + std::to_string (opt.shared_search_lanes));
+               std::to_string (opt.cell_fraction).substr (0, 4) + (opt.batched_search ? " batched" : " row-wise"));
 }
-
-/** The search split of the args \a a (shared_search_points, shared_search_lanes) into \a opt. */
-void
-setSplit (TSDFOptions& opt, std::int64_t points, std::int64_t lanes)
-{
-  opt.shared_search_points = static_cast<int> (points);
-  opt.shared_search_lanes = static_cast<int> (lanes);
-}
-
-constexpr std::int64_t kNone = 1 << 30; // shared_search_points that sends no voxel to the shared search
 
 /** Scene volume 208 x 208 x 100 at 2.5 cm from the 640x480 frame. Args: encoding, half, cell edge in percent of the
- * truncation radius (TSDFOptions::cell_fraction; 50 is the default), shared_search_points, shared_search_lanes. */
+ * truncation radius (TSDFOptions::cell_fraction; 50 is the default), batched search (1, the default) or row-wise. */
 void
 BM_TSDFCudaScene (benchmark::State& st)
 {
@@ -87,25 +76,25 @@ BM_TSDFCudaScene (benchmark::State& st)
   opt.encoding = static_cast<TSDFEncoding> (st.range (0));
   opt.half = st.range (1) != 0;
   opt.cell_fraction = static_cast<float> (st.range (2)) / 100.f;
-  setSplit (opt, st.range (3), st.range (4));
+  opt.batched_search = st.range (3) != 0;
   runBatch (st, {TSDFGrid::fromVoxelGrid (g)}, g.dims, opt);
 }
 BENCHMARK (BM_TSDFCudaScene)
-    ->Args ({0, 0, 50, 64, 8})
-    ->Args ({0, 1, 50, 64, 8})
-    ->Args ({1, 0, 50, 64, 8})
-    ->Args ({2, 0, 50, 64, 8})
-    ->Args ({3, 1, 50, 64, 8})
-    ->Args ({0, 0, 50, kNone, 8})
-    ->Args ({0, 0, 50, -1, 8})
-    ->Args ({0, 0, 35, 64, 8})
-    ->Args ({0, 0, 100, 64, 8})
+    ->Args ({0, 0, 50, 1})
+    ->Args ({0, 1, 50, 1})
+    ->Args ({1, 0, 50, 1})
+    ->Args ({2, 0, 50, 1})
+    ->Args ({3, 1, 50, 1})
+    ->Args ({0, 0, 50, 0})
+    ->Args ({0, 0, 35, 1})
+    ->Args ({0, 0, 70, 1})
+    ->Args ({0, 0, 100, 1})
     ->UseManualTime ()
     ->Unit (benchmark::kMillisecond)
     ->Iterations (30);
 
 /** N proposal boxes x 30^3, padded x1.25. Args: N, half, cell edge in percent of the median truncation radius,
- * shared_search_points, shared_search_lanes. */
+ * batched search (1) or row-wise (0). */
 void
 BM_TSDFCudaBoxes (benchmark::State& st)
 {
@@ -114,25 +103,18 @@ BM_TSDFCudaBoxes (benchmark::State& st)
   TSDFOptions opt;
   opt.half = st.range (1) != 0;
   opt.cell_fraction = static_cast<float> (st.range (2)) / 100.f;
-  setSplit (opt, st.range (3), st.range (4));
+  opt.batched_search = st.range (3) != 0;
   runBatch (st, gridsFromBoxes (dss_bench_tsdf::makeProposals (fr, static_cast<int> (st.range (0))), 1.25f, dims),
             dims, opt);
 }
 BENCHMARK (BM_TSDFCudaBoxes)
-    ->Args ({2000, 0, 50, 64, 8})
-    ->Args ({2000, 1, 50, 64, 8})
-    ->Args ({200, 0, 50, 64, 8})
-    ->Args ({2000, 0, 50, kNone, 8})
-    ->Args ({2000, 0, 50, -1, 8})
-    ->Args ({2000, 0, 50, -1, 4})
-    ->Args ({2000, 0, 50, -1, 16})
-    ->Args ({2000, 0, 50, 16, 8})
-    ->Args ({2000, 0, 50, 256, 8})
-    ->Args ({2000, 0, 50, 64, 4})
-    ->Args ({2000, 0, 50, 64, 16})
-    ->Args ({2000, 0, 25, 64, 8})
-    ->Args ({2000, 0, 35, 64, 8})
-    ->Args ({2000, 0, 70, 64, 8})
+    ->Args ({2000, 0, 50, 1})
+    ->Args ({2000, 1, 50, 1})
+    ->Args ({200, 0, 50, 1})
+    ->Args ({2000, 0, 50, 0})
+    ->Args ({2000, 0, 35, 1})
+    ->Args ({2000, 0, 70, 1})
+    ->Args ({2000, 0, 100, 1})
     ->UseManualTime ()
     ->Unit (benchmark::kMillisecond)
     ->Iterations (20);

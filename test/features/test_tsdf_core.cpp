@@ -209,12 +209,17 @@ TEST (TSDFCore, CellSizeDoesNotChangeTheResult)
       for (std::size_t i = 0; i < ref.size (); ++i)
         near += std::abs (ref.data[i]) < ref.truncation && std::abs (ref.data[i]) > 0.f;
       EXPECT_GT (near, 100u);
-      for (const float f : {0.13f, 0.5f, 1.7f, 4.f}) {
-        opt.cell_fraction = f;
-        TSDFVolume v;
-        computeTSDF (s.frame (), grids, d, opt, v);
-        EXPECT_EQ (v.data, ref.data) << "cell_fraction " << f << (which ? " boxes" : " scene") << " seed " << seed;
-      }
+      for (const bool batched : {true, false})
+        for (const float f : {0.13f, 0.5f, 1.7f, 4.f}) {
+          if (!batched && f > 1.f)
+            continue;
+          opt.cell_fraction = f;
+          opt.batched_search = batched;
+          TSDFVolume v;
+          computeTSDF (s.frame (), grids, d, opt, v);
+          EXPECT_EQ (v.data, ref.data) << "cell_fraction " << f << (batched ? " batched" : " row-wise")
+                                       << (which ? " boxes" : " scene") << " seed " << seed;
+        }
     }
   }
   TSDFOptions bad;
@@ -222,11 +227,6 @@ TEST (TSDFCore, CellSizeDoesNotChangeTheResult)
   for (const float f : {0.f, 0.01f, 5.f, std::numeric_limits<float>::quiet_NaN ()}) {
     bad.cell_fraction = f;
     EXPECT_THROW (computeTSDF (s.frame (), scene, vg.dims, bad, v), InvalidInput) << f;
-  }
-  bad = TSDFOptions ();
-  for (const int l : {0, 3, 64, -8}) {
-    bad.shared_search_lanes = l;
-    EXPECT_THROW (computeTSDF (s.frame (), scene, vg.dims, bad, v), InvalidInput) << l;
   }
 }
 

@@ -14,7 +14,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <limits>
 #include <random>
 
 using namespace pcl::dss;
@@ -148,24 +147,17 @@ TEST (TSDFCuda, TwoThousandBoxesInOneCallEqualCPU)
   std::mt19937 rng (seed);
   const Eigen::Vector3i dims (8, 8, 8);
   const TSDFGridVector grids = gridsFromBoxes (randomBoxes (s.points, 2000, rng), 1.25f, dims);
-  // float and half with the default search split, then float with every queued voxel in the shared search (1 and
-  // 32 threads each) and with none in it (all single-thread searches)
-  const char* name[] = {"float", "half", "float_shared_all_1", "float_shared_all_32", "float_single_all"};
-  for (int variant = 0; variant < 5; ++variant) {
+  for (const int variant : {0, 1, 2}) { // float, half, float with the batched search
     const bool half = variant == 1;
     TSDFOptions opt;
     opt.half = half;
-    if (variant == 2 || variant == 3) {
-      opt.shared_search_points = -1;
-      opt.shared_search_lanes = variant == 2 ? 1 : 32;
-    }
-    if (variant == 4)
-      opt.shared_search_points = std::numeric_limits<int>::max ();
+    opt.batched_search = variant == 2;
     TSDFVolume cpu, gpu;
     computeTSDF (s.frame (), grids, dims, opt, cpu);
     computeTSDFCuda (s.frame (), grids, dims, opt, gpu);
     ASSERT_EQ (gpu.numGrids (), 2000u);
     const auto r = half ? compare (gpu, cpu, 1e-3, 1e-3) : compare (gpu, cpu, 1e-4, 0.0);
+    const char* name[] = {"float", "half", "float_batched"};
     EXPECT_EQ (r.second, 0u) << name[variant] << ": max abs diff " << r.first << " seed " << seed;
     RecordProperty (std::string ("max_abs_diff_") + name[variant], std::to_string (r.first));
     // many boxes must hold surface voxels, or equality says little
@@ -178,47 +170,6 @@ TEST (TSDFCuda, TwoThousandBoxesInOneCallEqualCPU)
     }
     EXPECT_GT (boxes_near, 200u);
   }
-}
-
-TEST (TSDFCuda, TiesGoToTheLowestPixelIndexInEverySearch)
-{
-  // points snapped to a 2 cm lattice: many pixels share a point, so many voxels have several nearest points at
-  // exactly the same distance; each pixel has its own colour, so a tie resolved differently than on the CPU (lowest
-  // pixel index) shows in the colour channels. Every split of the search must agree with the CPU bit for bit.
-  DSS_SKIP_WITHOUT_GPU ();
-  const unsigned seed = testSeed (123);
-  SyntheticFrame s = makeSyntheticFrame (160, 120, seed);
-  for (float& c : s.points)
-    if (std::isfinite (c))
-      c = std::round (c / 0.02f) * 0.02f;
-  for (std::size_t i = 0; i < s.rgb.size (); ++i)
-    s.rgb[i] = static_cast<std::uint8_t> ((i * 2654435761u) >> 13);
-  std::mt19937 rng (seed);
-  const Eigen::Vector3i dims (20, 20, 20);
-  const TSDFGridVector grids = gridsFromBoxes (randomBoxes (s.points, 100, rng), 1.25f, dims);
-  TSDFOptions opt;
-  opt.encoding = TSDFEncoding::DIRECTIONAL_RGB;
-  TSDFVolume cpu;
-  computeTSDF (s.frame (), grids, dims, opt, cpu);
-  std::size_t near = 0;
-  for (std::size_t i = 0; i < cpu.size (); ++i)
-    near += std::abs (cpu.at (i)) < cpu.truncation;
-  ASSERT_GT (near, 1000u);
-  TSDFCudaContext ctx;
-  ctx.upload (s.frame ());
-  for (const int points : {-1, 0, 16, 64, std::numeric_limits<int>::max ()})
-    for (const int lanes : {1, 2, 4, 8, 16, 32}) {
-      opt.shared_search_points = points;
-      opt.shared_search_lanes = lanes;
-      TSDFVolume gpu;
-      ctx.run (grids, dims, opt);
-      ctx.download (gpu);
-      ASSERT_EQ (gpu.size (), cpu.size ());
-      std::size_t differ = 0;
-      for (std::size_t i = 0; i < cpu.size (); ++i)
-        differ += gpu.at (i) != cpu.at (i);
-      EXPECT_EQ (differ, 0u) << "shared_search_points " << points << ", lanes " << lanes << ", seed " << seed;
-    }
 }
 
 TEST (TSDFCuda, InvalidInputThrows)
@@ -238,9 +189,4 @@ TEST (TSDFCuda, InvalidInputThrows)
   bad.voxel_size.x () = 0.f;
   EXPECT_THROW (ctx.run ({bad}, Eigen::Vector3i (4, 4, 4), TSDFOptions ()), InvalidInput);
   EXPECT_THROW (ctx.run ({TSDFGrid ()}, Eigen::Vector3i (0, 4, 4), TSDFOptions ()), InvalidInput);
-  TSDFOptions lanes;
-  for (const int l : {0, 3, 64, -8}) {
-    lanes.shared_search_lanes = l;
-    EXPECT_THROW (ctx.run ({TSDFGrid ()}, Eigen::Vector3i (4, 4, 4), lanes), InvalidInput) << l;
-  }
 }

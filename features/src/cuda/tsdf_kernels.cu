@@ -2,17 +2,14 @@
  * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
  * SPDX-License-Identifier: BSD-3-Clause
  *
- * CUDA TSDF: the cell grid built on the GPU (atomic cell counts, cub exclusive scan for the offsets, cub radix sort
- * of the points by (cell, z), summed-area table of the counts), then three voxel passes (classify, single-thread
- * search, shared search; see launchVoxelPasses) running the per-voxel code shared with the CPU core
- * (tsdf_kernel.h). Built with -fmad=false so that both give the same floats.
+ * CUDA TSDF: cell grid built on the GPU (counting sort: atomic cell counts, cub exclusive scan, scatter), then one
+ * thread per voxel running the per-voxel code shared with the CPU core (tsdf_kernel.h). Built with -fmad=false so
+ * both give the same floats.
  */
 #include "tsdf_launch.h"
 
 #include <pcl/dss/common/error.h>
 
-#include <cooperative_groups.h>
-#include <cub/device/device_radix_sort.cuh>
 #include <cub/device/device_scan.cuh>
 #include <cuda_fp16.h>
 #include <cuda_runtime.h>
@@ -68,21 +65,12 @@ struct DevBuf
   }
 };
 
-/** Ascending order of floats as unsigned integers. */
-__device__ __forceinline__ unsigned
-orderedBits (float f)
-{
-  const unsigned b = __float_as_uint (f);
-  return (b & 0x80000000u) ? ~b : (b | 0x80000000u);
-}
-
-/** Depth of every pixel (camera z of its point, 0 where missing) and, when \a cells is set, the count of every
- * cell (atomicAdd) and each point's sort key, (cell << 32) | (z as ordered bits), with its pixel index as the value;
- * points outside the cell grid or missing get the largest key (they sort last and are dropped). */
+/** Depth of every pixel (camera z of its point, 0 where missing) and, when \a cells is set, the cell of every point
+ * with its rank inside the cell (atomicAdd on the cell's counter: a counting sort, the order inside a cell is
+ * arbitrary, which the nearest-point search does not see: ties go to the lowest pixel index). */
 __global__ void
 depthKeyKernel (const float* __restrict__ pts, std::size_t n, TSDFCameraPOD cam, TSDFCellGridPOD cg, bool cells,
-                float* __restrict__ depth, unsigned long long* __restrict__ keys, int* __restrict__ vals,
-                int* __restrict__ counts)
+                float* __restrict__ depth, int* __restrict__ keys, int* __restrict__ ranks, int* __restrict__ counts)
 {
   const std::size_t i = blockIdx.x * static_cast<std::size_t> (blockDim.x) + threadIdx.x;
   if (i >= n)
@@ -105,28 +93,28 @@ depthKeyKernel (const float* __restrict__ pts, std::size_t n, TSDFCameraPOD cam,
     if (inside)
       key = (c[0] * cg.n[1] + c[1]) * cg.n[2] + c[2];
   }
-  keys[i] = key < 0 ? ~0ull : (static_cast<unsigned long long> (key) << 32) | orderedBits (z);
-  vals[i] = static_cast<int> (i);
+  keys[i] = key;
   if (key >= 0)
-    atomicAdd (counts + key, 1);
+    ranks[i] = atomicAdd (counts + key, 1);
 }
 
-/** sorted[j] = the point of pixel vals[j] for the \a valid points at the front of the key-sorted order (CSR by
- * cell, ascending z inside a cell; offsets from the exclusive scan of the counts). */
+/** sorted[offsets[key] + rank] = the point (CSR: the points of cell c are sorted[offsets[c] .. offsets[c + 1])). */
 __global__ void
-gatherKernel (const float* __restrict__ pts, const int* __restrict__ vals, const int* __restrict__ valid,
-              std::size_t n, TSDFPoint* __restrict__ sorted)
+scatterKernel (const float* __restrict__ pts, std::size_t n, const int* __restrict__ keys,
+               const int* __restrict__ ranks, const int* __restrict__ offsets, TSDFPoint* __restrict__ sorted)
 {
-  const std::size_t j = blockIdx.x * static_cast<std::size_t> (blockDim.x) + threadIdx.x;
-  if (j >= n || j >= static_cast<std::size_t> (*valid))
+  const std::size_t i = blockIdx.x * static_cast<std::size_t> (blockDim.x) + threadIdx.x;
+  if (i >= n)
     return;
-  const int i = vals[j];
+  const int key = keys[i];
+  if (key < 0)
+    return;
   TSDFPoint q;
-  q.x = pts[3 * static_cast<std::size_t> (i)];
-  q.y = pts[3 * static_cast<std::size_t> (i) + 1];
-  q.z = pts[3 * static_cast<std::size_t> (i) + 2];
-  q.idx = i;
-  sorted[j] = q;
+  q.x = pts[3 * i];
+  q.y = pts[3 * i + 1];
+  q.z = pts[3 * i + 2];
+  q.idx = static_cast<int> (i);
+  sorted[offsets[key] + ranks[i]] = q;
 }
 
 /** Summed-area table of the cell counts (satIndex layout, zero planes at x, y or z = 0 from a memset), pass 1: the
@@ -167,91 +155,60 @@ satXYKernel (TSDFCellGridPOD cg, int axis, int* __restrict__ sat)
   }
 }
 
-__device__ __forceinline__ void
-storeValue (float* out, std::size_t i, float v)
-{
-  out[i] = v;
-}
-
-__device__ __forceinline__ void
-storeValue (__half* out, std::size_t i, float v)
-{
-  out[i] = __float2half_rn (v);
-}
-
-/** writeVoxel's store: channel c of the voxel at out[base + c * stride], written by lane c mod lanes of the threads
- * that computed the voxel together (all of them hold the same values). */
 template <typename OutT>
-struct Store
+struct Store;
+
+template <>
+struct Store<float>
 {
-  OutT* out;
+  float* out;
   std::size_t base, stride;
-  int lane, lanes;
   __device__ void
   operator() (int c, float v) const
   {
-    if ((c & (lanes - 1)) == lane)
-      storeValue (out, base + c * stride, v);
+    out[base + c * stride] = v;
   }
 };
 
-/** Voxel \a t of a run (grids one after another, k fastest): its grid \a g, index \a r inside the grid, (i, j, k). */
-struct VoxelRef
+template <>
+struct Store<__half>
 {
-  std::size_t g, r;
-  int i, j, k;
+  __half* out;
+  std::size_t base, stride;
+  __device__ void
+  operator() (int c, float v) const
+  {
+    out[base + c * stride] = __float2half_rn (v);
+  }
 };
 
-__device__ __forceinline__ VoxelRef
-decodeVoxel (std::size_t t, const TSDFParamsPOD& prm)
+template <typename OutT, bool Batched>
+__global__ void __launch_bounds__ (256)
+tsdfKernel (const TSDFGridPOD* __restrict__ grids, std::size_t total, TSDFParamsPOD prm, TSDFCameraPOD cam,
+            TSDFCellGridPOD cg, const float* __restrict__ depth, const float* __restrict__ pts,
+            const std::uint8_t* __restrict__ rgb, const int* __restrict__ offsets,
+            const TSDFPoint* __restrict__ sorted, const int* __restrict__ sat, OutT* __restrict__ out)
 {
+  const std::size_t t = blockIdx.x * static_cast<std::size_t> (blockDim.x) + threadIdx.x;
+  if (t >= total)
+    return;
   const std::size_t nz = prm.dims[2], ny = prm.dims[1], nx = prm.dims[0];
   const std::size_t vpg = nx * ny * nz;
-  VoxelRef ref;
-  ref.g = t / vpg;
-  ref.r = t - ref.g * vpg;
-  ref.k = static_cast<int> (ref.r % nz);
-  ref.j = static_cast<int> ((ref.r / nz) % ny);
-  ref.i = static_cast<int> (ref.r / (nz * ny));
-  return ref;
-}
-
-template <typename OutT>
-__device__ __forceinline__ Store<OutT>
-storeFor (OutT* out, const VoxelRef& ref, const TSDFParamsPOD& prm, int lane, int lanes)
-{
-  const std::size_t vpg = static_cast<std::size_t> (prm.dims[0]) * prm.dims[1] * prm.dims[2];
-  return Store<OutT>{out, ref.g * prm.channels * vpg + ref.r, vpg, lane, lanes};
-}
-
-/** Voxels per chunk of a run (a queued voxel is its 32-bit index in the chunk). */
-constexpr std::size_t kChunk = std::size_t (1) << 30;
-
-/** Pass 1, one thread per voxel of the chunk [t0, t0 + count): the sign, then the projective encoding in full, or
- * the count of points in the voxel's search box (summed-area table). A voxel without any is written at once (its
- * seed candidate, the point of its own pixel, is all it can have, as in nearestPoint); the others are queued: those with at most prm.shared_points points at the front of \a list
- * (counters[0]), the busy ones at the back (counters[1]). Warp-aggregated appends: one atomic per warp and class. */
-template <typename OutT>
-__global__ void __launch_bounds__ (256)
-classifyKernel (const TSDFGridPOD* __restrict__ grids, std::size_t t0, unsigned count, TSDFParamsPOD prm,
-                TSDFCameraPOD cam, TSDFCellGridPOD cg, const float* __restrict__ depth, const float* __restrict__ pts,
-                const std::uint8_t* __restrict__ rgb, const int* __restrict__ sat, OutT* __restrict__ out,
-                unsigned* __restrict__ list, unsigned* __restrict__ counters)
-{
-  const unsigned loc = blockIdx.x * blockDim.x + threadIdx.x;
-  if (loc >= count)
-    return;
-  const VoxelRef ref = decodeVoxel (t0 + loc, prm);
-  const TSDFGridPOD gr = grids[ref.g];
+  const std::size_t g = t / vpg;
+  const std::size_t r = t - g * vpg;
+  const int k = static_cast<int> (r % nz);
+  const int j = static_cast<int> ((r / nz) % ny);
+  const int i = static_cast<int> (r / (nz * ny));
+  const TSDFGridPOD gr = grids[g];
   const float mu = prm.truncation * maxVoxel (gr);
   float v[3];
-  voxelCenter (gr, ref.i, ref.j, ref.k, v);
+  voxelCenter (gr, i, j, k, v);
   int pixel;
   const float sign = voxelSign (v, cam, depth, pixel);
-  const Store<OutT> st = storeFor (out, ref, prm, 0, 1);
+  bool found = false;
   float q[3] = {0.f, 0.f, 0.f};
+  const std::uint8_t* col = nullptr;
   if (prm.encoding == kEncProjectiveDirectional) {
-    bool found = false;
     if (pixel >= 0 && depth[pixel] > 0.f) {
       const float* p = pts + 3 * static_cast<std::size_t> (pixel);
       if (dist2 (p[0] - v[0], p[1] - v[1], p[2] - v[2]) <= __fmul_rn (mu, mu)) {
@@ -259,175 +216,21 @@ classifyKernel (const TSDFGridPOD* __restrict__ grids, std::size_t t0, unsigned 
         q[0] = p[0], q[1] = p[1], q[2] = p[2];
       }
     }
-    writeVoxel (gr, prm, v, sign, found, q, nullptr, st);
-    return;
   }
-  int lo[3], hi[3], c0[3];
-  const int n = searchBox (v, mu, cg, lo, hi, c0) ? pointsInCells (cg, sat, lo, hi) : 0;
-  if (n == 0) {
+  else {
     float d2;
-    int idx;
-    seedCandidate (v, __fmul_rn (mu, mu), pts, depth, pixel, d2, idx);
-    const bool found = idx != 0x7fffffff;
-    if (found)
-      for (int a = 0; a < 3; ++a)
-        q[a] = pts[3 * static_cast<std::size_t> (idx) + a];
-    writeVoxel (gr, prm, v, sign, found, q, rgb && found ? rgb + 3 * static_cast<std::size_t> (idx) : nullptr, st);
-    return;
-  }
-  const unsigned item = loc;
-  const bool busy = n > prm.shared_points;
-  const unsigned mask = __activemask ();
-  const unsigned lane = threadIdx.x & 31u;
-  const unsigned below = (1u << lane) - 1u;
-  const unsigned m1 = __ballot_sync (mask, busy), m0 = mask & ~m1;
-  unsigned b0 = 0, b1 = 0;
-  if (m0 && lane == static_cast<unsigned> (__ffs (m0) - 1))
-    b0 = atomicAdd (counters, static_cast<unsigned> (__popc (m0)));
-  if (m1 && lane == static_cast<unsigned> (__ffs (m1) - 1))
-    b1 = atomicAdd (counters + 1, static_cast<unsigned> (__popc (m1)));
-  if (m0)
-    b0 = __shfl_sync (mask, b0, __ffs (m0) - 1);
-  if (m1)
-    b1 = __shfl_sync (mask, b1, __ffs (m1) - 1);
-  if (busy)
-    list[count - 1u - (b1 + __popc (m1 & below))] = item;
-  else
-    list[b0 + __popc (m0 & below)] = item;
-}
-
-/** Everything a queued voxel needs from its list entry. */
-struct QueuedVoxel
-{
-  VoxelRef ref;
-  TSDFGridPOD gr;
-  float mu, sign, v[3];
-  int pixel;
-};
-
-__device__ __forceinline__ QueuedVoxel
-loadQueued (unsigned item, const TSDFGridPOD* grids, std::size_t t0, const TSDFParamsPOD& prm,
-            const TSDFCameraPOD& cam, const float* depth)
-{
-  QueuedVoxel qv;
-  qv.ref = decodeVoxel (t0 + item, prm);
-  qv.gr = grids[qv.ref.g];
-  qv.mu = prm.truncation * maxVoxel (qv.gr);
-  voxelCenter (qv.gr, qv.ref.i, qv.ref.j, qv.ref.k, qv.v);
-  qv.sign = voxelSign (qv.v, cam, depth, qv.pixel);
-  return qv;
-}
-
-/** Pass 2: the voxels at the front of the list (few points in their search box), one thread each (nearestPoint,
- * as on the CPU). Persistent threads: a grid-stride loop up to counters[0]. */
-template <typename OutT>
-__global__ void __launch_bounds__ (256)
-singleSearchKernel (const TSDFGridPOD* __restrict__ grids, std::size_t t0, TSDFParamsPOD prm, TSDFCameraPOD cam,
-                    TSDFCellGridPOD cg, const float* __restrict__ depth, const float* __restrict__ pts,
-                    const std::uint8_t* __restrict__ rgb, const int* __restrict__ offsets,
-                    const TSDFPoint* __restrict__ sorted, OutT* __restrict__ out, const unsigned* __restrict__ list,
-                    const unsigned* __restrict__ counters)
-{
-  const unsigned n = counters[0];
-  for (unsigned w = blockIdx.x * blockDim.x + threadIdx.x; w < n; w += gridDim.x * blockDim.x) {
-    const QueuedVoxel qv = loadQueued (list[w], grids, t0, prm, cam, depth);
-    float d2;
-    // sat null: the search box is known to hold points
-    const int b = nearestPoint (qv.v, qv.mu, cg, offsets, sorted, nullptr, pts, depth, qv.pixel, d2);
-    float q[3] = {0.f, 0.f, 0.f};
-    const std::uint8_t* col = nullptr;
+    const int b = Batched ? nearestPointBatched (v, mu, cg, offsets, sorted, sat, d2)
+                          : nearestPoint (v, mu, cg, offsets, sorted, sat, d2);
     if (b >= 0) {
-      for (int a = 0; a < 3; ++a)
-        q[a] = pts[3 * static_cast<std::size_t> (b) + a];
+      const TSDFPoint s = sorted[b];
+      found = true;
+      q[0] = s.x, q[1] = s.y, q[2] = s.z;
       if (rgb)
-        col = rgb + 3 * static_cast<std::size_t> (b);
+        col = rgb + 3 * static_cast<std::size_t> (s.idx);
     }
-    writeVoxel (qv.gr, prm, qv.v, qv.sign, b >= 0, q, col, storeFor (out, qv.ref, prm, 0, 1));
   }
-}
-
-/** Pass 3: the busy voxels (back of the list), \a G threads each. walkRows runs in step on the G threads (same
- * voxel, same bounds); they test G consecutive points of a row at a time, outwards from the voxel's height as
- * testRow does, then agree on the best (squared distance, pixel index) as one 64-bit key (a non-negative float's
- * bits order like the float), which lowers the bound for the next row. Ties go to the lowest pixel index, as on the
- * CPU. */
-template <typename OutT, int G>
-__global__ void __launch_bounds__ (256)
-sharedSearchKernel (const TSDFGridPOD* __restrict__ grids, std::size_t t0, unsigned count, TSDFParamsPOD prm,
-                    TSDFCameraPOD cam, TSDFCellGridPOD cg, const float* __restrict__ depth, const float* __restrict__ pts, const std::uint8_t* __restrict__ rgb,
-                    const int* __restrict__ offsets, const TSDFPoint* __restrict__ sorted, OutT* __restrict__ out,
-                    const unsigned* __restrict__ list, const unsigned* __restrict__ counters)
-{
-  namespace cgr = cooperative_groups;
-  const cgr::thread_block_tile<G> tile = cgr::tiled_partition<G> (cgr::this_thread_block ());
-  const int lane = static_cast<int> (tile.thread_rank ());
-  const unsigned n = counters[1];
-  const unsigned groups = gridDim.x * blockDim.x / G;
-  for (unsigned w = (blockIdx.x * blockDim.x + threadIdx.x) / G; w < n; w += groups) {
-    const QueuedVoxel qv = loadQueued (list[count - 1u - w], grids, t0, prm, cam, depth);
-    const float* v = qv.v;
-    int lo[3], hi[3], c0[3];
-    searchBox (v, qv.mu, cg, lo, hi, c0); // not empty: the voxel was queued
-    float best_d2;
-    int seed;
-    seedCandidate (v, __fmul_rn (qv.mu, qv.mu), pts, depth, qv.pixel, best_d2, seed);
-    // the key of "none": a point at exactly mu with any pixel index is accepted, as nearestPoint does
-    const unsigned long long none =
-        (static_cast<unsigned long long> (__float_as_uint (__fmul_rn (qv.mu, qv.mu))) << 32) | 0x7fffffffull;
-    unsigned long long best = (static_cast<unsigned long long> (__float_as_uint (best_d2)) << 32) |
-                              static_cast<unsigned> (seed);
-    walkRows (v, cg, offsets, lo, hi, c0, best_d2, [&] (int s, int m, int e) {
-      // testRow with G points at a time: upwards from m, then downwards from m - 1; a chunk ends its direction when
-      // any of its points is beyond the lane's bound in z alone (the row is sorted by z, and a lane's bound is never
-      // below the tile's best)
-      for (int p0 = m; p0 < e; p0 += G) {
-        const int p = p0 + lane;
-        bool beyond = p >= e;
-        if (!beyond) {
-          const TSDFPoint q = sorted[p];
-          const float dz = q.z - v[2];
-          const float d2 = dist2 (q.x - v[0], q.y - v[1], dz);
-          const unsigned long long key =
-              (static_cast<unsigned long long> (__float_as_uint (d2)) << 32) | static_cast<unsigned> (q.idx);
-          best = key < best ? key : best;
-          beyond = dz > 0.f && dz * dz > __uint_as_float (static_cast<unsigned> (best >> 32));
-        }
-        if (tile.any (beyond))
-          break;
-      }
-      for (int p0 = m - 1; p0 >= s; p0 -= G) {
-        const int p = p0 - lane;
-        bool beyond = p < s;
-        if (!beyond) {
-          const TSDFPoint q = sorted[p];
-          const float dz = q.z - v[2];
-          const float d2 = dist2 (q.x - v[0], q.y - v[1], dz);
-          const unsigned long long key =
-              (static_cast<unsigned long long> (__float_as_uint (d2)) << 32) | static_cast<unsigned> (q.idx);
-          best = key < best ? key : best;
-          beyond = dz * dz > __uint_as_float (static_cast<unsigned> (best >> 32));
-        }
-        if (tile.any (beyond))
-          break;
-      }
-#pragma unroll
-      for (int o = G / 2; o > 0; o >>= 1) {
-        const unsigned long long other = tile.shfl_xor (best, o);
-        best = other < best ? other : best;
-      }
-      best_d2 = __uint_as_float (static_cast<unsigned> (best >> 32));
-    });
-    const bool found = best < none;
-    float q[3] = {0.f, 0.f, 0.f};
-    const std::uint8_t* col = nullptr;
-    if (found) {
-      const std::size_t idx = static_cast<std::size_t> (best & 0x7fffffffull);
-      q[0] = pts[3 * idx], q[1] = pts[3 * idx + 1], q[2] = pts[3 * idx + 2];
-      if (rgb)
-        col = rgb + 3 * idx;
-    }
-    writeVoxel (qv.gr, prm, v, qv.sign, found, q, col, storeFor (out, qv.ref, prm, lane, G));
-  }
+  Store<OutT> st{out, (g * prm.channels * nx) * ny * nz + r, vpg};
+  writeVoxel (gr, prm, v, sign, found, q, col, st);
 }
 
 constexpr int kBlock = 256;
@@ -444,10 +247,8 @@ struct TSDFCudaState
 {
   std::size_t npix = 0;
   bool has_rgb = false;
-  DevBuf points, rgb, depth, keys, keys_sorted, vals, vals_sorted, counts, sorted, offsets, sat, grids, temp, out, list,
-      counters;
+  DevBuf points, rgb, depth, keys, ranks, counts, sorted, offsets, sat, grids, temp, out;
   std::size_t out_bytes = 0;
-  int sms = 0; ///< multiprocessors of the device (for the persistent search blocks)
 };
 
 bool
@@ -491,78 +292,6 @@ tsdfCudaUpload (TSDFCudaState* s, const float* points, const std::uint8_t* rgb, 
   }
 }
 
-namespace {
-
-template <typename OutT, int G>
-void
-launchShared (unsigned blocks, const TSDFGridPOD* g, std::size_t t0, unsigned count, const TSDFParamsPOD& prm,
-              const TSDFCameraPOD& cam, const TSDFCellGridPOD& cells, const float* dep, const float* pts, const std::uint8_t* rgb, const int* off,
-              const TSDFPoint* srt, OutT* out, const unsigned* list, const unsigned* counters)
-{
-  sharedSearchKernel<OutT, G><<<blocks, kBlock>>> (g, t0, count, prm, cam, cells, dep, pts, rgb, off, srt, out, list,
-                                                   counters);
-}
-
-/** The voxel passes over the run, in chunks of at most kChunk voxels: classify (writes the voxels without candidate
- * points, queues the others), then the single-thread and the shared searches over the queue (persistent blocks). */
-template <typename OutT>
-void
-launchVoxelPasses (TSDFCudaState* s, const TSDFCameraPOD& cam, const TSDFCellGridPOD& cells, std::size_t num_grids,
-                   const TSDFParamsPOD& prm, OutT* out)
-{
-  const std::size_t vpg = static_cast<std::size_t> (prm.dims[0]) * prm.dims[1] * prm.dims[2];
-  const std::size_t total = num_grids * vpg;
-  const bool search = prm.encoding != kEncProjectiveDirectional;
-  const std::uint8_t* rgb = prm.encoding == kEncDirectionalRGB && s->has_rgb ? s->rgb.as<std::uint8_t> () : nullptr;
-  const TSDFGridPOD* g = s->grids.as<TSDFGridPOD> ();
-  const float* dep = s->depth.as<float> ();
-  const float* pts = s->points.as<float> ();
-  const int* off = s->offsets.as<int> ();
-  const TSDFPoint* srt = s->sorted.as<TSDFPoint> ();
-  const int* sat = s->sat.as<int> ();
-  const std::size_t chunk_max = total < kChunk ? total : kChunk;
-  if (search)
-    s->list.reserve (chunk_max * sizeof (unsigned), "cudaMalloc(voxel queue)");
-  s->counters.reserve (2 * sizeof (unsigned), "cudaMalloc(queue counters)");
-  unsigned* list = s->list.as<unsigned> ();
-  unsigned* counters = s->counters.as<unsigned> ();
-  if (s->sms == 0) {
-    int dev = 0;
-    check (cudaGetDevice (&dev), "cudaGetDevice");
-    check (cudaDeviceGetAttribute (&s->sms, cudaDevAttrMultiProcessorCount, dev), "multiprocessor count");
-  }
-  // persistent blocks for the searches: enough to fill every multiprocessor (2048 threads each) twice over
-  const unsigned persistent = static_cast<unsigned> (s->sms) * 16u;
-  for (std::size_t t0 = 0; t0 < total; t0 += chunk_max) {
-    const unsigned count = static_cast<unsigned> (total - t0 < chunk_max ? total - t0 : chunk_max);
-    const unsigned blocks = blocksFor (count);
-    if (search)
-      check (cudaMemsetAsync (counters, 0, 2 * sizeof (unsigned), 0), "clear queue counters");
-    classifyKernel<OutT><<<blocks, kBlock>>> (g, t0, count, prm, cam, cells, dep, pts, rgb, sat, out, list,
-                                              counters);
-    checkLaunch ("classifyKernel");
-    if (!search)
-      continue;
-    const unsigned pb = blocks < persistent ? blocks : persistent;
-    singleSearchKernel<OutT><<<pb, kBlock>>> (g, t0, prm, cam, cells, dep, pts, rgb, off, srt, out, list, counters);
-    checkLaunch ("singleSearchKernel");
-    const int G = prm.shared_lanes;
-    const unsigned sb = static_cast<std::size_t> (blocks) * G < persistent ? blocks * G : persistent;
-    switch (G) {
-    case 1: launchShared<OutT, 1> (sb, g, t0, count, prm, cam, cells, dep, pts, rgb, off, srt, out, list, counters); break;
-    case 2: launchShared<OutT, 2> (sb, g, t0, count, prm, cam, cells, dep, pts, rgb, off, srt, out, list, counters); break;
-    case 4: launchShared<OutT, 4> (sb, g, t0, count, prm, cam, cells, dep, pts, rgb, off, srt, out, list, counters); break;
-    case 8: launchShared<OutT, 8> (sb, g, t0, count, prm, cam, cells, dep, pts, rgb, off, srt, out, list, counters); break;
-    case 16: launchShared<OutT, 16> (sb, g, t0, count, prm, cam, cells, dep, pts, rgb, off, srt, out, list, counters); break;
-    case 32: launchShared<OutT, 32> (sb, g, t0, count, prm, cam, cells, dep, pts, rgb, off, srt, out, list, counters); break;
-    default: throw Exception ("[pcl::dss::TSDFCudaContext::run] shared_search_lanes must be 1, 2, 4, 8, 16 or 32");
-    }
-    checkLaunch ("sharedSearchKernel");
-  }
-}
-
-} // namespace
-
 void
 tsdfCudaRun (TSDFCudaState* s, const TSDFCameraPOD& cam, const TSDFCellGridPOD& cells, std::size_t num_cells,
              const TSDFGridPOD* grids, std::size_t num_grids, const TSDFParamsPOD& prm, bool half)
@@ -575,45 +304,32 @@ tsdfCudaRun (TSDFCudaState* s, const TSDFCameraPOD& cam, const TSDFCellGridPOD& 
   // the projective encoding reads the voxel's own pixel only: no cell grid
   const bool need_cells = prm.encoding != kEncProjectiveDirectional;
   s->depth.reserve (n * sizeof (float), "cudaMalloc(depth)");
+  s->keys.reserve (n * sizeof (int), "cudaMalloc(keys)");
+  s->ranks.reserve (n * sizeof (int), "cudaMalloc(ranks)");
   s->sorted.reserve (n * sizeof (TSDFPoint), "cudaMalloc(sorted points)");
   s->counts.reserve ((num_cells + 1) * sizeof (int), "cudaMalloc(cell counts)");
   s->offsets.reserve ((num_cells + 1) * sizeof (int), "cudaMalloc(cell offsets)");
   s->grids.reserve (num_grids * sizeof (TSDFGridPOD), "cudaMalloc(grids)");
   check (cudaMemcpyAsync (s->grids.ptr, grids, num_grids * sizeof (TSDFGridPOD), cudaMemcpyHostToDevice, 0),
          "upload grids");
-  if (need_cells) {
-    s->keys.reserve (n * sizeof (unsigned long long), "cudaMalloc(sort keys)");
-    s->keys_sorted.reserve (n * sizeof (unsigned long long), "cudaMalloc(sorted keys)");
-    s->vals.reserve (n * sizeof (int), "cudaMalloc(sort values)");
-    s->vals_sorted.reserve (n * sizeof (int), "cudaMalloc(sorted values)");
+  if (need_cells)
     check (cudaMemsetAsync (s->counts.ptr, 0, (num_cells + 1) * sizeof (int), 0), "clear cell counts");
-  }
   depthKeyKernel<<<blocksFor (n), kBlock>>> (s->points.as<float> (), n, cam, cells, need_cells,
-                                             s->depth.as<float> (), s->keys.as<unsigned long long> (),
-                                             s->vals.as<int> (), s->counts.as<int> ());
+                                             s->depth.as<float> (), s->keys.as<int> (), s->ranks.as<int> (),
+                                             s->counts.as<int> ());
   checkLaunch ("depthKeyKernel");
   if (need_cells) {
-    // offsets: exclusive scan of the counts (offsets[num_cells] = the number of points in the cell grid); order:
-    // radix sort by (cell, z), then gather the points
+    std::size_t temp_bytes = 0;
     const int items = static_cast<int> (num_cells + 1);
-    std::size_t scan_bytes = 0, sort_bytes = 0;
-    check (cub::DeviceScan::ExclusiveSum (nullptr, scan_bytes, s->counts.as<int> (), s->offsets.as<int> (), items, 0),
+    check (cub::DeviceScan::ExclusiveSum (nullptr, temp_bytes, s->counts.as<int> (), s->offsets.as<int> (), items, 0),
            "cub scan (size query)");
-    check (cub::DeviceRadixSort::SortPairs (nullptr, sort_bytes, s->keys.as<unsigned long long> (),
-                                            s->keys_sorted.as<unsigned long long> (), s->vals.as<int> (),
-                                            s->vals_sorted.as<int> (), static_cast<int> (n), 0, 64, 0),
-           "cub radix sort (size query)");
-    s->temp.reserve (scan_bytes > sort_bytes ? scan_bytes : sort_bytes, "cudaMalloc(scan/sort temp)");
-    check (cub::DeviceScan::ExclusiveSum (s->temp.ptr, scan_bytes, s->counts.as<int> (), s->offsets.as<int> (), items,
+    s->temp.reserve (temp_bytes, "cudaMalloc(scan temp)");
+    check (cub::DeviceScan::ExclusiveSum (s->temp.ptr, temp_bytes, s->counts.as<int> (), s->offsets.as<int> (), items,
                                           0),
            "cub scan");
-    check (cub::DeviceRadixSort::SortPairs (s->temp.ptr, sort_bytes, s->keys.as<unsigned long long> (),
-                                            s->keys_sorted.as<unsigned long long> (), s->vals.as<int> (),
-                                            s->vals_sorted.as<int> (), static_cast<int> (n), 0, 64, 0),
-           "cub radix sort");
-    gatherKernel<<<blocksFor (n), kBlock>>> (s->points.as<float> (), s->vals_sorted.as<int> (),
-                                             s->offsets.as<int> () + num_cells, n, s->sorted.as<TSDFPoint> ());
-    checkLaunch ("gatherKernel");
+    scatterKernel<<<blocksFor (n), kBlock>>> (s->points.as<float> (), n, s->keys.as<int> (), s->ranks.as<int> (),
+                                              s->offsets.as<int> (), s->sorted.as<TSDFPoint> ());
+    checkLaunch ("scatterKernel");
     // summed-area table of the counts: voxels whose whole search box is empty skip the search
     const std::size_t sat_n = static_cast<std::size_t> (cells.n[0] + 1) * (cells.n[1] + 1) * (cells.n[2] + 1);
     s->sat.reserve (sat_n * sizeof (int), "cudaMalloc(cell count table)");
@@ -634,10 +350,24 @@ tsdfCudaRun (TSDFCudaState* s, const TSDFCameraPOD& cam, const TSDFCellGridPOD& 
   const std::size_t values = total * prm.channels;
   s->out_bytes = values * (half ? 2 : 4);
   s->out.reserve (s->out_bytes, "cudaMalloc(output)");
-  if (half)
-    launchVoxelPasses (s, cam, cells, num_grids, prm, s->out.as<__half> ());
+  const std::uint8_t* rgb =
+      prm.encoding == kEncDirectionalRGB && s->has_rgb ? s->rgb.as<std::uint8_t> () : nullptr;
+  const unsigned nb = blocksFor (total);
+  const TSDFGridPOD* g = s->grids.as<TSDFGridPOD> ();
+  const float* dep = s->depth.as<float> ();
+  const float* pts = s->points.as<float> ();
+  const int* off = s->offsets.as<int> ();
+  const TSDFPoint* srt = s->sorted.as<TSDFPoint> ();
+  const int* sat = s->sat.as<int> ();
+  if (half && prm.batched)
+    tsdfKernel<__half, true><<<nb, kBlock>>> (g, total, prm, cam, cells, dep, pts, rgb, off, srt, sat, s->out.as<__half> ());
+  else if (half)
+    tsdfKernel<__half, false><<<nb, kBlock>>> (g, total, prm, cam, cells, dep, pts, rgb, off, srt, sat, s->out.as<__half> ());
+  else if (prm.batched)
+    tsdfKernel<float, true><<<nb, kBlock>>> (g, total, prm, cam, cells, dep, pts, rgb, off, srt, sat, s->out.as<float> ());
   else
-    launchVoxelPasses (s, cam, cells, num_grids, prm, s->out.as<float> ());
+    tsdfKernel<float, false><<<nb, kBlock>>> (g, total, prm, cam, cells, dep, pts, rgb, off, srt, sat, s->out.as<float> ());
+  checkLaunch ("tsdfKernel");
 }
 
 void

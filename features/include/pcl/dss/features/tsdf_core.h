@@ -54,14 +54,9 @@ struct TSDFOptions
   /** Edge of the cells that bucket the points, as a fraction of the median truncation radius of the grids (a
    * speed knob in [0.05, 4]: the result is the exact nearest point whatever its value; see docs/tsdf.md). */
   float cell_fraction = 0.5f;
-  /** CUDA only, a speed knob (the result does not change): a voxel whose search box holds more than
-   * \a shared_search_points points shares its nearest-point search among \a shared_search_lanes threads (each tests
-   * every lanes-th point of a row of cells; the threads agree on the best point after every row). Voxels with fewer
-   * points are searched by one thread each; voxels with none are written at once. A negative value sends every voxel
-   * with points to the shared search. See bench/NOTES.md for the measurements behind the defaults. */
-  int shared_search_points = 64;
-  /** CUDA only: threads per shared search, one of 1, 2, 4, 8, 16, 32. */
-  int shared_search_lanes = 8;
+  /** Nearest-point search: one row of cells at a time (default), or rows in batches of 4 with their bounds loaded
+   * together (an experiment: slower on the H100, see bench/NOTES.md; kept for the benchmarks). Same result. */
+  bool batched_search = false;
 };
 
 /** \brief Largest number of grids in one call (the RPN gives 2000 proposals). */
