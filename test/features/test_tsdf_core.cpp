@@ -239,12 +239,7 @@ TEST (TSDFCore, WorkspaceReuseGivesTheFreshResult)
   const SyntheticFrame big = makeSyntheticFrame (64, 48, seed), small = makeSyntheticFrame (24, 18, seed + 1);
   // the big frame with every other pixel missing: the same cell grid, so stale offsets or points of the call before
   // would be found as nearest points
-  SyntheticFrame sparse = big;
-  for (std::size_t i = 0; i < sparse.depth.size (); i += 2) {
-    sparse.depth[i] = 0.f;
-    for (int a = 0; a < 3; ++a)
-      sparse.points[3 * i + a] = std::numeric_limits<float>::quiet_NaN ();
-  }
+  const SyntheticFrame sparse = everyOtherPixelMissing (big);
   const Eigen::Vector3i bdims (10, 10, 10), sdims (28, 30, 18);
   TSDFWorkspace ws;
   EXPECT_EQ (ws.capacityBytes (), 0u);

@@ -205,18 +205,13 @@ TEST (TSDFEstimation, OneEstimatorOverAStreamOfFramesMatchesKdTree)
   // missing on the same grid (stale points of the first call would be found), then a copy of the estimator
   const unsigned seed = testSeed (905);
   const SyntheticFrame s = makeSyntheticFrame (80, 60, seed);
-  SyntheticFrame sparse = s;
-  for (std::size_t i = 0; i < sparse.depth.size (); i += 2) {
-    sparse.depth[i] = 0.f;
-    for (int a = 0; a < 3; ++a)
-      sparse.points[3 * i + a] = std::numeric_limits<float>::quiet_NaN ();
-  }
+  const SyntheticFrame sparse = everyOtherPixelMissing (s);
   const auto up = uprightOf (s);
   TSDFEstimation<pcl::PointXYZRGB> est;
   est.setCameraModel (s.camera);
   est.setEncoding (TSDFEncoding::DIRECTIONAL_RGB);
   est.setSceneGrid (gridAtMedian (up, Eigen::Vector3i (32, 30, 24), 0.05f));
-  for (const SyntheticFrame* f : {&s, static_cast<const SyntheticFrame*> (&sparse), &s}) {
+  for (const SyntheticFrame* f : {&s, &sparse, &s}) {
     est.setInputCloud (cloudFromSynthetic<pcl::PointXYZRGB> (*f));
     TSDFVolume vol;
     est.compute (vol);

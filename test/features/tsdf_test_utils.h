@@ -122,6 +122,19 @@ makeSyntheticFrame (int width, int height, unsigned seed, float missing = 0.1f)
   return s;
 }
 
+/** \brief \a s with every other pixel missing (depth 0, point NaN): same camera and extent, half the points. */
+inline SyntheticFrame
+everyOtherPixelMissing (const SyntheticFrame& s)
+{
+  SyntheticFrame out = s;
+  for (std::size_t i = 0; i < out.depth.size (); i += 2) {
+    out.depth[i] = 0.f;
+    for (int a = 0; a < 3; ++a)
+      out.points[3 * i + a] = std::numeric_limits<float>::quiet_NaN ();
+  }
+  return out;
+}
+
 /** \brief Bounding box of the valid points. */
 inline std::pair<Eigen::Vector3f, Eigen::Vector3f>
 pointBounds (const std::vector<float>& pts)
