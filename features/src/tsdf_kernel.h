@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 
 #if defined(__CUDACC__)
@@ -364,6 +365,124 @@ nearestPointBatched (const float* v, float mu, const TSDFCellGridPOD& cg, const 
     }
   }
   return best;
+}
+
+/** \brief Whether cell coordinates \a c lie in [lo, hi] on every axis. */
+DSS_HD bool
+cellInBox (const int* c, const int* lo, const int* hi)
+{
+  return c[0] >= lo[0] && c[0] <= hi[0] && c[1] >= lo[1] && c[1] <= hi[1] && c[2] >= lo[2] && c[2] <= hi[2];
+}
+
+/** \brief nearestPoint for points bucketed with every row sorted by z (each cell's points in increasing z; the
+ * cells of a row follow each other in z, so the whole row is sorted), returning the nearest point's original index
+ * (pixel) instead of its bucketed position (-1 if none). Two changes, the same result:
+ * - \a seed (a pixel index or -1) is tried first: the voxel's own pixel's point (\a xyz: the original points), taken
+ *   as the first candidate when it lies in the search box's cells and within \a mu, so the rows start pruned;
+ * - a row is scanned outwards from the voxel's height (up from the first point of the voxel's own z cell, then
+ *   down), and each direction stops at the first point whose z distance alone, with the row's xy distance, puts it
+ *   further than the best point so far (every later point in that direction is further still).
+ * Ties still go to the lowest pixel index: the stops are strict, so an equally near point is always tested. */
+DSS_HD int
+nearestPointZ (const float* v, float mu, const TSDFCellGridPOD& cg, const int* offsets, const TSDFPoint* pts,
+               const int* sat, const float* xyz, int seed, float& best_d2)
+{
+  int lo[3], hi[3], c0[3];
+  best_d2 = mu * mu;
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = cellCoord (v[a] - mu, cg.lo[a], cg.inv);
+    hi[a] = cellCoord (v[a] + mu, cg.lo[a], cg.inv);
+    lo[a] = lo[a] < 0 ? 0 : lo[a];
+    hi[a] = hi[a] >= cg.n[a] ? cg.n[a] - 1 : hi[a];
+    if (lo[a] > hi[a])
+      return -1;
+    c0[a] = cellCoord (v[a], cg.lo[a], cg.inv);
+  }
+  const int cz = c0[2]; // unclamped: the row's points below cell cz are below v
+  for (int a = 0; a < 3; ++a)
+    c0[a] = c0[a] < lo[a] ? lo[a] : c0[a] > hi[a] ? hi[a] : c0[a];
+  if (sat && pointsInCells (cg, sat, lo, hi) == 0)
+    return -1;
+  int best_idx = 0x7fffffff;
+  if (seed >= 0) {
+    const float* p = xyz + 3 * static_cast<std::size_t> (seed);
+    int c[3];
+    for (int a = 0; a < 3; ++a)
+      c[a] = cellCoord (p[a], cg.lo[a], cg.inv);
+    const float d2 = dist2 (p[0] - v[0], p[1] - v[1], p[2] - v[2]);
+    if (cellInBox (c, lo, hi) && d2 < best_d2) {
+      best_d2 = d2;
+      best_idx = seed;
+    }
+  }
+  const float C = cg.cell;
+  int kmax = c0[0] - lo[0];
+  kmax = hi[0] - c0[0] > kmax ? hi[0] - c0[0] : kmax;
+  kmax = c0[1] - lo[1] > kmax ? c0[1] - lo[1] : kmax;
+  kmax = hi[1] - c0[1] > kmax ? hi[1] - c0[1] : kmax;
+  for (int k = 0; k <= kmax; ++k) {
+    const float ring = static_cast<float> (k - 1) * C * 0.9999f;
+    if (k >= 2 && ring * ring > best_d2)
+      break;
+    const int x0 = c0[0] - k < lo[0] ? lo[0] : c0[0] - k, x1 = c0[0] + k > hi[0] ? hi[0] : c0[0] + k;
+    const int y0 = c0[1] - k < lo[1] ? lo[1] : c0[1] - k, y1 = c0[1] + k > hi[1] ? hi[1] : c0[1] + k;
+    for (int cx = x0; cx <= x1; ++cx) {
+      const bool xedge = cx == c0[0] - k || cx == c0[0] + k;
+      const float ax = cg.lo[0] + static_cast<float> (cx) * C;
+      float dx = ax - v[0];
+      const float dx2 = v[0] - (ax + C);
+      dx = dx > dx2 ? dx : dx2;
+      dx = dx > 0.f ? dx : 0.f;
+      const int ystep = xedge ? 1 : 2 * k;
+      for (int cy = xedge ? y0 : c0[1] - k; cy <= y1; cy += ystep) {
+        if (cy < y0)
+          continue;
+        const float ay = cg.lo[1] + static_cast<float> (cy) * C;
+        float dy = ay - v[1];
+        const float dy2 = v[1] - (ay + C);
+        dy = dy > dy2 ? dy : dy2;
+        dy = dy > 0.f ? dy : 0.f;
+        const float dxy2 = dist2 (dx, dy, 0.f) * 0.9998f;
+        if (dxy2 > best_d2)
+          continue;
+        const float rz = sqrtf (best_d2 - dxy2) * 1.0001f + 1e-6f;
+        int z0 = cellCoord (v[2] - rz, cg.lo[2], cg.inv), z1 = cellCoord (v[2] + rz, cg.lo[2], cg.inv);
+        z0 = z0 < lo[2] ? lo[2] : z0;
+        z1 = z1 > hi[2] ? hi[2] : z1;
+        if (z0 > z1)
+          continue;
+        const int base = (cx * cg.n[1] + cy) * cg.n[2];
+        const int s = offsets[base + z0], e = offsets[base + z1 + 1];
+        const int mz = cz < z0 ? z0 : cz > z1 + 1 ? z1 + 1 : cz;
+        const int m = offsets[base + mz];
+        // up from the voxel's own cell: stop at the first point at or above v that is too far
+        for (int p = m; p < e; ++p) {
+          const TSDFPoint q = pts[p];
+          const float dz = q.z - v[2];
+          if (dz >= 0.f && (dxy2 + dz * dz) * 0.9999f > best_d2)
+            break;
+          const float d2 = dist2 (q.x - v[0], q.y - v[1], dz);
+          if (d2 < best_d2 || (d2 == best_d2 && q.idx < best_idx)) {
+            best_d2 = d2;
+            best_idx = q.idx;
+          }
+        }
+        // then down
+        for (int p = m - 1; p >= s; --p) {
+          const TSDFPoint q = pts[p];
+          const float dz = q.z - v[2];
+          if (dz <= 0.f && (dxy2 + dz * dz) * 0.9999f > best_d2)
+            break;
+          const float d2 = dist2 (q.x - v[0], q.y - v[1], dz);
+          if (d2 < best_d2 || (d2 == best_d2 && q.idx < best_idx)) {
+            best_d2 = d2;
+            best_idx = q.idx;
+          }
+        }
+      }
+    }
+  }
+  return best_idx == 0x7fffffff ? -1 : best_idx;
 }
 
 /** \brief Write the channels of one voxel. \a found: a surface point \a q (world) within the truncation radius,

@@ -9,6 +9,7 @@
 #include <pcl/dss/features/tsdf_cuda.h>
 
 #include <benchmark/benchmark.h>
+#include <algorithm>
 #include <cuda_runtime_api.h>
 
 namespace {
@@ -112,12 +113,56 @@ BENCHMARK (BM_TSDFCudaBoxes)
     ->Args ({2000, 1, 50, 1})
     ->Args ({200, 0, 50, 1})
     ->Args ({2000, 0, 50, 0})
+    ->Args ({2000, 1, 50, 0})
+    ->Args ({2000, 0, 35, 0})
+    ->Args ({2000, 0, 25, 0})
     ->Args ({2000, 0, 35, 1})
     ->Args ({2000, 0, 70, 1})
     ->Args ({2000, 0, 100, 1})
     ->UseManualTime ()
     ->Unit (benchmark::kMillisecond)
     ->Iterations (20);
+
+/** The 2000 boxes of BM_TSDFCudaBoxes sorted by voxel size and split into \a levels groups of equal count, one
+ * call each (each call sizes its cells from its own boxes: cell edge = cell % x the group's median truncation
+ * radius); the time is that of all the calls. Args: levels, cell edge in percent. */
+void
+BM_TSDFCudaBoxesLevels (benchmark::State& st)
+{
+  if (!TSDFCudaContext::deviceAvailable ()) {
+    st.SkipWithError ("no CUDA device");
+    return;
+  }
+  static const dss_bench_tsdf::Frame fr = dss_bench_tsdf::makeFrame ();
+  const Eigen::Vector3i dims (30, 30, 30);
+  TSDFOptions opt;
+  opt.cell_fraction = static_cast<float> (st.range (1)) / 100.f;
+  TSDFGridVector all = gridsFromBoxes (dss_bench_tsdf::makeProposals (fr, 2000), 1.25f, dims);
+  std::sort (all.begin (), all.end (),
+             [] (const TSDFGrid& a, const TSDFGrid& b) { return a.voxel_size.maxCoeff () < b.voxel_size.maxCoeff (); });
+  const int levels = static_cast<int> (st.range (0));
+  std::vector<TSDFGridVector> parts (levels);
+  for (std::size_t i = 0; i < all.size (); ++i)
+    parts[i * levels / all.size ()].push_back (all[i]);
+  TSDFCudaContext ctx;
+  ctx.upload (fr.frame ());
+  auto runAll = [&] {
+    for (const auto& p : parts)
+      ctx.run (p, dims, opt);
+  };
+  for (int w = 0; w < 3; ++w)
+    runAll ();
+  ctx.synchronize ();
+  Events ev;
+  for (auto _ : st)
+    st.SetIterationTime (ev.seconds (runAll));
+  st.SetLabel (std::to_string (levels) + " levels, cell " + std::to_string (opt.cell_fraction).substr (0, 4));
+}
+BENCHMARK (BM_TSDFCudaBoxesLevels)
+    ->ArgsProduct ({{1, 2, 4, 8}, {25, 35, 50}})
+    ->UseManualTime ()
+    ->Unit (benchmark::kMillisecond)
+    ->Iterations (10);
 
 /** Host -> device copy of the frame (640 x 480 points + colour), pageable memory. */
 void

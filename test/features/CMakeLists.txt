@@ -1,7 +1,9 @@
 # test_features_core: CPU TSDF core and TSDFVolume (no PCL); test_features_cuda: CUDA vs CPU (no PCL, skips
 # without a GPU); test_features: TSDFEstimation<PointT> against a PCL kd-tree, on random and real clouds.
 if(TARGET pcl_dss_features_core)
-  dss_add_gtest(test_features_core SOURCES test_tsdf_core.cpp test_tsdf_volume.cpp DEPS pcl_dss::features_core)
+  dss_add_gtest(test_features_core SOURCES test_tsdf_core.cpp test_tsdf_volume.cpp test_tsdf_kernel.cpp
+                DEPS pcl_dss::features_core)
+  target_include_directories(test_features_core PRIVATE ${PROJECT_SOURCE_DIR}/features/src)
 endif()
 if(TARGET pcl_dss_features_cuda)
   dss_add_gtest(test_features_cuda SOURCES test_tsdf_cuda.cpp DEPS pcl_dss::features_cuda CUDA::cudart)
