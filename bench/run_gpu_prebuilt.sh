@@ -30,9 +30,11 @@ export LD_LIBRARY_PATH=$LP${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
 # the baseline on the same card, interleaved with the new build: copy a dss_bench of main (v3) as dss_bench_v3
 ab () {
   [ -x "$P/dss_bench_v3" ] || return 0
+  # v3's binary (before the z-order search: Args N/half/cell %/batched) against this one (Args N/half/cell %/search)
   for b in v3 new v3 new; do
-    bin=$P/dss_bench; [ $b = v3 ] && bin=$P/dss_bench_v3
-    timeout 60 "$bin" --benchmark_filter='TSDFCudaBoxes/2000/[01]/(50/(0|1|64/8)|25/64/8)/' --benchmark_repetitions=3 \
+    bin=$P/dss_bench f='TSDFCudaBoxes/2000/([01]/0/3|0/50/0)/'
+    [ $b = v3 ] && bin=$P/dss_bench_v3 f='TSDFCudaBoxes/2000/[01]/50/0/'
+    timeout 60 "$bin" --benchmark_filter="$f" --benchmark_repetitions=3 \
       --benchmark_report_aggregates_only=true 2>&1 | grep -E '^BM_.*median' | sed "s/^/$b /"
   done | tee "$OUT/bench_ab.txt"
 }
@@ -69,5 +71,5 @@ fi
 # kernel names of v3 (tsdfKernel) and v4 (classifyKernel, *SearchKernel)
 timeout 100 ncu --kernel-name regex:'tsdfKernel|classifyKernel|SearchKernel' --launch-skip 2 --launch-count 3 \
   --section SpeedOfLight --section Occupancy --section LaunchStats --section WarpStateStats \
-  --section SchedulerStats "$P/dss_bench" --benchmark_filter='BM_TSDFCudaBoxes/2000/0/50/(1|64/8)/' >"$OUT/ncu.txt" 2>&1
+  --section SchedulerStats "$P/dss_bench" --benchmark_filter='BM_TSDFCudaBoxes/2000/0/0/3/' >"$OUT/ncu.txt" 2>&1
 echo "ncu rc=$?"

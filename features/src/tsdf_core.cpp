@@ -77,8 +77,10 @@ validateTSDFInputNoScan (const TSDFFrame& frame, const TSDFGridVector& grids, co
                    std::to_string (dims.z ()) + " out of range [1, " + std::to_string (kMaxTSDFDim) + "]");
   if (!(std::isfinite (opt.truncation) && opt.truncation > 0.f && opt.truncation <= 1000.f))
     DSS_THROW (InvalidInput, where, "truncation " + std::to_string (opt.truncation) + " not in (0, 1000] voxels");
-  if (!(std::isfinite (opt.cell_fraction) && opt.cell_fraction >= 0.05f && opt.cell_fraction <= 4.f))
-    DSS_THROW (InvalidInput, where, "cell_fraction " + std::to_string (opt.cell_fraction) + " not in [0.05, 4]");
+  if (!(opt.cell_fraction == 0.f
+        || (std::isfinite (opt.cell_fraction) && opt.cell_fraction >= 0.05f && opt.cell_fraction <= 4.f)))
+    DSS_THROW (InvalidInput, where,
+               "cell_fraction " + std::to_string (opt.cell_fraction) + " not 0 (automatic) or in [0.05, 4]");
   const int ch = numChannels (opt.encoding);
   const std::size_t values = grids.size () * static_cast<std::size_t> (ch) * dims.x () * dims.y () * dims.z ();
   if (values > kMaxValues)
@@ -149,8 +151,8 @@ prepareTSDFVolume (const TSDFGridVector& grids, const Eigen::Vector3i& dims, con
 }
 
 TSDFPlan
-makeTSDFPlan (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::Vector3i& dims,
-              const TSDFOptions& opt, const char* where, bool scan_points)
+makeTSDFPlan (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::Vector3i& dims, const TSDFOptions& opt,
+              const char* where, bool scan_points, bool cuda)
 {
   if (scan_points)
     validateTSDFInput (frame, grids, dims, opt, where);
@@ -163,6 +165,12 @@ makeTSDFPlan (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::
     plan.params.dims[a] = dims[a];
   plan.params.truncation = opt.truncation;
   plan.params.batched = opt.batched_search ? 1 : 0;
+  plan.params.zorder
+      = cuda
+                && (opt.cuda_search == TSDFCudaSearch::Z_ORDER
+                    || (opt.cuda_search == TSDFCudaSearch::AUTO && grids.size () >= kAutoCellFractionGrids))
+            ? 1
+            : 0;
   plan.voxels_per_grid = static_cast<std::size_t> (dims.x ()) * dims.y () * dims.z ();
 
   const CameraModel& c = frame.camera;
@@ -204,7 +212,10 @@ makeTSDFPlan (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::
     }
   }
   std::nth_element (mus.begin (), mus.begin () + mus.size () / 2, mus.end ());
-  float cell = opt.cell_fraction * mus[mus.size () / 2]; // default half the median truncation radius
+  const float fraction = opt.cell_fraction != 0.f                          ? opt.cell_fraction
+                         : cuda && grids.size () >= kAutoCellFractionGrids ? kAutoCellFractionCudaBoxes
+                                                                           : kAutoCellFraction;
+  float cell = fraction * mus[mus.size () / 2];
   const Eigen::Vector3f ext = hi - lo;
   const double vol = static_cast<double> (ext.x ()) * ext.y () * ext.z ();
   cell = std::max (cell, static_cast<float> (std::cbrt (vol / static_cast<double> (kMaxCells))) * 1.01f);
@@ -278,17 +289,15 @@ constexpr int kSkipRun = 8;
 bool
 emptyRun (const TSDFGridPOD& gr, int i, int j, int k0, int k1, float mu, const TSDFCellGridPOD& cg, const int* sat)
 {
-  float a[3], b[3];
+  float a[3], b[3], mn[3], mx[3];
   voxelCenter (gr, i, j, k0, a);
   voxelCenter (gr, i, j, k1, b);
-  int lo[3], hi[3];
   for (int d = 0; d < 3; ++d) {
-    lo[d] = std::max (0, cellCoord (std::min (a[d], b[d]) - mu, cg.lo[d], cg.inv));
-    hi[d] = std::min (cg.n[d] - 1, cellCoord (std::max (a[d], b[d]) + mu, cg.lo[d], cg.inv));
-    if (lo[d] > hi[d])
-      return true;
+    mn[d] = std::min (a[d], b[d]);
+    mx[d] = std::max (a[d], b[d]);
   }
-  return pointsInCells (cg, sat, lo, hi) == 0;
+  int lo[3], hi[3];
+  return !searchBox (mn, mx, mu, cg, lo, hi) || pointsInCells (cg, sat, lo, hi) == 0;
 }
 
 } // namespace detail

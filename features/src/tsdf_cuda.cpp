@@ -56,8 +56,8 @@ TSDFCudaContext::run (const TSDFGridVector& grids, const Eigen::Vector3i& dims, 
   if (!impl_->has_frame)
     DSS_THROW (InvalidInput, "pcl::dss::TSDFCudaContext::run", "no frame uploaded");
   // the host arrays of the frame may be gone: validate everything but the points (checked at upload)
-  const detail::TSDFPlan plan =
-      detail::makeTSDFPlan (impl_->frame, grids, dims, opt, "pcl::dss::TSDFCudaContext::run", false);
+  const detail::TSDFPlan plan
+      = detail::makeTSDFPlan (impl_->frame, grids, dims, opt, "pcl::dss::TSDFCudaContext::run", false, true);
   detail::tsdfCudaRun (impl_->state, plan.camera, plan.cells, plan.num_cells, plan.grids.data (), plan.grids.size (),
                        plan.params, opt.half);
   impl_->grids = grids;

@@ -65,6 +65,7 @@ struct TSDFParamsPOD
   int dims[3];
   float truncation; ///< in voxels (the paper: 2)
   int batched;      ///< nearestPointBatched (1) or nearestPoint (0)
+  int zorder;       ///< CUDA: nearestPointZ on rows sorted by z (1) or the above (0); the CPU ignores it
 };
 
 /** \brief A point as stored in the sorted cell arrays: x, y, z and the original (pixel) index. */
@@ -159,36 +160,56 @@ pointsInCells (const TSDFCellGridPOD& cg, const int* sat, const int* lo, const i
          sat[satIndex (cg, x1, y0, z0)] - sat[satIndex (cg, x0, y0, z0)];
 }
 
-/** \brief Nearest point to \a v within \a mu among the bucketed points (ties: lowest index).
- *
- * \a offsets has num_cells + 1 entries (CSR: the points of cell c are sorted[offsets[c] .. offsets[c+1])), so the
- * cells of one row along the cell grid's z are one contiguous range. Rows (x, y cell columns) are visited in rings
- * of growing Chebyshev distance around the voxel's column; a row is skipped when its xy distance exceeds the best
- * distance so far, its z range is cut to the best distance, and the rings stop once the next ring is further than
- * the best point. With the summed-area table \a sat of the cell counts (may be null), a voxel whose whole search box
- * of cells is empty returns at once. The pruning is conservative (strict comparisons and a small margin), so the
- * result is the exact nearest point, whatever the cell size or the visiting order. Returns the index in the sorted
- * array or -1. */
-DSS_HD int
-nearestPoint (const float* v, float mu, const TSDFCellGridPOD& cg, const int* offsets, const TSDFPoint* pts,
-              const int* sat, float& best_d2)
+/** \brief The cells [lo, hi] within \a mu of the box [a, b] (per-axis lower and upper corners; a = b for one voxel),
+ * clamped to the cell grid. False when that range is empty (the box is further than mu outside the grid). */
+DSS_HD bool
+searchBox (const float* a, const float* b, float mu, const TSDFCellGridPOD& cg, int* lo, int* hi)
 {
-  int lo[3], hi[3], c0[3];
-  best_d2 = mu * mu;
-  for (int a = 0; a < 3; ++a) {
-    lo[a] = cellCoord (v[a] - mu, cg.lo[a], cg.inv);
-    hi[a] = cellCoord (v[a] + mu, cg.lo[a], cg.inv);
-    lo[a] = lo[a] < 0 ? 0 : lo[a];
-    hi[a] = hi[a] >= cg.n[a] ? cg.n[a] - 1 : hi[a];
-    if (lo[a] > hi[a])
-      return -1;
-    c0[a] = cellCoord (v[a], cg.lo[a], cg.inv);
-    c0[a] = c0[a] < lo[a] ? lo[a] : c0[a] > hi[a] ? hi[a] : c0[a];
+  for (int d = 0; d < 3; ++d) {
+    lo[d] = cellCoord (a[d] - mu, cg.lo[d], cg.inv);
+    hi[d] = cellCoord (b[d] + mu, cg.lo[d], cg.inv);
+    lo[d] = lo[d] < 0 ? 0 : lo[d];
+    hi[d] = hi[d] >= cg.n[d] ? cg.n[d] - 1 : hi[d];
+    if (lo[d] > hi[d])
+      return false;
   }
-  // no point in any cell the search could visit (most voxels of a scene or box grid): done in 8 loads
-  if (sat && pointsInCells (cg, sat, lo, hi) == 0)
-    return -1;
-  int best = -1, best_idx = 0x7fffffff;
+  return true;
+}
+
+/** \brief The cell of \a v clamped into [lo, hi]. */
+DSS_HD void
+clampedCell (const float* v, const TSDFCellGridPOD& cg, const int* lo, const int* hi, int* c)
+{
+  for (int d = 0; d < 3; ++d) {
+    c[d] = cellCoord (v[d], cg.lo[d], cg.inv);
+    c[d] = c[d] < lo[d] ? lo[d] : c[d] > hi[d] ? hi[d] : c[d];
+  }
+}
+
+/** \brief The start of every search: best_d2 = mu^2, the search box [lo, hi] of \a v and its clamped own cell \a c0.
+ * False when no point can be found: an empty box, or, with the summed-area table \a sat of the cell counts (may be
+ * null), no point in its cells (most voxels of a scene or box grid: done in 8 loads). */
+DSS_HD bool
+startSearch (const float* v, float mu, const TSDFCellGridPOD& cg, const int* sat, int* lo, int* hi, int* c0,
+             float& best_d2)
+{
+  best_d2 = mu * mu;
+  if (!searchBox (v, v, mu, cg, lo, hi))
+    return false;
+  clampedCell (v, cg, lo, hi, c0);
+  return !(sat && pointsInCells (cg, sat, lo, hi) == 0);
+}
+
+/** \brief The row walk of nearestPoint and nearestPointZ: the rows ((x, y) cell columns) of [lo, hi] in rings of
+ * growing Chebyshev distance around the column of \a c0; a row whose xy distance from \a v exceeds \a best_d2 is
+ * skipped, the others go to row (base, z0, z1, dxy2): the row's first cell index, its cells cut to best_d2 along z,
+ * and its xy distance (less the margin); the rings stop once the next one is further than best_d2. \a best_d2 is
+ * read again before every row (row lowers it). */
+template <typename Row>
+DSS_HD void
+forEachRow (const float* v, const TSDFCellGridPOD& cg, const int* lo, const int* hi, const int* c0,
+            const float& best_d2, Row&& row)
+{
   const float C = cg.cell;
   int kmax = c0[0] - lo[0];
   kmax = hi[0] - c0[0] > kmax ? hi[0] - c0[0] : kmax;
@@ -229,20 +250,42 @@ nearestPoint (const float* v, float mu, const TSDFCellGridPOD& cg, const int* of
         z1 = z1 > hi[2] ? hi[2] : z1;
         if (z0 > z1)
           continue;
-        const int base = (cx * cg.n[1] + cy) * cg.n[2];
-        const int s = offsets[base + z0], e = offsets[base + z1 + 1];
-        for (int p = s; p < e; ++p) {
-          const TSDFPoint q = pts[p];
-          const float d2 = dist2 (q.x - v[0], q.y - v[1], q.z - v[2]);
-          if (d2 < best_d2 || (d2 == best_d2 && q.idx < best_idx)) {
-            best_d2 = d2;
-            best = p;
-            best_idx = q.idx;
-          }
-        }
+        row ((cx * cg.n[1] + cy) * cg.n[2], z0, z1, dxy2);
       }
     }
   }
+}
+
+/** \brief Nearest point to \a v within \a mu among the bucketed points (ties: lowest index).
+ *
+ * \a offsets has num_cells + 1 entries (CSR: the points of cell c are sorted[offsets[c] .. offsets[c+1])), so the
+ * cells of one row along the cell grid's z are one contiguous range. Rows (x, y cell columns) are visited in rings
+ * of growing Chebyshev distance around the voxel's column; a row is skipped when its xy distance exceeds the best
+ * distance so far, its z range is cut to the best distance, and the rings stop once the next ring is further than
+ * the best point. With the summed-area table \a sat of the cell counts (may be null), a voxel whose whole search box
+ * of cells is empty returns at once. The pruning is conservative (strict comparisons and a small margin), so the
+ * result is the exact nearest point, whatever the cell size or the visiting order. Returns the index in the sorted
+ * array or -1. */
+DSS_HD int
+nearestPoint (const float* v, float mu, const TSDFCellGridPOD& cg, const int* offsets, const TSDFPoint* pts,
+              const int* sat, float& best_d2)
+{
+  int lo[3], hi[3], c0[3];
+  if (!startSearch (v, mu, cg, sat, lo, hi, c0, best_d2))
+    return -1;
+  int best = -1, best_idx = 0x7fffffff;
+  forEachRow (v, cg, lo, hi, c0, best_d2, [&] (int base, int z0, int z1, float) {
+    const int s = offsets[base + z0], e = offsets[base + z1 + 1];
+    for (int p = s; p < e; ++p) {
+      const TSDFPoint q = pts[p];
+      const float d2 = dist2 (q.x - v[0], q.y - v[1], q.z - v[2]);
+      if (d2 < best_d2 || (d2 == best_d2 && q.idx < best_idx)) {
+        best_d2 = d2;
+        best = p;
+        best_idx = q.idx;
+      }
+    }
+  });
   return best;
 }
 
@@ -286,19 +329,7 @@ nearestPointBatched (const float* v, float mu, const TSDFCellGridPOD& cg, const 
               const int* sat, float& best_d2)
 {
   int lo[3], hi[3], c0[3];
-  best_d2 = mu * mu;
-  for (int a = 0; a < 3; ++a) {
-    lo[a] = cellCoord (v[a] - mu, cg.lo[a], cg.inv);
-    hi[a] = cellCoord (v[a] + mu, cg.lo[a], cg.inv);
-    lo[a] = lo[a] < 0 ? 0 : lo[a];
-    hi[a] = hi[a] >= cg.n[a] ? cg.n[a] - 1 : hi[a];
-    if (lo[a] > hi[a])
-      return -1;
-    c0[a] = cellCoord (v[a], cg.lo[a], cg.inv);
-    c0[a] = c0[a] < lo[a] ? lo[a] : c0[a] > hi[a] ? hi[a] : c0[a];
-  }
-  // no point in any cell the search could visit (most voxels of a scene or box grid): done in 8 loads
-  if (sat && pointsInCells (cg, sat, lo, hi) == 0)
+  if (!startSearch (v, mu, cg, sat, lo, hi, c0, best_d2))
     return -1;
   int best = -1, best_idx = 0x7fffffff;
   const float C = cg.cell;
@@ -388,21 +419,9 @@ nearestPointZ (const float* v, float mu, const TSDFCellGridPOD& cg, const int* o
                const int* sat, const float* xyz, int seed, float& best_d2)
 {
   int lo[3], hi[3], c0[3];
-  best_d2 = mu * mu;
-  for (int a = 0; a < 3; ++a) {
-    lo[a] = cellCoord (v[a] - mu, cg.lo[a], cg.inv);
-    hi[a] = cellCoord (v[a] + mu, cg.lo[a], cg.inv);
-    lo[a] = lo[a] < 0 ? 0 : lo[a];
-    hi[a] = hi[a] >= cg.n[a] ? cg.n[a] - 1 : hi[a];
-    if (lo[a] > hi[a])
-      return -1;
-    c0[a] = cellCoord (v[a], cg.lo[a], cg.inv);
-  }
-  const int cz = c0[2]; // unclamped: the row's points below cell cz are below v
-  for (int a = 0; a < 3; ++a)
-    c0[a] = c0[a] < lo[a] ? lo[a] : c0[a] > hi[a] ? hi[a] : c0[a];
-  if (sat && pointsInCells (cg, sat, lo, hi) == 0)
+  if (!startSearch (v, mu, cg, sat, lo, hi, c0, best_d2))
     return -1;
+  const int cz = cellCoord (v[2], cg.lo[2], cg.inv); // unclamped: the row's points below cell cz are below v
   int best_idx = 0x7fffffff;
   if (seed >= 0) {
     const float* p = xyz + 3 * static_cast<std::size_t> (seed);
@@ -415,73 +434,34 @@ nearestPointZ (const float* v, float mu, const TSDFCellGridPOD& cg, const int* o
       best_idx = seed;
     }
   }
-  const float C = cg.cell;
-  int kmax = c0[0] - lo[0];
-  kmax = hi[0] - c0[0] > kmax ? hi[0] - c0[0] : kmax;
-  kmax = c0[1] - lo[1] > kmax ? c0[1] - lo[1] : kmax;
-  kmax = hi[1] - c0[1] > kmax ? hi[1] - c0[1] : kmax;
-  for (int k = 0; k <= kmax; ++k) {
-    const float ring = static_cast<float> (k - 1) * C * 0.9999f;
-    if (k >= 2 && ring * ring > best_d2)
-      break;
-    const int x0 = c0[0] - k < lo[0] ? lo[0] : c0[0] - k, x1 = c0[0] + k > hi[0] ? hi[0] : c0[0] + k;
-    const int y0 = c0[1] - k < lo[1] ? lo[1] : c0[1] - k, y1 = c0[1] + k > hi[1] ? hi[1] : c0[1] + k;
-    for (int cx = x0; cx <= x1; ++cx) {
-      const bool xedge = cx == c0[0] - k || cx == c0[0] + k;
-      const float ax = cg.lo[0] + static_cast<float> (cx) * C;
-      float dx = ax - v[0];
-      const float dx2 = v[0] - (ax + C);
-      dx = dx > dx2 ? dx : dx2;
-      dx = dx > 0.f ? dx : 0.f;
-      const int ystep = xedge ? 1 : 2 * k;
-      for (int cy = xedge ? y0 : c0[1] - k; cy <= y1; cy += ystep) {
-        if (cy < y0)
-          continue;
-        const float ay = cg.lo[1] + static_cast<float> (cy) * C;
-        float dy = ay - v[1];
-        const float dy2 = v[1] - (ay + C);
-        dy = dy > dy2 ? dy : dy2;
-        dy = dy > 0.f ? dy : 0.f;
-        const float dxy2 = dist2 (dx, dy, 0.f) * 0.9998f;
-        if (dxy2 > best_d2)
-          continue;
-        const float rz = sqrtf (best_d2 - dxy2) * 1.0001f + 1e-6f;
-        int z0 = cellCoord (v[2] - rz, cg.lo[2], cg.inv), z1 = cellCoord (v[2] + rz, cg.lo[2], cg.inv);
-        z0 = z0 < lo[2] ? lo[2] : z0;
-        z1 = z1 > hi[2] ? hi[2] : z1;
-        if (z0 > z1)
-          continue;
-        const int base = (cx * cg.n[1] + cy) * cg.n[2];
-        const int s = offsets[base + z0], e = offsets[base + z1 + 1];
-        const int mz = cz < z0 ? z0 : cz > z1 + 1 ? z1 + 1 : cz;
-        const int m = offsets[base + mz];
-        // up from the voxel's own cell: stop at the first point at or above v that is too far
-        for (int p = m; p < e; ++p) {
-          const TSDFPoint q = pts[p];
-          const float dz = q.z - v[2];
-          if (dz >= 0.f && (dxy2 + dz * dz) * 0.9999f > best_d2)
-            break;
-          const float d2 = dist2 (q.x - v[0], q.y - v[1], dz);
-          if (d2 < best_d2 || (d2 == best_d2 && q.idx < best_idx)) {
-            best_d2 = d2;
-            best_idx = q.idx;
-          }
-        }
-        // then down
-        for (int p = m - 1; p >= s; --p) {
-          const TSDFPoint q = pts[p];
-          const float dz = q.z - v[2];
-          if (dz <= 0.f && (dxy2 + dz * dz) * 0.9999f > best_d2)
-            break;
-          const float d2 = dist2 (q.x - v[0], q.y - v[1], dz);
-          if (d2 < best_d2 || (d2 == best_d2 && q.idx < best_idx)) {
-            best_d2 = d2;
-            best_idx = q.idx;
-          }
-        }
-      }
+  auto test = [&] (const TSDFPoint& q, float dz) {
+    const float d2 = dist2 (q.x - v[0], q.y - v[1], dz);
+    if (d2 < best_d2 || (d2 == best_d2 && q.idx < best_idx)) {
+      best_d2 = d2;
+      best_idx = q.idx;
     }
-  }
+  };
+  forEachRow (v, cg, lo, hi, c0, best_d2, [&] (int base, int z0, int z1, float dxy2) {
+    const int s = offsets[base + z0], e = offsets[base + z1 + 1];
+    const int mz = cz < z0 ? z0 : cz > z1 + 1 ? z1 + 1 : cz;
+    const int m = offsets[base + mz];
+    // up from the voxel's own cell: stop at the first point at or above v that is too far
+    for (int p = m; p < e; ++p) {
+      const TSDFPoint q = pts[p];
+      const float dz = q.z - v[2];
+      if (dz >= 0.f && (dxy2 + dz * dz) * 0.9999f > best_d2)
+        break;
+      test (q, dz);
+    }
+    // then down
+    for (int p = m - 1; p >= s; --p) {
+      const TSDFPoint q = pts[p];
+      const float dz = q.z - v[2];
+      if (dz <= 0.f && (dxy2 + dz * dz) * 0.9999f > best_d2)
+        break;
+      test (q, dz);
+    }
+  });
   return best_idx == 0x7fffffff ? -1 : best_idx;
 }
 

@@ -28,11 +28,13 @@ struct TSDFPlan
 };
 
 /** \brief Validate (throws InvalidInput naming \a where) and flatten. The cell grid covers the union of the grids'
- * bounds grown by their truncation radius; its cell edge is opt.cell_fraction x the median truncation radius (grown if
- * there would be more than 2^24 cells). Points outside it cannot be within the truncation radius of any voxel. */
+ * bounds grown by their truncation radius; its cell edge is opt.cell_fraction (0: kAutoCellFraction, or
+ * kAutoCellFractionCudaBoxes for a \a cuda call with kAutoCellFractionGrids grids or more) x the median truncation
+ * radius (grown if there would be more than 2^24 cells). Points outside it cannot be within the truncation radius of
+ * any voxel. \a cuda also resolves TSDFCudaSearch::AUTO (params.zorder). */
 TSDFPlan
-makeTSDFPlan (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::Vector3i& dims,
-              const TSDFOptions& opt, const char* where, bool scan_points = true);
+makeTSDFPlan (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::Vector3i& dims, const TSDFOptions& opt,
+              const char* where, bool scan_points = true, bool cuda = false);
 
 /** \brief Throws InvalidInput unless the frame has at least one finite point. */
 void

@@ -43,7 +43,8 @@ BENCHMARK (BM_TSDFCpuScene)
     ->Iterations (3)
     ->UseRealTime ();
 
-/** Proposal boxes, 30^3 each, padded x1.25, directional TSDF. */
+/** Proposal boxes, 30^3 each, padded x1.25, directional TSDF. Args: N, cell edge in percent of the median truncation
+ * radius (0 = automatic, the default: 50 on the CPU). */
 void
 BM_TSDFCpuBoxes (benchmark::State& st)
 {
@@ -52,6 +53,7 @@ BM_TSDFCpuBoxes (benchmark::State& st)
   const TSDFGridVector grids =
       gridsFromBoxes (dss_bench_tsdf::makeProposals (fr, static_cast<int> (st.range (0))), 1.25f, dims);
   TSDFOptions opt;
+  opt.cell_fraction = static_cast<float> (st.range (1)) / 100.f;
   TSDFVolume vol;
   TSDFWorkspace ws;
   computeTSDF (fr.frame (), grids, dims, opt, vol, ws);
@@ -62,6 +64,11 @@ BM_TSDFCpuBoxes (benchmark::State& st)
   st.counters["voxels/s"] =
       benchmark::Counter (static_cast<double> (grids.size () * 27000), benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK (BM_TSDFCpuBoxes)->Arg (100)->Unit (benchmark::kMillisecond)->Iterations (2)->UseRealTime ();
+BENCHMARK (BM_TSDFCpuBoxes)
+    ->Args ({100, 0})
+    ->Args ({100, 25})
+    ->Unit (benchmark::kMillisecond)
+    ->Iterations (2)
+    ->UseRealTime ();
 
 } // namespace

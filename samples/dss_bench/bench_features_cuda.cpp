@@ -9,7 +9,6 @@
 #include <pcl/dss/features/tsdf_cuda.h>
 
 #include <benchmark/benchmark.h>
-#include <algorithm>
 #include <cuda_runtime_api.h>
 
 namespace {
@@ -63,12 +62,26 @@ runBatch (benchmark::State& st, const TSDFGridVector& grids, const Eigen::Vector
   st.counters["voxels/s"] = benchmark::Counter (voxels, benchmark::Counter::kIsIterationInvariantRate);
   st.counters["out_GB/s"] = benchmark::Counter (voxels * numChannels (opt.encoding) * (opt.half ? 2 : 4) * 1e-9,
                                                 benchmark::Counter::kIsIterationInvariantRate);
-  st.SetLabel (encodingName (opt.encoding) + (opt.half ? " half" : " float") + " cell " +
-               std::to_string (opt.cell_fraction).substr (0, 4) + (opt.batched_search ? " batched" : " row-wise"));
+  st.SetLabel (encodingName (opt.encoding) + (opt.half ? " half" : " float") + " cell "
+               + (opt.cell_fraction == 0.f ? std::string ("auto") : std::to_string (opt.cell_fraction).substr (0, 4))
+               + (opt.batched_search                           ? " batched"
+                  : opt.cuda_search == TSDFCudaSearch::Z_ORDER ? " z-order"
+                  : opt.cuda_search == TSDFCudaSearch::ROWS    ? " row-wise"
+                                                               : " auto"));
+}
+
+/** Search argument of the benchmarks: 0 row-wise (v3), 1 batched rows, 2 z order (v6), 3 automatic (the default:
+ * z order for 64 grids or more, else row-wise). */
+void
+setSearch (TSDFOptions& opt, long long arg)
+{
+  opt.batched_search = arg == 1;
+  opt.cuda_search = arg == 0 ? TSDFCudaSearch::ROWS : arg == 2 ? TSDFCudaSearch::Z_ORDER : TSDFCudaSearch::AUTO;
 }
 
 /** Scene volume 208 x 208 x 100 at 2.5 cm from the 640x480 frame. Args: encoding, half, cell edge in percent of the
- * truncation radius (TSDFOptions::cell_fraction; 50 is the default), batched search (1, the default) or row-wise. */
+ * truncation radius (TSDFOptions::cell_fraction; 0 = automatic, the default: 50 for a scene grid), search (setSearch;
+ * 3, automatic, is the default: row-wise here). */
 void
 BM_TSDFCudaScene (benchmark::State& st)
 {
@@ -77,25 +90,25 @@ BM_TSDFCudaScene (benchmark::State& st)
   opt.encoding = static_cast<TSDFEncoding> (st.range (0));
   opt.half = st.range (1) != 0;
   opt.cell_fraction = static_cast<float> (st.range (2)) / 100.f;
-  opt.batched_search = st.range (3) != 0;
+  setSearch (opt, st.range (3));
   runBatch (st, {TSDFGrid::fromVoxelGrid (g)}, g.dims, opt);
 }
 BENCHMARK (BM_TSDFCudaScene)
-    ->Args ({0, 0, 50, 1})
-    ->Args ({0, 1, 50, 1})
-    ->Args ({1, 0, 50, 1})
-    ->Args ({2, 0, 50, 1})
-    ->Args ({3, 1, 50, 1})
-    ->Args ({0, 0, 50, 0})
-    ->Args ({0, 0, 35, 1})
-    ->Args ({0, 0, 70, 1})
-    ->Args ({0, 0, 100, 1})
+    ->Args ({0, 0, 0, 3})
+    ->Args ({0, 1, 0, 3})
+    ->Args ({1, 0, 0, 3})
+    ->Args ({2, 0, 0, 3})
+    ->Args ({3, 1, 0, 3})
+    ->Args ({0, 0, 0, 2})
+    ->Args ({0, 0, 0, 1})
+    ->Args ({0, 0, 35, 0})
+    ->Args ({0, 0, 100, 0})
     ->UseManualTime ()
     ->Unit (benchmark::kMillisecond)
     ->Iterations (30);
 
-/** N proposal boxes x 30^3, padded x1.25. Args: N, half, cell edge in percent of the median truncation radius,
- * batched search (1) or row-wise (0). */
+/** N proposal boxes x 30^3, padded x1.25. Args: N, half, cell edge in percent of the median truncation radius (0 =
+ * automatic, the default: 25 from 64 boxes on), search (setSearch; 3, automatic, is the default: z order here). */
 void
 BM_TSDFCudaBoxes (benchmark::State& st)
 {
@@ -104,65 +117,23 @@ BM_TSDFCudaBoxes (benchmark::State& st)
   TSDFOptions opt;
   opt.half = st.range (1) != 0;
   opt.cell_fraction = static_cast<float> (st.range (2)) / 100.f;
-  opt.batched_search = st.range (3) != 0;
+  setSearch (opt, st.range (3));
   runBatch (st, gridsFromBoxes (dss_bench_tsdf::makeProposals (fr, static_cast<int> (st.range (0))), 1.25f, dims),
             dims, opt);
 }
 BENCHMARK (BM_TSDFCudaBoxes)
-    ->Args ({2000, 0, 50, 1})
-    ->Args ({2000, 1, 50, 1})
-    ->Args ({200, 0, 50, 1})
+    ->Args ({2000, 0, 0, 3})
+    ->Args ({2000, 1, 0, 3})
+    ->Args ({200, 0, 0, 3})
+    ->Args ({2000, 0, 0, 0})
     ->Args ({2000, 0, 50, 0})
-    ->Args ({2000, 1, 50, 0})
-    ->Args ({2000, 0, 35, 0})
-    ->Args ({2000, 0, 25, 0})
-    ->Args ({2000, 0, 35, 1})
-    ->Args ({2000, 0, 70, 1})
-    ->Args ({2000, 0, 100, 1})
+    ->Args ({2000, 0, 50, 2})
+    ->Args ({2000, 0, 35, 2})
+    ->Args ({2000, 0, 20, 2})
+    ->Args ({2000, 0, 50, 1})
     ->UseManualTime ()
     ->Unit (benchmark::kMillisecond)
     ->Iterations (20);
-
-/** The 2000 boxes of BM_TSDFCudaBoxes sorted by voxel size and split into \a levels groups of equal count, one
- * call each (each call sizes its cells from its own boxes: cell edge = cell % x the group's median truncation
- * radius); the time is that of all the calls. Args: levels, cell edge in percent. */
-void
-BM_TSDFCudaBoxesLevels (benchmark::State& st)
-{
-  if (!TSDFCudaContext::deviceAvailable ()) {
-    st.SkipWithError ("no CUDA device");
-    return;
-  }
-  static const dss_bench_tsdf::Frame fr = dss_bench_tsdf::makeFrame ();
-  const Eigen::Vector3i dims (30, 30, 30);
-  TSDFOptions opt;
-  opt.cell_fraction = static_cast<float> (st.range (1)) / 100.f;
-  TSDFGridVector all = gridsFromBoxes (dss_bench_tsdf::makeProposals (fr, 2000), 1.25f, dims);
-  std::sort (all.begin (), all.end (),
-             [] (const TSDFGrid& a, const TSDFGrid& b) { return a.voxel_size.maxCoeff () < b.voxel_size.maxCoeff (); });
-  const int levels = static_cast<int> (st.range (0));
-  std::vector<TSDFGridVector> parts (levels);
-  for (std::size_t i = 0; i < all.size (); ++i)
-    parts[i * levels / all.size ()].push_back (all[i]);
-  TSDFCudaContext ctx;
-  ctx.upload (fr.frame ());
-  auto runAll = [&] {
-    for (const auto& p : parts)
-      ctx.run (p, dims, opt);
-  };
-  for (int w = 0; w < 3; ++w)
-    runAll ();
-  ctx.synchronize ();
-  Events ev;
-  for (auto _ : st)
-    st.SetIterationTime (ev.seconds (runAll));
-  st.SetLabel (std::to_string (levels) + " levels, cell " + std::to_string (opt.cell_fraction).substr (0, 4));
-}
-BENCHMARK (BM_TSDFCudaBoxesLevels)
-    ->ArgsProduct ({{1, 2, 4, 8}, {25, 35, 50}})
-    ->UseManualTime ()
-    ->Unit (benchmark::kMillisecond)
-    ->Iterations (10);
 
 /** Host -> device copy of the frame (640 x 480 points + colour), pageable memory. */
 void

@@ -210,7 +210,7 @@ TEST (TSDFCore, CellSizeDoesNotChangeTheResult)
         near += std::abs (ref.data[i]) < ref.truncation && std::abs (ref.data[i]) > 0.f;
       EXPECT_GT (near, 100u);
       for (const bool batched : {true, false})
-        for (const float f : {0.13f, 0.5f, 1.7f, 4.f}) {
+        for (const float f : {0.13f, 0.f, 0.5f, 1.7f, 4.f}) {
           if (!batched && f > 1.f)
             continue;
           opt.cell_fraction = f;
@@ -224,7 +224,7 @@ TEST (TSDFCore, CellSizeDoesNotChangeTheResult)
   }
   TSDFOptions bad;
   TSDFVolume v;
-  for (const float f : {0.f, 0.01f, 5.f, std::numeric_limits<float>::quiet_NaN ()}) {
+  for (const float f : {-0.5f, 0.01f, 5.f, std::numeric_limits<float>::quiet_NaN ()}) {
     bad.cell_fraction = f;
     EXPECT_THROW (computeTSDF (s.frame (), scene, vg.dims, bad, v), InvalidInput) << f;
   }

@@ -78,9 +78,11 @@ TEST_P (TSDFCudaEncodings, SceneAndBoxesEqualCPU)
   const TSDFGridVector scene = {TSDFGrid::fromVoxelGrid (vg, 0.2f)};
   const Eigen::Vector3i bdims (30, 30, 30);
   const TSDFGridVector boxes = gridsFromBoxes (randomBoxes (s.points, 50, rng), 1.25f, bdims);
-  for (int which = 0; which < 2; ++which) {
-    const TSDFGridVector& grids = which == 0 ? scene : boxes;
-    const Eigen::Vector3i dims = which == 0 ? vg.dims : bdims;
+  // both CUDA searches: z order and row-wise
+  for (int which = 0; which < 4; ++which) {
+    opt.cuda_search = which < 2 ? TSDFCudaSearch::Z_ORDER : TSDFCudaSearch::ROWS;
+    const TSDFGridVector& grids = which % 2 == 0 ? scene : boxes;
+    const Eigen::Vector3i dims = which % 2 == 0 ? vg.dims : bdims;
     TSDFVolume cpu, gpu, poison;
     computeTSDF (s.frame (), grids, dims, opt, cpu);
     ctx.upload (other.frame ());
@@ -99,8 +101,10 @@ TEST_P (TSDFCudaEncodings, SceneAndBoxesEqualCPU)
     ASSERT_EQ (gpu.size (), cpu.size ());
     // float: the same arithmetic (shared code, no FMA) -> within 1e-4 voxel units; half: both round the same float
     const auto r = half ? compare (gpu, cpu, 1e-3, 1e-3) : compare (gpu, cpu, 1e-4, 0.0);
-    EXPECT_EQ (r.second, 0u) << (which ? "boxes" : "scene") << ": max abs diff " << r.first << " seed " << seed;
-    RecordProperty (which ? "max_abs_diff_boxes" : "max_abs_diff_scene", std::to_string (r.first));
+    EXPECT_EQ (r.second, 0u) << (which % 2 ? "boxes" : "scene") << (which < 2 ? ", z order" : ", row-wise")
+                             << ": max abs diff " << r.first << " seed " << seed;
+    if (which < 2)
+      RecordProperty (which ? "max_abs_diff_boxes" : "max_abs_diff_scene", std::to_string (r.first));
     // some voxels must be near a surface and some behind, or the test says little
     std::size_t neg = 0, near = 0;
     for (std::size_t i = 0; i < cpu.voxelsPerGrid (); ++i) {
@@ -108,7 +112,7 @@ TEST_P (TSDFCudaEncodings, SceneAndBoxesEqualCPU)
       neg += v < 0.f;
       near += std::abs (v) < cpu.truncation;
     }
-    if (which == 0) {
+    if (which % 2 == 0) {
       EXPECT_GT (neg, 0u);
       EXPECT_GT (near, 0u);
     }

@@ -1,10 +1,12 @@
 /*
  * pcl_dss: the per-voxel nearest-point searches of tsdf_kernel.h (shared by the CPU core and the CUDA kernels) on
  * random clouds, against a brute force over every point: nearestPoint on cells in arbitrary order, nearestPointZ
- * (the CUDA default) on rows sorted by z, with and without the voxel's own pixel as a seed.
+ * (the CUDA default) on rows sorted by z, with and without the voxel's own pixel as a seed; and the automatic cell
+ * edge of the plan.
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include "tsdf_kernel.h"
+#include "tsdf_plan.h"
+#include "tsdf_test_utils.h"
 
 #include <gtest/gtest.h>
 
@@ -201,5 +203,35 @@ INSTANTIATE_TEST_SUITE_P (Cells, NearestPointSearch,
                             std::replace (s.begin (), s.end (), '.', '_');
                             return s;
                           });
+
+TEST (TSDFPlan, AutomaticCellEdgeAndCudaSearch)
+{
+  // half the median truncation radius, but a quarter for a CUDA batch of boxes; the z-order search for CUDA batches
+  using namespace pcl::dss;
+  const test::SyntheticFrame s = test::makeSyntheticFrame (80, 60, 5);
+  std::mt19937 rng (5);
+  const Eigen::Vector3i dims (10, 10, 10);
+  for (const std::size_t n : {std::size_t (1), kAutoCellFractionGrids - 1, kAutoCellFractionGrids, std::size_t (300)}) {
+    const TSDFGridVector grids = gridsFromBoxes (test::randomBoxes (s.points, static_cast<int> (n), rng), 1.25f, dims);
+    TSDFOptions opt;
+    std::vector<float> mus;
+    for (const TSDFGrid& g : grids)
+      mus.push_back (opt.truncation * g.voxel_size.maxCoeff ());
+    std::nth_element (mus.begin (), mus.begin () + mus.size () / 2, mus.end ());
+    const float median = mus[mus.size () / 2];
+    const bool batch = n >= kAutoCellFractionGrids;
+    const TSDFPlan cpu = makeTSDFPlan (s.frame (), grids, dims, opt, "test");
+    const TSDFPlan gpu = makeTSDFPlan (s.frame (), grids, dims, opt, "test", false, true);
+    EXPECT_FLOAT_EQ (cpu.cells.cell, kAutoCellFraction * median) << n << " grids";
+    EXPECT_FLOAT_EQ (gpu.cells.cell, (batch ? kAutoCellFractionCudaBoxes : kAutoCellFraction) * median) << n;
+    EXPECT_EQ (cpu.params.zorder, 0) << n;
+    EXPECT_EQ (gpu.params.zorder, batch ? 1 : 0) << n;
+    opt.cell_fraction = 0.7f; // explicit values win
+    opt.cuda_search = batch ? TSDFCudaSearch::ROWS : TSDFCudaSearch::Z_ORDER;
+    const TSDFPlan given = makeTSDFPlan (s.frame (), grids, dims, opt, "test", false, true);
+    EXPECT_FLOAT_EQ (given.cells.cell, 0.7f * median) << n;
+    EXPECT_EQ (given.params.zorder, batch ? 0 : 1) << n;
+  }
+}
 
 } // namespace

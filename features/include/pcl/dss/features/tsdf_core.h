@@ -45,6 +45,19 @@ struct TSDFFrame
 };
 
 /** \brief Options of a TSDF computation. */
+/** \brief Nearest-point search of the CUDA TSDF (TSDFOptions::cuda_search).
+ *
+ * ROWS: the CPU's row-wise search. Z_ORDER: the points of every cell sorted by z (one radix sort), each row scanned
+ * outwards from the voxel's height and the voxel's own pixel's point tried first (nearestPointZ): fewer point tests,
+ * 0.15 ms more to build the cells. AUTO: Z_ORDER for batches of boxes (kAutoCellFractionGrids grids or more; 2000
+ * boxes on an H100: 11.5 ms against 12.3 row-wise), ROWS for a scene grid (0.44 ms against 0.66). */
+enum class TSDFCudaSearch
+{
+  AUTO,
+  ROWS,
+  Z_ORDER
+};
+
 struct TSDFOptions
 {
   TSDFEncoding encoding = TSDFEncoding::DIRECTIONAL; ///< channels to compute
@@ -52,12 +65,27 @@ struct TSDFOptions
   bool half = false;                                 ///< store IEEE half instead of float
   int threads = 0;                                   ///< CPU threads (0 = OpenMP default)
   /** Edge of the cells that bucket the points, as a fraction of the median truncation radius of the grids (a
-   * speed knob in [0.05, 4]: the result is the exact nearest point whatever its value; see docs/tsdf.md). */
-  float cell_fraction = 0.5f;
+   * speed knob in [0.05, 4]: the result is the exact nearest point whatever its value; see docs/tsdf.md). 0, the
+   * default, picks it: kAutoCellFraction, except kAutoCellFractionCudaBoxes for a CUDA call with
+   * kAutoCellFractionGrids grids or more (proposal boxes: their sizes spread widely and finer cells suit the small
+   * ones on the GPU; the CPU is faster with the coarser cells). */
+  float cell_fraction = 0.f;
   /** Nearest-point search: one row of cells at a time (default), or rows in batches of 4 with their bounds loaded
    * together (an experiment: slower on the H100, see bench/NOTES.md; kept for the benchmarks). Same result. */
   bool batched_search = false;
+  /** CUDA only (the CPU always searches row-wise); ignored with batched_search. Same result whichever is used. */
+  TSDFCudaSearch cuda_search = TSDFCudaSearch::AUTO;
 };
+
+/** \brief TSDFOptions::cell_fraction = 0: the fraction of the CPU, and of the GPU for a few grids. 100 boxes on
+ * 2 CPU threads: 252 ms at 0.5, 316 ms at 0.25. */
+constexpr float kAutoCellFraction = 0.5f;
+/** \brief TSDFOptions::cell_fraction = 0: the fraction of the GPU from kAutoCellFractionGrids grids on (2000 boxes
+ * on an H100, z order: 13.9 ms at 0.5, 11.5 ms at 0.25). */
+constexpr float kAutoCellFractionCudaBoxes = 0.25f;
+/** \brief The number of grids from which a CUDA call counts as a batch of boxes (TSDFOptions::cell_fraction and
+ * TSDFCudaSearch::AUTO). */
+constexpr std::size_t kAutoCellFractionGrids = 64;
 
 /** \brief Largest number of grids in one call (the RPN gives 2000 proposals). */
 constexpr std::size_t kMaxTSDFGrids = 100000;
