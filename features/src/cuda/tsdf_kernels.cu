@@ -3,9 +3,9 @@
  * SPDX-License-Identifier: BSD-3-Clause
  *
  * CUDA TSDF: cell grid built on the GPU (atomic cell counts, cub exclusive scan, then either a cub radix sort of the
- * points by (cell, z) for the z-order search, the default, or a counting-sort scatter), then one thread per voxel
- * running the per-voxel code shared with the CPU core (tsdf_kernel.h). Built with -fmad=false so both give the same
- * floats.
+ * points by (cell, z) for the z-order search, the default for batches of boxes, or a counting-sort scatter), then one
+ * thread per voxel running the per-voxel code shared with the CPU core (tsdf_kernel.h). Built with -fmad=false so
+ * both give the same floats.
  */
 #include "tsdf_launch.h"
 
