@@ -165,12 +165,11 @@ makeTSDFPlan (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::
     plan.params.dims[a] = dims[a];
   plan.params.truncation = opt.truncation;
   plan.params.batched = opt.batched_search ? 1 : 0;
-  plan.params.zorder
-      = cuda
-                && (opt.cuda_search == TSDFCudaSearch::Z_ORDER
-                    || (opt.cuda_search == TSDFCudaSearch::AUTO && grids.size () >= kAutoCellFractionGrids))
-            ? 1
-            : 0;
+  // a CUDA batch of boxes: the automatic search is z order and the automatic cells are finer
+  const bool cuda_batch = cuda && grids.size () >= kAutoCellFractionGrids;
+  const bool zorder
+      = opt.cuda_search == TSDFCudaSearch::Z_ORDER || (opt.cuda_search == TSDFCudaSearch::AUTO && cuda_batch);
+  plan.params.zorder = cuda && zorder ? 1 : 0;
   plan.voxels_per_grid = static_cast<std::size_t> (dims.x ()) * dims.y () * dims.z ();
 
   const CameraModel& c = frame.camera;
@@ -212,9 +211,9 @@ makeTSDFPlan (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::
     }
   }
   std::nth_element (mus.begin (), mus.begin () + mus.size () / 2, mus.end ());
-  const float fraction = opt.cell_fraction != 0.f                          ? opt.cell_fraction
-                         : cuda && grids.size () >= kAutoCellFractionGrids ? kAutoCellFractionCudaBoxes
-                                                                           : kAutoCellFraction;
+  const float fraction = opt.cell_fraction != 0.f ? opt.cell_fraction
+                         : cuda_batch             ? kAutoCellFractionCudaBoxes
+                                                  : kAutoCellFraction;
   float cell = fraction * mus[mus.size () / 2];
   const Eigen::Vector3f ext = hi - lo;
   const double vol = static_cast<double> (ext.x ()) * ext.y () * ext.z ();

@@ -36,6 +36,11 @@ TSDFPlan
 makeTSDFPlan (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::Vector3i& dims, const TSDFOptions& opt,
               const char* where, bool scan_points = true, bool cuda = false);
 
+/** \brief Summed-area table of the cell counts (satIndex layout) from the CSR offsets \a cell_start into \a sat
+ * (resized), on \a threads OpenMP threads (0 = default). */
+void
+cellCountTable (const TSDFCellGridPOD& cg, const std::vector<int>& cell_start, int threads, std::vector<int>& sat);
+
 /** \brief Throws InvalidInput unless the frame has at least one finite point. */
 void
 checkHasValidPoint (const TSDFFrame& frame, const char* where);

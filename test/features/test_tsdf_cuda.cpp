@@ -78,45 +78,50 @@ TEST_P (TSDFCudaEncodings, SceneAndBoxesEqualCPU)
   const TSDFGridVector scene = {TSDFGrid::fromVoxelGrid (vg, 0.2f)};
   const Eigen::Vector3i bdims (30, 30, 30);
   const TSDFGridVector boxes = gridsFromBoxes (randomBoxes (s.points, 50, rng), 1.25f, bdims);
-  // both CUDA searches: z order and row-wise
-  for (int which = 0; which < 4; ++which) {
-    opt.cuda_search = which < 2 ? TSDFCudaSearch::Z_ORDER : TSDFCudaSearch::ROWS;
-    const TSDFGridVector& grids = which % 2 == 0 ? scene : boxes;
-    const Eigen::Vector3i dims = which % 2 == 0 ? vg.dims : bdims;
-    TSDFVolume cpu, gpu, poison;
-    computeTSDF (s.frame (), grids, dims, opt, cpu);
-    ctx.upload (other.frame ());
-    ctx.run (grids, dims, opt);
-    ctx.download (poison);
-    ctx.upload (s.frame ());
-    ctx.run (grids, dims, opt);
-    ctx.download (gpu);
-    // the poison must differ from the answer in a good share of the values, or it proves nothing
-    std::size_t differ = 0;
-    for (std::size_t i = 0; i < cpu.size (); ++i)
-      differ += poison.at (i) != cpu.at (i);
-    EXPECT_GT (differ, cpu.size () / 100) << "the poison frame gives nearly the same volume";
-    ASSERT_EQ (gpu.half, half);
-    ASSERT_EQ (gpu.channels, cpu.channels);
-    ASSERT_EQ (gpu.size (), cpu.size ());
-    // float: the same arithmetic (shared code, no FMA) -> within 1e-4 voxel units; half: both round the same float
-    const auto r = half ? compare (gpu, cpu, 1e-3, 1e-3) : compare (gpu, cpu, 1e-4, 0.0);
-    EXPECT_EQ (r.second, 0u) << (which % 2 ? "boxes" : "scene") << (which < 2 ? ", z order" : ", row-wise")
-                             << ": max abs diff " << r.first << " seed " << seed;
-    if (which < 2)
-      RecordProperty (which ? "max_abs_diff_boxes" : "max_abs_diff_scene", std::to_string (r.first));
-    // some voxels must be near a surface and some behind, or the test says little
-    std::size_t neg = 0, near = 0;
-    for (std::size_t i = 0; i < cpu.voxelsPerGrid (); ++i) {
-      const float v = cpu.at (i);
-      neg += v < 0.f;
-      near += std::abs (v) < cpu.truncation;
-    }
-    if (which % 2 == 0) {
-      EXPECT_GT (neg, 0u);
-      EXPECT_GT (near, 0u);
-    }
+  const TSDFGridVector* grids[2] = {&scene, &boxes};
+  const Eigen::Vector3i dims[2] = {vg.dims, bdims};
+  const char* name[2] = {"scene", "boxes"};
+  // the CPU reference once per grid (the CPU ignores cuda_search); some scene voxels must be near a surface and
+  // some behind, or the test says little
+  TSDFVolume cpu[2];
+  for (int which = 0; which < 2; ++which)
+    computeTSDF (s.frame (), *grids[which], dims[which], opt, cpu[which]);
+  std::size_t neg = 0, near = 0;
+  for (std::size_t i = 0; i < cpu[0].voxelsPerGrid (); ++i) {
+    const float v = cpu[0].at (i);
+    neg += v < 0.f;
+    near += std::abs (v) < cpu[0].truncation;
   }
+  EXPECT_GT (neg, 0u);
+  EXPECT_GT (near, 0u);
+  // both CUDA searches: z order and row-wise
+  for (const TSDFCudaSearch search : {TSDFCudaSearch::Z_ORDER, TSDFCudaSearch::ROWS})
+    for (int which = 0; which < 2; ++which) {
+      opt.cuda_search = search;
+      const TSDFVolume& ref = cpu[which];
+      TSDFVolume gpu, poison;
+      ctx.upload (other.frame ());
+      ctx.run (*grids[which], dims[which], opt);
+      ctx.download (poison);
+      ctx.upload (s.frame ());
+      ctx.run (*grids[which], dims[which], opt);
+      ctx.download (gpu);
+      // the poison must differ from the answer in a good share of the values, or it proves nothing
+      std::size_t differ = 0;
+      for (std::size_t i = 0; i < ref.size (); ++i)
+        differ += poison.at (i) != ref.at (i);
+      EXPECT_GT (differ, ref.size () / 100) << "the poison frame gives nearly the same volume";
+      ASSERT_EQ (gpu.half, half);
+      ASSERT_EQ (gpu.channels, ref.channels);
+      ASSERT_EQ (gpu.size (), ref.size ());
+      // float: the same arithmetic (shared code, no FMA) -> within 1e-4 voxel units; half: both round the same float
+      const auto r = half ? compare (gpu, ref, 1e-3, 1e-3) : compare (gpu, ref, 1e-4, 0.0);
+      const bool z = search == TSDFCudaSearch::Z_ORDER;
+      EXPECT_EQ (r.second, 0u) << name[which] << (z ? ", z order" : ", row-wise") << ": max abs diff " << r.first
+                               << " seed " << seed;
+      if (z)
+        RecordProperty (std::string ("max_abs_diff_") + name[which], std::to_string (r.first));
+    }
 }
 
 INSTANTIATE_TEST_SUITE_P (All, TSDFCudaEncodings,

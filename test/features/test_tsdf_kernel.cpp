@@ -21,25 +21,14 @@ namespace {
 using namespace pcl::dss::detail;
 
 /** Points bucketed into a cell grid: CSR offsets, the bucketed points (shuffled inside each cell, or sorted by z),
- * the summed-area table of the counts. */
+ * the summed-area table of the counts (the core's cellCountTable, so the searches run on the table they get in
+ * production). */
 struct Buckets
 {
   TSDFCellGridPOD cg{};
   std::vector<int> offsets, sat;
   std::vector<TSDFPoint> pts;
 };
-
-int
-cellOf (const TSDFCellGridPOD& cg, const float* p)
-{
-  int c[3];
-  for (int a = 0; a < 3; ++a) {
-    c[a] = cellCoord (p[a], cg.lo[a], cg.inv);
-    if (c[a] < 0 || c[a] >= cg.n[a])
-      return -1;
-  }
-  return (c[0] * cg.n[1] + c[1]) * cg.n[2] + c[2];
-}
 
 Buckets
 bucket (const std::vector<float>& xyz, const float* lo, float cell, const int* n, bool zsort, std::mt19937& rng)
@@ -54,7 +43,7 @@ bucket (const std::vector<float>& xyz, const float* lo, float cell, const int* n
   const int cells = n[0] * n[1] * n[2];
   std::vector<std::vector<TSDFPoint>> per (cells);
   for (std::size_t i = 0; i < xyz.size () / 3; ++i) {
-    const int c = cellOf (b.cg, &xyz[3 * i]);
+    const long long c = pointCell (&xyz[3 * i], b.cg);
     if (c >= 0)
       per[c].push_back ({xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2], static_cast<int> (i)});
   }
@@ -66,18 +55,7 @@ bucket (const std::vector<float>& xyz, const float* lo, float cell, const int* n
     b.offsets[c + 1] = b.offsets[c] + static_cast<int> (per[c].size ());
     b.pts.insert (b.pts.end (), per[c].begin (), per[c].end ());
   }
-  b.sat.assign (static_cast<std::size_t> (n[0] + 1) * (n[1] + 1) * (n[2] + 1), 0);
-  for (int x = 1; x <= n[0]; ++x)
-    for (int y = 1; y <= n[1]; ++y)
-      for (int z = 1; z <= n[2]; ++z) {
-        const int c = ((x - 1) * n[1] + (y - 1)) * n[2] + (z - 1);
-        b.sat[satIndex (b.cg, x, y, z)] = b.offsets[c + 1] - b.offsets[c] + b.sat[satIndex (b.cg, x - 1, y, z)] +
-                                          b.sat[satIndex (b.cg, x, y - 1, z)] + b.sat[satIndex (b.cg, x, y, z - 1)] -
-                                          b.sat[satIndex (b.cg, x - 1, y - 1, z)] -
-                                          b.sat[satIndex (b.cg, x - 1, y, z - 1)] -
-                                          b.sat[satIndex (b.cg, x, y - 1, z - 1)] +
-                                          b.sat[satIndex (b.cg, x - 1, y - 1, z - 1)];
-      }
+  cellCountTable (b.cg, b.offsets, 1, b.sat);
   return b;
 }
 

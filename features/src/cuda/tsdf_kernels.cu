@@ -294,6 +294,24 @@ tsdfKernel (const TSDFGridPOD* __restrict__ grids, std::size_t total, TSDFParams
 
 constexpr int kBlock = 256;
 
+/** The voxel kernel of the search asked for. Z order: 8 blocks of 256 per SM (32 registers: 13.9 -> 11.5 ms for
+ * 2000 boxes on an H100 against 54 registers at 4 blocks; the search waits on loads, bench/NOTES.md). Row-wise as in
+ * v3 (48 registers: the scene grid is 0.44 ms so, 0.50 ms at 32). */
+template <typename OutT>
+void
+launchVoxels (unsigned nb, bool zsearch, bool batched, const TSDFGridPOD* g, std::size_t total,
+              const TSDFParamsPOD& prm, const TSDFCameraPOD& cam, const TSDFCellGridPOD& cells, const float* dep,
+              const float* pts, const std::uint8_t* rgb, const int* off, const TSDFPoint* srt, const int* sat,
+              OutT* out)
+{
+  if (zsearch)
+    tsdfKernel<OutT, kSearchZ, 8><<<nb, kBlock>>> (g, total, prm, cam, cells, dep, pts, rgb, off, srt, sat, out);
+  else if (batched)
+    tsdfKernel<OutT, kSearchBatched><<<nb, kBlock>>> (g, total, prm, cam, cells, dep, pts, rgb, off, srt, sat, out);
+  else
+    tsdfKernel<OutT, kSearchRows><<<nb, kBlock>>> (g, total, prm, cam, cells, dep, pts, rgb, off, srt, sat, out);
+}
+
 unsigned
 blocksFor (std::size_t n)
 {
@@ -444,27 +462,12 @@ tsdfCudaRun (TSDFCudaState* s, const TSDFCameraPOD& cam, const TSDFCellGridPOD& 
   const int* off = s->offsets.as<int> ();
   const TSDFPoint* srt = s->sorted.as<TSDFPoint> ();
   const int* sat = s->sat.as<int> ();
-  // z order: 8 blocks of 256 per SM (32 registers: 13.9 -> 11.5 ms for 2000 boxes on an H100 against 54 registers
-  // at 4 blocks; the search waits on loads, bench/NOTES.md). Row-wise as in v3 (48 registers: the scene grid is
-  // 0.44 ms so, 0.50 ms at 32)
-  if (half && zsearch)
-    tsdfKernel<__half, kSearchZ, 8>
-        <<<nb, kBlock>>> (g, total, prm, cam, cells, dep, pts, rgb, off, srt, sat, s->out.as<__half> ());
-  else if (zsearch)
-    tsdfKernel<float, kSearchZ, 8>
-        <<<nb, kBlock>>> (g, total, prm, cam, cells, dep, pts, rgb, off, srt, sat, s->out.as<float> ());
-  else if (half && prm.batched)
-    tsdfKernel<__half, kSearchBatched>
-        <<<nb, kBlock>>> (g, total, prm, cam, cells, dep, pts, rgb, off, srt, sat, s->out.as<__half> ());
-  else if (half)
-    tsdfKernel<__half, kSearchRows>
-        <<<nb, kBlock>>> (g, total, prm, cam, cells, dep, pts, rgb, off, srt, sat, s->out.as<__half> ());
-  else if (prm.batched)
-    tsdfKernel<float, kSearchBatched>
-        <<<nb, kBlock>>> (g, total, prm, cam, cells, dep, pts, rgb, off, srt, sat, s->out.as<float> ());
+  if (half)
+    launchVoxels (nb, zsearch, prm.batched != 0, g, total, prm, cam, cells, dep, pts, rgb, off, srt, sat,
+                  s->out.as<__half> ());
   else
-    tsdfKernel<float, kSearchRows>
-        <<<nb, kBlock>>> (g, total, prm, cam, cells, dep, pts, rgb, off, srt, sat, s->out.as<float> ());
+    launchVoxels (nb, zsearch, prm.batched != 0, g, total, prm, cam, cells, dep, pts, rgb, off, srt, sat,
+                  s->out.as<float> ());
   checkLaunch ("tsdfKernel");
 }
 
