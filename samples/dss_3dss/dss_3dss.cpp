@@ -14,7 +14,7 @@
  */
 #include <pcl/dss/common/error.h>
 #include <pcl/dss/common/evaluation.h>
-#include <pcl/dss/io/atomic_file.h>
+#include <pcl/dss/common/atomic_file.h>
 #include <pcl/dss/io/depth_image_to_point_cloud.h>
 #include <pcl/dss/io/sunrgbd.h>
 #include <pcl/dss/io/writers.h>

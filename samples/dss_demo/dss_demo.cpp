@@ -21,7 +21,7 @@
 #include <pcl/dss/filters/gravity_alignment.h>
 #include <pcl/dss/filters/manhattan.h>
 #include <pcl/dss/filters/room_orientation.h>
-#include <pcl/dss/io/atomic_file.h>
+#include <pcl/dss/common/atomic_file.h>
 #include <pcl/dss/io/depth_image_to_point_cloud.h>
 #include <pcl/dss/io/sunrgbd.h>
 #include <pcl/dss/io/writers.h>

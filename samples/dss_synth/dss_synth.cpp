@@ -11,7 +11,7 @@
 #include "synth_dataset.h"
 
 #include <pcl/dss/common/error.h>
-#include <pcl/dss/io/atomic_file.h>
+#include <pcl/dss/common/atomic_file.h>
 #include <pcl/dss/io/sunrgbd.h>
 #include <pcl/dss/io/writers.h>
 #include <pcl/dss/synthetic/scene_generator.h>

@@ -7,7 +7,7 @@
 #include <pcl/dss/common/anchors.h>
 #include <pcl/dss/common/classes.h>
 #include <pcl/dss/common/error.h>
-#include <pcl/dss/io/atomic_file.h>
+#include <pcl/dss/common/atomic_file.h>
 #include <pcl/dss/io/sunrgbd.h>
 #include <pcl/dss/io/writers.h>
 

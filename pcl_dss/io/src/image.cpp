@@ -4,7 +4,7 @@
  */
 #include "image_codec.h"
 #include <pcl/dss/common/error.h>
-#include <pcl/dss/io/atomic_file.h>
+#include <pcl/dss/common/atomic_file.h>
 #include <pcl/dss/io/image.h>
 
 #include <opencv2/imgcodecs.hpp>

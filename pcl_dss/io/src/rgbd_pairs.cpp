@@ -3,7 +3,7 @@
  * SPDX-License-Identifier: BSD-3-Clause
  */
 #include <pcl/dss/common/error.h>
-#include <pcl/dss/io/atomic_file.h>
+#include <pcl/dss/common/atomic_file.h>
 #include <pcl/dss/io/rgbd_pairs.h>
 
 #include "image_codec.h"

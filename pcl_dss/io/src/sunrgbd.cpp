@@ -5,7 +5,7 @@
 #include <pcl/dss/common/classes.h>
 #include <pcl/dss/common/error.h>
 #include <pcl/dss/common/strings.h>
-#include <pcl/dss/io/atomic_file.h>
+#include <pcl/dss/common/atomic_file.h>
 #include <pcl/dss/io/image.h>
 #include <pcl/dss/io/sunrgbd.h>
 

@@ -4,7 +4,7 @@
  */
 #include <pcl/dss/common/classes.h>
 #include <pcl/dss/common/error.h>
-#include <pcl/dss/io/atomic_file.h>
+#include <pcl/dss/common/atomic_file.h>
 #include <pcl/dss/io/writers.h>
 
 #include "image_codec.h"

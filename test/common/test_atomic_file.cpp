@@ -1,11 +1,11 @@
 /*
- * pcl_dss: tests of pcl/dss/io/atomic_file.h
+ * pcl_dss: tests of pcl/dss/common/atomic_file.h
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include <pcl/dss/io/atomic_file.h>
+#include <pcl/dss/common/atomic_file.h>
 
 #include "dss_test_utils.h"
-#include "io_test_helpers.h"
+#include "io/io_test_helpers.h"
 
 #include <gtest/gtest.h>
 
