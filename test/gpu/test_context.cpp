@@ -16,8 +16,8 @@
 using namespace pcl::dss;
 using namespace pcl::dss::gpu;
 
-#define SKIP_WITHOUT_GPU()                                                                                           \
-  if (!deviceAvailable ())                                                                                           \
+#define SKIP_WITHOUT_GPU()                                                                                             \
+  if (!deviceAvailable ())                                                                                             \
   GTEST_SKIP () << "no CUDA device"
 
 TEST (GpuDevice, ProbeIsConsistent)
@@ -67,7 +67,8 @@ TEST (GpuContext, OwnsItsStreamAndHandles)
   EXPECT_EQ (a->cudnn (), a->cudnn ()); // created once
   EXPECT_NE (a->cudnn (), b->cudnn ());
   EXPECT_NE (a->cublasLt (), nullptr);
-  EXPECT_NE (a->cublasLt (), b->cublasLt ());
+  EXPECT_EQ (a->cublasLt (), a->cublasLt ());
+  EXPECT_EQ (b->cublasLt (), a->cublasLt ()); // one per device and process (see Context::cublasLt)
 }
 
 TEST (GpuContext, WorkspacesGrowOnlyAndAreReleased)

@@ -13,8 +13,8 @@
 using namespace pcl::dss;
 using namespace pcl::dss::gpu;
 
-#define SKIP_WITHOUT_GPU()                                                                                           \
-  if (!deviceAvailable ())                                                                                           \
+#define SKIP_WITHOUT_GPU()                                                                                             \
+  if (!deviceAvailable ())                                                                                             \
   GTEST_SKIP () << "no CUDA device"
 
 TEST (GpuMemory, AllocatorCountsCurrentAndPeakBytes)

@@ -53,8 +53,8 @@ TEST (ContextOptions, EnvironmentOverridesTheGivenOptions)
   ScopedEnv p ("DSS_CUDA_CONV_PAD", "0");
   ScopedEnv v ("DSS_CUDNN_VERBOSE", "1");
   const ContextOptions o = ContextOptions::fromEnvironment (base);
-  EXPECT_EQ (o.device, 3);             // not overridden
-  EXPECT_EQ (o.conv.fold_level, 1);    // not overridden
+  EXPECT_EQ (o.device, 3);          // not overridden
+  EXPECT_EQ (o.conv.fold_level, 1); // not overridden
   EXPECT_EQ (o.conv.autotune_candidates, 12);
   EXPECT_EQ (o.conv.layout, ConvLayout::CHANNELS_FIRST);
   EXPECT_EQ (o.conv.channel_alignment, 1); // 0 means no padding, as before
@@ -72,9 +72,9 @@ TEST (ContextOptions, EnvironmentOverridesTheGivenOptions)
 
 TEST (ContextOptions, BadEnvironmentValuesNameTheVariable)
 {
-  const std::pair<const char*, const char*> bad[] = {{"DSS_CUDNN_AUTOTUNE", "lots"}, {"DSS_CUDNN_AUTOTUNE", "33"},
-                                                     {"DSS_CUDA_CONV_LAYOUT", "nhwc"}, {"DSS_CUDA_CONV_PAD", "8x"},
-                                                     {"DSS_CUDA_CONV_FOLD", "3"},     {"DSS_CUDA_DEVICE", "-1"}};
+  const std::pair<const char*, const char*> bad[]
+      = {{"DSS_CUDNN_AUTOTUNE", "lots"}, {"DSS_CUDNN_AUTOTUNE", "33"}, {"DSS_CUDA_CONV_LAYOUT", "nhwc"},
+         {"DSS_CUDA_CONV_PAD", "8x"},    {"DSS_CUDA_CONV_FOLD", "3"},  {"DSS_CUDA_DEVICE", "-1"}};
   for (const auto& [name, value] : bad) {
     ScopedEnv e (name, value);
     try {

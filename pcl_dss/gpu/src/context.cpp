@@ -12,7 +12,9 @@
 #include <cuda_runtime_api.h>
 #include <cudnn.h>
 
+#include <mutex>
 #include <string>
+#include <vector>
 
 namespace pcl {
 namespace dss {
@@ -33,8 +35,28 @@ void
 checkCublas (cublasStatus_t s, const char* what)
 {
   if (s != CUBLAS_STATUS_SUCCESS)
-    throw CudaError (std::string ("[") + kWhere + "] " + what + ": cuBLAS status " + std::to_string (static_cast<int> (s)),
+    throw CudaError (std::string ("[") + kWhere + "] " + what + ": cuBLAS status "
+                         + std::to_string (static_cast<int> (s)),
                      static_cast<int> (s));
+}
+
+/** One cuBLASLt handle per device for the whole process: cublasLtCreate hands every caller the same handle anyway
+ * (seen with CUDA 13), so a context that destroyed "its" handle would pull it from under the others. The handle holds
+ * no stream (cuBLASLt takes it per call) and lives until the process ends. */
+cublasLtContext*
+processCublasLt (int device)
+{
+  static std::mutex mutex;
+  static std::vector<cublasLtHandle_t> handles;
+  std::lock_guard<std::mutex> lock (mutex);
+  if (device >= static_cast<int> (handles.size ()))
+    handles.resize (device + 1, nullptr);
+  if (!handles[device]) {
+    cublasLtHandle_t h = nullptr;
+    checkCublas (cublasLtCreate (&h), "cublasLtCreate");
+    handles[device] = h;
+  }
+  return handles[device];
 }
 
 } // namespace
@@ -84,8 +106,6 @@ Context::~Context ()
       deviceFree (workspace_[i]);
     if (cudnn_)
       cudnnDestroy (cudnn_);
-    if (cublaslt_)
-      cublasLtDestroy (cublaslt_);
     cudaEventDestroy (event_);
     cudaStreamDestroy (stream_);
   } catch (...) { // the runtime may be shutting down at process exit
@@ -114,9 +134,7 @@ Context::cublasLt ()
 {
   if (!cublaslt_) {
     DeviceGuard guard (options_.device);
-    cublasLtHandle_t h = nullptr;
-    checkCublas (cublasLtCreate (&h), "cublasLtCreate");
-    cublaslt_ = h;
+    cublaslt_ = processCublasLt (options_.device);
   }
   return cublaslt_;
 }
@@ -125,7 +143,8 @@ void*
 Context::workspace (std::size_t bytes, int slot)
 {
   if (slot < 0 || slot >= kWorkspaceSlots)
-    DSS_THROW (InvalidInput, kWhere, "workspace slot " + std::to_string (slot) + " out of 0.." + std::to_string (kWorkspaceSlots - 1));
+    DSS_THROW (InvalidInput, kWhere,
+               "workspace slot " + std::to_string (slot) + " out of 0.." + std::to_string (kWorkspaceSlots - 1));
   if (bytes == 0)
     return workspace_[slot];
   if (bytes > workspace_bytes_[slot]) {

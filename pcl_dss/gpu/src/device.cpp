@@ -56,8 +56,8 @@ checkCuda (int status, const char* where, const char* what)
     return;
   const auto e = static_cast<cudaError_t> (status);
   (void)cudaGetLastError (); // clear the sticky error of a failed launch or allocation
-  throw CudaError (std::string ("[") + where + "] " + what + ": " + cudaGetErrorName (e) + " ("
-                       + cudaGetErrorString (e) + ")",
+  throw CudaError (std::string ("[") + where + "] " + what + ": " + cudaGetErrorName (e) + " (" + cudaGetErrorString (e)
+                       + ")",
                    status);
 }
 

@@ -33,7 +33,8 @@ intIn (const char* name, const char* text, int lo, int hi)
   const long v = std::strtol (text, &end, 10);
   if (end == text || *end != '\0' || v < lo || v > hi)
     DSS_THROW (InvalidInput, kWhere,
-               std::string (name) + "=" + text + ": expected an integer in " + std::to_string (lo) + ".." + std::to_string (hi));
+               std::string (name) + "=" + text + ": expected an integer in " + std::to_string (lo) + ".."
+                   + std::to_string (hi));
   return static_cast<int> (v);
 }
 

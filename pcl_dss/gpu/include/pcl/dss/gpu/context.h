@@ -23,10 +23,11 @@ namespace pcl {
 namespace dss {
 namespace gpu {
 
-/** \brief The GPU state of one device for one user (a detector, a trainer, a test): a CUDA stream, the cuDNN and
- * cuBLASLt handles bound to it, scratch workspaces and per-library state (plan caches). Every kernel and library
+/** \brief The GPU state of one device for one user (a detector, a trainer, a test): a CUDA stream, the cuDNN handle
+ * bound to it, the cuBLASLt handle, scratch workspaces and per-library state (plan caches). Every kernel and library
  * call of pcl_dss takes the stream of the context it was given, so TSDF, RPN and ORN chain on one stream without host
- * round trips, two contexts share a device without sharing state, and one context per GPU trains data-parallel.
+ * round trips, two contexts share a device without sharing state (the stateless cuBLASLt handle aside), and one
+ * context per GPU trains data-parallel.
  *
  * The stream is created with the default flags: it orders with the legacy default stream (synchronous cudaMemcpy
  * and friends), so host copies made outside the context never race with its work. A context is used by one thread at
@@ -46,7 +47,8 @@ public:
   ~Context ();
   Context (const Context&) = delete;
   Context&
-  operator= (const Context&) = delete;
+  operator= (const Context&)
+      = delete;
 
   /** \brief The CUDA device index. */
   int
@@ -73,7 +75,8 @@ public:
   cudnnContext*
   cudnn ();
 
-  /** \brief The cuBLASLt handle (created on first use; cuBLASLt takes the stream per call). */
+  /** \brief The cuBLASLt handle of the device: one per device and process, shared by its contexts (cublasLtCreate
+   * returns the same handle to every caller; it holds no stream, which cuBLASLt takes per call). */
   cublasLtContext*
   cublasLt ();
 
@@ -108,7 +111,8 @@ public:
     ~DeviceGuard ();
     DeviceGuard (const DeviceGuard&) = delete;
     DeviceGuard&
-    operator= (const DeviceGuard&) = delete;
+    operator= (const DeviceGuard&)
+        = delete;
 
   private:
     int previous_ = -1;

@@ -45,7 +45,8 @@ public:
   DeviceBuffer () = default;
   explicit DeviceBuffer (std::size_t bytes, const char* what = "a buffer") { reserve (bytes, what); }
   ~DeviceBuffer () { release (); }
-  DeviceBuffer (DeviceBuffer&& o) noexcept : ptr_ (std::exchange (o.ptr_, nullptr)), bytes_ (std::exchange (o.bytes_, 0))
+  DeviceBuffer (DeviceBuffer&& o) noexcept
+      : ptr_ (std::exchange (o.ptr_, nullptr)), bytes_ (std::exchange (o.bytes_, 0))
   {}
   DeviceBuffer&
   operator= (DeviceBuffer&& o) noexcept
@@ -59,7 +60,8 @@ public:
   }
   DeviceBuffer (const DeviceBuffer&) = delete;
   DeviceBuffer&
-  operator= (const DeviceBuffer&) = delete;
+  operator= (const DeviceBuffer&)
+      = delete;
 
   /** \brief At least \a bytes (content lost when it grows). The caller makes sure no queued work still uses the old
    * allocation (cudaFree waits for the device anyway). */

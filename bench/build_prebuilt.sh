@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Builds the GPU binaries a device call runs (dss_bench, the GPU tests) here, with PCL, OpenCV and oneDNN off as on
+# the device, for sm_90 (H100 / H200), in <folder>.build, and copies the executables alone into <folder> (what a
+# device call carries: a few MB):
+#   bench/build_prebuilt.sh <folder> [<git revision>]
+# With a revision, a temporary worktree of it is built (the baseline of bench/ab_prebuilt.sh).
+# Extra targets: DSS_PREBUILT_TARGETS (default: dss_bench test_gpu test_features_cuda test_nets_cuda).
+set -euo pipefail
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+dir=${1:?build folder}
+rev=${2:-}
+src=$ROOT
+if [ -n "$rev" ]; then
+  src=$(mktemp -d)/tree
+  git -C "$ROOT" worktree add -q --detach "$src" "$rev"
+  trap 'git -C "$ROOT" worktree remove --force "$src"' EXIT
+fi
+case $dir in /*) ;; *) dir=$ROOT/$dir ;; esac
+launcher=()
+command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_CUDA_COMPILER_LAUNCHER=ccache)
+b=$dir.build
+cmake -S "$src" -B "$b" -G Ninja -DCMAKE_BUILD_TYPE=Release -DDSS_WITH_PCL=OFF -DDSS_WITH_OPENCV=OFF \
+  -DDSS_WITH_ONEDNN=OFF -DCMAKE_CUDA_ARCHITECTURES=90 "${launcher[@]}" >"$b.configure.log"
+targets=${DSS_PREBUILT_TARGETS:-dss_bench test_gpu test_features_cuda test_nets_cuda}
+avail=$(cmake --build "$b" --target help | sed -n 's/^\([A-Za-z0-9_]*\): .*/\1/p')
+build=()
+for t in $targets; do grep -qx "$t" <<<"$avail" && build+=("$t"); done
+cmake --build "$b" -j"$(nproc)" --target "${build[@]}"
+rm -rf "$dir"
+mkdir -p "$dir"
+for t in "${build[@]}"; do find "$b" -type f -name "$t" -perm -u+x -exec cp {} "$dir/" \; ; done
+git -C "$src" rev-parse HEAD >"$dir/REVISION"
+du -sh "$dir"/*
