@@ -27,9 +27,11 @@ cube (float x, float y, int label, float score = 0.f, float half = 0.5f)
   return OrientedBox3D::fromYaw (Eigen::Vector3f (x, y, 0.f), 0.f, Eigen::Vector3f::Constant (half), label, score);
 }
 
-/** A straightforward AP: detections in (score descending, image, index) order, each matched to the unmatched
- * ground truth of highest IoU; AP = (1 / n_gt) * sum over true positives of the best precision at or after that
- * rank (the area under the monotone envelope, each true positive adding 1 / n_gt of recall). */
+/** An independent AP by the SUN RGB-D toolbox's rule (and VOC's): detections in (score descending, image, index)
+ * order; each finds, among ALL ground truth of its image and label, the one of highest IoU (first on ties); it is a
+ * true positive when that IoU is positive, at least \a thr and that ground truth was not claimed before; AP = (1 /
+ * n_gt) * sum over true positives of the best precision at or after that rank (the area under the monotone
+ * envelope, each true positive adding 1 / n_gt of recall). Double precision throughout. */
 double
 referenceAP (const BoxesPerImage& det, const BoxesPerImage& gt, int label, float thr)
 {
@@ -56,15 +58,15 @@ referenceAP (const BoxesPerImage& det, const BoxesPerImage& gt, int label, float
       return a.im < b.im;
     return a.k < b.k;
   });
-  std::vector<std::vector<bool>> used (gt.size ());
+  std::vector<std::vector<bool>> claimed (gt.size ());
   for (std::size_t im = 0; im < gt.size (); ++im)
-    used[im].assign (gt[im].size (), false);
+    claimed[im].assign (gt[im].size (), false);
   std::vector<int> is_tp;
   for (const D& x : d) {
-    double best = -1.0;
+    double best = 0.0;
     int bk = -1;
     for (std::size_t k = 0; k < gt[x.im].size (); ++k) {
-      if (gt[x.im][k].label != label || used[x.im][k])
+      if (gt[x.im][k].label != label)
         continue;
       const double o = iou3d (det[x.im][x.k], gt[x.im][k]);
       if (o > best) {
@@ -72,9 +74,9 @@ referenceAP (const BoxesPerImage& det, const BoxesPerImage& gt, int label, float
         bk = static_cast<int> (k);
       }
     }
-    const bool tp = bk >= 0 && best >= thr;
+    const bool tp = bk >= 0 && best > 0.0 && best >= thr && !claimed[x.im][bk];
     if (tp)
-      used[x.im][bk] = true;
+      claimed[x.im][bk] = true;
     is_tp.push_back (tp);
   }
   std::vector<double> prec (d.size ());
@@ -122,6 +124,42 @@ TEST (AveragePrecision, HandExample)
   BoxesPerImage one = {{cube (0, 0, 5)}};
   EXPECT_NEAR (averagePrecision (half, one, 5, 0.25f).ap, 1.f, 1e-6);
   EXPECT_NEAR (averagePrecision (half, one, 5, 0.5f).ap, 0.f, 1e-6);
+}
+
+// The case that tells the toolbox rule from "best unmatched": ground truth A and B; the first detection takes A; the
+// second overlaps A by 0.60 and B by 0.48. Its best match, A, is taken: a false positive (AP 0.5), not a true
+// positive on B (AP 1.0).
+TEST (AveragePrecision, BestMatchTakenIsAFalsePositive)
+{
+  // unit cubes (half 0.5) shifted by s along x have IoU (1 - s) / (1 + s): 0.60 at s = 0.25, 0.48 at s = 0.35135
+  const float s_a = 0.25f, s_b = 0.52f / 1.48f;
+  const float xb = s_a + s_b; // B sits s_b beyond the second detection, which sits s_a from A
+  BoxesPerImage gt = {{cube (0, 0, 3), cube (xb, 0, 3)}};
+  BoxesPerImage det = {{cube (0, 0, 3, 0.9f), cube (s_a, 0, 3, 0.8f)}};
+  ASSERT_NEAR (iou3d (det[0][1], gt[0][0]), 0.60f, 1e-3);
+  ASSERT_NEAR (iou3d (det[0][1], gt[0][1]), 0.48f, 1e-3);
+  const APResult r = averagePrecision (det, gt, 3, 0.25f);
+  ASSERT_EQ (r.precision.size (), 2u);
+  EXPECT_FLOAT_EQ (r.precision[1], 0.5f); // the second detection is a false positive
+  EXPECT_FLOAT_EQ (r.recall[1], 0.5f);
+  EXPECT_NEAR (r.ap, 0.5, 1e-6);
+  EXPECT_NEAR (r.ap, referenceAP (det, gt, 3, 0.25f), 1e-6);
+  // with the scores swapped the shifted detection claims A first, and the exact one, whose best match is A, is the
+  // false positive: the same AP, and the rule does not depend on which of the two is closer
+  det[0][1].score = 0.95f;
+  EXPECT_NEAR (averagePrecision (det, gt, 3, 0.25f).ap, 0.5, 1e-6);
+}
+
+TEST (AveragePrecision, NoOverlapIsNeverATruePositive)
+{
+  BoxesPerImage gt = {{cube (0, 0, 4)}};
+  BoxesPerImage det = {{cube (10, 0, 4, 0.9f), cube (0, 0, 4, 0.5f)}};
+  const APResult r = averagePrecision (det, gt, 4, 0.f); // even at threshold 0
+  ASSERT_EQ (r.precision.size (), 2u);
+  EXPECT_FLOAT_EQ (r.precision[0], 0.f);
+  EXPECT_FLOAT_EQ (r.recall[1], 1.f);
+  EXPECT_NEAR (r.ap, 0.5, 1e-6);
+  EXPECT_NEAR (referenceAP (det, gt, 4, 0.f), 0.5, 1e-6);
 }
 
 TEST (AveragePrecision, NoGroundTruthIsNaNAndExcludedFromMeanAP)

@@ -25,8 +25,8 @@ checkSameImageCount (const BoxesPerImage& a, const BoxesPerImage& b, const char*
 {
   if (a.size () != b.size ())
     DSS_THROW (InvalidInput, where,
-               "detections cover " + std::to_string (a.size ()) + " images but ground truth " +
-                   std::to_string (b.size ()));
+               "detections cover " + std::to_string (a.size ()) + " images but ground truth "
+                   + std::to_string (b.size ()));
 }
 
 void
@@ -62,8 +62,7 @@ vocAP (const std::vector<float>& precision, const std::vector<float>& recall)
 } // namespace
 
 APResult
-averagePrecision (const BoxesPerImage& detections, const BoxesPerImage& ground_truth, int label,
-                  float iou_threshold)
+averagePrecision (const BoxesPerImage& detections, const BoxesPerImage& ground_truth, int label, float iou_threshold)
 {
   static const char* where = "pcl::dss::averagePrecision";
   checkSameImageCount (detections, ground_truth, where);
@@ -106,22 +105,21 @@ averagePrecision (const BoxesPerImage& detections, const BoxesPerImage& ground_t
   for (const Det& d : dets) {
     const OrientedBox3D& db = detections[d.image][d.index];
     const std::vector<int>& gts = gt_of_image[d.image];
-    float best = -1.f;
+    // the best-overlapping ground truth of the image, taken or not (the VOC / SUN RGB-D toolbox rule): a detection
+    // whose best match is already taken is a false positive even if another ground truth overlaps it enough
+    float best = 0.f;
     int best_k = -1;
     for (std::size_t k = 0; k < gts.size (); ++k) {
-      if (matched[d.image][k])
-        continue;
       const float o = iou3d (db, ground_truth[d.image][gts[k]]);
       if (o > best) {
         best = o;
         best_k = static_cast<int> (k);
       }
     }
-    if (best_k >= 0 && best >= iou_threshold) {
+    if (best_k >= 0 && best >= iou_threshold && !matched[d.image][best_k]) {
       matched[d.image][best_k] = 1;
       ++tp;
-    }
-    else
+    } else
       ++fp;
     r.precision.push_back (static_cast<float> (tp) / static_cast<float> (tp + fp));
     r.recall.push_back (r.num_gt > 0 ? static_cast<float> (tp) / static_cast<float> (r.num_gt) : kNaN);
@@ -169,16 +167,16 @@ evaluateProposals (const BoxesPerImage& proposals, const BoxesPerImage& ground_t
   double sum = 0.0, used_total = 0.0;
   int hits = 0;
   for (std::size_t im = 0; im < ground_truth.size (); ++im) {
-    const std::size_t used = max_proposals < 0 ? proposals[im].size ()
-                                               : std::min<std::size_t> (proposals[im].size (), max_proposals);
+    const std::size_t used
+        = max_proposals < 0 ? proposals[im].size () : std::min<std::size_t> (proposals[im].size (), max_proposals);
     used_total += static_cast<double> (used);
     OrientedBox3DVector gts;
     for (std::size_t k = 0; k < ground_truth[im].size (); ++k) {
       const int l = ground_truth[im][k].label;
       if (l < 0 || l > kNumClasses)
         DSS_THROW (InvalidInput, where,
-                   "image " + std::to_string (im) + ", ground truth " + std::to_string (k) + ": label " +
-                       std::to_string (l) + " outside 0.." + std::to_string (kNumClasses));
+                   "image " + std::to_string (im) + ", ground truth " + std::to_string (k) + ": label "
+                       + std::to_string (l) + " outside 0.." + std::to_string (kNumClasses));
       if (l != 0 || all_labels)
         gts.push_back (ground_truth[im][k]);
     }
@@ -272,8 +270,9 @@ formatClassTable (const std::vector<std::string>& row_names, const std::vector<s
     const std::vector<float>& v = values[r];
     if (v.size () != static_cast<std::size_t> (kNumClasses) && v.size () != static_cast<std::size_t> (kNumClasses + 1))
       DSS_THROW (InvalidInput, where,
-                 "row " + std::to_string (r) + " has " + std::to_string (v.size ()) + " values (need " +
-                     std::to_string (kNumClasses) + ", or " + std::to_string (kNumClasses + 1) + " with the last column)");
+                 "row " + std::to_string (r) + " has " + std::to_string (v.size ()) + " values (need "
+                     + std::to_string (kNumClasses) + ", or " + std::to_string (kNumClasses + 1)
+                     + " with the last column)");
     std::vector<float> cells (v.begin (), v.begin () + kNumClasses);
     if (v.size () == static_cast<std::size_t> (kNumClasses + 1))
       cells.push_back (v[kNumClasses]);
@@ -294,8 +293,7 @@ formatClassTable (const std::vector<std::string>& row_names, const std::vector<s
         char buf[32];
         std::snprintf (buf, sizeof (buf), "%.1f", 100.0 * cells[c]);
         pad (buf, w[c], true);
-      }
-      else
+      } else
         pad ("-", w[c], true);
     }
     os << '\n';
