@@ -1,5 +1,6 @@
 # pcl_dss_features_core: the PCL-free CPU TSDF (Eigen + OpenMP) and the TSDFVolume type; always built.
-# pcl_dss_features_cuda: the CUDA TSDF (raw-pointer kernels in cuda/), built with DSS_WITH_CUDA; needs no PCL.
+# pcl_dss_features_cuda: the CUDA TSDF (raw-pointer kernels in cuda/) on the GPU runtime (pcl_dss_gpu: its context's
+# stream, device buffers, error checks), built with DSS_WITH_CUDA; needs no PCL.
 # pcl_dss_features: TSDFEstimation<PointT> (PCL-style), built with DSS_WITH_PCL.
 set(_dss_features_inc ${CMAKE_CURRENT_SOURCE_DIR}/../include)
 
@@ -15,7 +16,7 @@ install(DIRECTORY ${_dss_features_inc}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 if(DSS_WITH_CUDA)
   dss_add_library(features_cuda
     SOURCES tsdf_cuda.cpp cuda/tsdf_kernels.cu
-    PUBLIC_DEPS pcl_dss::features_core CUDA::cudart)
+    PUBLIC_DEPS pcl_dss::features_core pcl_dss::gpu CUDA::cudart)
   target_include_directories(pcl_dss_features_cuda PUBLIC $<BUILD_INTERFACE:${_dss_features_inc}>)
   # the CPU core and the kernels share tsdf_kernel.h; no FMA contraction so that both round the same way
   target_compile_options(pcl_dss_features_cuda PRIVATE $<$<COMPILE_LANGUAGE:CUDA>:-fmad=false -Xcompiler=-Wall,-Wextra>)

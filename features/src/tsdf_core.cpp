@@ -22,7 +22,7 @@ namespace dss {
 
 namespace {
 
-constexpr float kMaxCoord = 1.0e4f; // grids further than 10 km from the origin are rejected
+constexpr float kMaxCoord = 1.0e4f;                       // grids further than 10 km from the origin are rejected
 constexpr std::size_t kMaxValues = std::size_t (1) << 34; // 16 Gi values (64 GiB of float)
 constexpr std::size_t kMaxCells = std::size_t (1) << 24;
 
@@ -49,8 +49,8 @@ checkHasValidPoint (const TSDFFrame& frame, const char* where)
   const std::size_t n = frame.numPixels ();
   bool any = false;
   for (std::size_t i = 0; i < n && !any; ++i)
-    any = std::isfinite (frame.points[3 * i]) && std::isfinite (frame.points[3 * i + 1]) &&
-          std::isfinite (frame.points[3 * i + 2]);
+    any = std::isfinite (frame.points[3 * i]) && std::isfinite (frame.points[3 * i + 1])
+          && std::isfinite (frame.points[3 * i + 2]);
   if (!any)
     DSS_THROW (InvalidInput, where, "the cloud is empty (no valid point)");
 }
@@ -63,8 +63,8 @@ validateTSDFInputNoScan (const TSDFFrame& frame, const TSDFGridVector& grids, co
     DSS_THROW (InvalidInput, where, "invalid camera model (focal lengths must be positive, image size non-zero)");
   if (!frame.points)
     DSS_THROW (InvalidInput, where, "no input points");
-  if (!frame.world_to_camera.allFinite () || !frame.world_to_camera_t.allFinite () ||
-      !isOrthonormal (frame.world_to_camera))
+  if (!frame.world_to_camera.allFinite () || !frame.world_to_camera_t.allFinite ()
+      || !isOrthonormal (frame.world_to_camera))
     DSS_THROW (InvalidInput, where, "world_to_camera is not a finite rotation");
   if (grids.empty ())
     DSS_THROW (InvalidInput, where, "no grids (set a scene grid or at least one box)");
@@ -73,8 +73,8 @@ validateTSDFInputNoScan (const TSDFFrame& frame, const TSDFGridVector& grids, co
                std::to_string (grids.size ()) + " grids, more than the limit of " + std::to_string (kMaxTSDFGrids));
   if ((dims.array () <= 0).any () || (dims.array () > kMaxTSDFDim).any ())
     DSS_THROW (InvalidInput, where,
-               "grid dims " + std::to_string (dims.x ()) + "x" + std::to_string (dims.y ()) + "x" +
-                   std::to_string (dims.z ()) + " out of range [1, " + std::to_string (kMaxTSDFDim) + "]");
+               "grid dims " + std::to_string (dims.x ()) + "x" + std::to_string (dims.y ()) + "x"
+                   + std::to_string (dims.z ()) + " out of range [1, " + std::to_string (kMaxTSDFDim) + "]");
   if (!(std::isfinite (opt.truncation) && opt.truncation > 0.f && opt.truncation <= 1000.f))
     DSS_THROW (InvalidInput, where, "truncation " + std::to_string (opt.truncation) + " not in (0, 1000] voxels");
   if (!(opt.cell_fraction == 0.f
@@ -94,10 +94,9 @@ validateTSDFInputNoScan (const TSDFFrame& frame, const TSDFGridVector& grids, co
       DSS_THROW (InvalidInput, where, name + ": voxel size " + vecStr (gr.voxel_size) + " must be positive");
     if (!isOrthonormal (gr.axes))
       DSS_THROW (InvalidInput, where, name + ": axes are not orthonormal");
-    const Eigen::Vector3f far =
-        gr.origin + gr.axes.transpose () * (gr.voxel_size.cwiseProduct (dims.cast<float> ()));
-    if (!gr.origin.allFinite () || !far.allFinite () || gr.origin.cwiseAbs ().maxCoeff () > kMaxCoord ||
-        far.cwiseAbs ().maxCoeff () > kMaxCoord)
+    const Eigen::Vector3f far = gr.origin + gr.axes.transpose () * (gr.voxel_size.cwiseProduct (dims.cast<float> ()));
+    if (!gr.origin.allFinite () || !far.allFinite () || gr.origin.cwiseAbs ().maxCoeff () > kMaxCoord
+        || far.cwiseAbs ().maxCoeff () > kMaxCoord)
       DSS_THROW (InvalidInput, where, name + ": extent out of range (origin " + vecStr (gr.origin) + ")");
   }
 }
@@ -138,8 +137,7 @@ gridsFromBoxes (const OrientedBox3DVector& boxes, float padding, const Eigen::Ve
 namespace detail {
 
 void
-prepareTSDFVolume (const TSDFGridVector& grids, const Eigen::Vector3i& dims, const TSDFOptions& opt,
-                   TSDFVolume& out)
+prepareTSDFVolume (const TSDFGridVector& grids, const Eigen::Vector3i& dims, const TSDFOptions& opt, TSDFVolume& out)
 {
   out.encoding = opt.encoding;
   out.channels = numChannels (opt.encoding);
@@ -164,7 +162,6 @@ makeTSDFPlan (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::
   for (int a = 0; a < 3; ++a)
     plan.params.dims[a] = dims[a];
   plan.params.truncation = opt.truncation;
-  plan.params.batched = opt.batched_search ? 1 : 0;
   // a CUDA batch of boxes: the automatic search is z order and the automatic cells are finer
   const bool cuda_batch = cuda && grids.size () >= kAutoCellFractionGrids;
   const bool zorder
@@ -356,8 +353,8 @@ TSDFWorkspace::release ()
 }
 
 void
-computeTSDF (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::Vector3i& dims,
-             const TSDFOptions& opt, TSDFVolume& out)
+computeTSDF (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::Vector3i& dims, const TSDFOptions& opt,
+             TSDFVolume& out)
 {
   TSDFWorkspace ws;
   computeTSDF (frame, grids, dims, opt, out, ws);
@@ -455,9 +452,7 @@ computeTSDF (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::V
           }
         } else if (k >= skip_to) {
           float d2;
-          const int b = plan.params.batched
-                            ? nearestPointBatched (v, mu, plan.cells, cell_start.data (), pts.data (), sat, d2)
-                            : nearestPoint (v, mu, plan.cells, cell_start.data (), pts.data (), sat, d2);
+          const int b = nearestPoint (v, mu, plan.cells, cell_start.data (), pts.data (), sat, d2);
           if (b >= 0) {
             found = true;
             q[0] = pts[b].x, q[1] = pts[b].y, q[2] = pts[b].z;
@@ -465,14 +460,13 @@ computeTSDF (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::V
               col = rgb + 3 * static_cast<std::size_t> (pts[b].idx);
           }
         }
-        const std::size_t base = (g * ch * nx + i) * static_cast<std::size_t> (ny) * nz +
-                                 static_cast<std::size_t> (j) * nz + k;
+        const std::size_t base
+            = (g * ch * nx + i) * static_cast<std::size_t> (ny) * nz + static_cast<std::size_t> (j) * nz + k;
         if (half)
           writeVoxel (gr, plan.params, v, sign, found, q, col,
                       [&] (int c, float val) { outh[base + c * vpg] = floatToHalf (val); });
         else
-          writeVoxel (gr, plan.params, v, sign, found, q, col,
-                      [&] (int c, float val) { outf[base + c * vpg] = val; });
+          writeVoxel (gr, plan.params, v, sign, found, q, col, [&] (int c, float val) { outf[base + c * vpg] = val; });
       }
   }
 }

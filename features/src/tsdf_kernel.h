@@ -64,8 +64,7 @@ struct TSDFParamsPOD
   int channels;
   int dims[3];
   float truncation; ///< in voxels (the paper: 2)
-  int batched;      ///< nearestPointBatched (1) or nearestPoint (0)
-  int zorder;       ///< CUDA: nearestPointZ on rows sorted by z (1) or the above (0); the CPU ignores it
+  int zorder;       ///< CUDA: nearestPointZ on rows sorted by z (1) or nearestPoint (0); the CPU ignores it
 };
 
 /** \brief A point as stored in the sorted cell arrays: x, y, z and the original (pixel) index. */
@@ -155,9 +154,9 @@ DSS_HD int
 pointsInCells (const TSDFCellGridPOD& cg, const int* sat, const int* lo, const int* hi)
 {
   const int x0 = lo[0], y0 = lo[1], z0 = lo[2], x1 = hi[0] + 1, y1 = hi[1] + 1, z1 = hi[2] + 1;
-  return sat[satIndex (cg, x1, y1, z1)] - sat[satIndex (cg, x0, y1, z1)] - sat[satIndex (cg, x1, y0, z1)] -
-         sat[satIndex (cg, x1, y1, z0)] + sat[satIndex (cg, x0, y0, z1)] + sat[satIndex (cg, x0, y1, z0)] +
-         sat[satIndex (cg, x1, y0, z0)] - sat[satIndex (cg, x0, y0, z0)];
+  return sat[satIndex (cg, x1, y1, z1)] - sat[satIndex (cg, x0, y1, z1)] - sat[satIndex (cg, x1, y0, z1)]
+         - sat[satIndex (cg, x1, y1, z0)] + sat[satIndex (cg, x0, y0, z1)] + sat[satIndex (cg, x0, y1, z0)]
+         + sat[satIndex (cg, x1, y0, z0)] - sat[satIndex (cg, x0, y0, z0)];
 }
 
 /** \brief The cells [lo, hi] within \a mu of the box [a, b] (per-axis lower and upper corners; a = b for one voxel),
@@ -293,115 +292,6 @@ nearestPoint (const float* v, float mu, const TSDFCellGridPOD& cg, const int* of
   return best;
 }
 
-/** \brief Test the points sorted[s .. e) against \a v (two loads in flight per step). */
-DSS_HD void
-testPoints (const float* v, const TSDFPoint* pts, int s, int e, float& best_d2, int& best, int& best_idx)
-{
-  int p = s;
-  for (; p + 1 < e; p += 2) {
-    const TSDFPoint a = pts[p], b = pts[p + 1];
-    const float da = dist2 (a.x - v[0], a.y - v[1], a.z - v[2]);
-    const float db = dist2 (b.x - v[0], b.y - v[1], b.z - v[2]);
-    if (da < best_d2 || (da == best_d2 && a.idx < best_idx)) {
-      best_d2 = da;
-      best = p;
-      best_idx = a.idx;
-    }
-    if (db < best_d2 || (db == best_d2 && b.idx < best_idx)) {
-      best_d2 = db;
-      best = p + 1;
-      best_idx = b.idx;
-    }
-  }
-  if (p < e) {
-    const TSDFPoint a = pts[p];
-    const float da = dist2 (a.x - v[0], a.y - v[1], a.z - v[2]);
-    if (da < best_d2 || (da == best_d2 && a.idx < best_idx)) {
-      best_d2 = da;
-      best = p;
-      best_idx = a.idx;
-    }
-  }
-}
-
-/** \brief nearestPoint with the rows of a ring in batches of 4 (an experiment, TSDFOptions::batched_search; the same
- * result): the bounds of a batch's rows are loaded together (one memory round trip instead of four), then their
- * points are tested (testPoints). Rows are pruned with the best distance from before their batch. Slower than
- * nearestPoint on the H100 (more registers, half the occupancy, more integer work: bench/NOTES.md). */
-DSS_HD int
-nearestPointBatched (const float* v, float mu, const TSDFCellGridPOD& cg, const int* offsets, const TSDFPoint* pts,
-              const int* sat, float& best_d2)
-{
-  int lo[3], hi[3], c0[3];
-  if (!startSearch (v, mu, cg, sat, lo, hi, c0, best_d2))
-    return -1;
-  int best = -1, best_idx = 0x7fffffff;
-  const float C = cg.cell;
-  int kmax = c0[0] - lo[0];
-  kmax = hi[0] - c0[0] > kmax ? hi[0] - c0[0] : kmax;
-  kmax = c0[1] - lo[1] > kmax ? c0[1] - lo[1] : kmax;
-  kmax = hi[1] - c0[1] > kmax ? hi[1] - c0[1] : kmax;
-  constexpr int kBatch = 4;
-  for (int k = 0; k <= kmax; ++k) {
-    // everything outside rings 0 .. k-1 is at least (k - 1) * C + (distance to the own column's faces) away (less a
-    // margin for the rounding of the cell assignment)
-    const float ring = static_cast<float> (k - 1) * C * 0.9999f;
-    if (k >= 2 && ring * ring > best_d2)
-      break;
-    // ring k has 8k rows (1 for k = 0): the two y edges (2k + 1 each), then the two x edges without corners
-    const int count = k == 0 ? 1 : 8 * k;
-    for (int t0 = 0; t0 < count; t0 += kBatch) {
-      int rs[kBatch], re[kBatch];
-#if defined(__CUDA_ARCH__)
-#pragma unroll
-#endif
-      for (int u = 0; u < kBatch; ++u) {
-        rs[u] = re[u] = 0;
-        const int t = t0 + u;
-        if (t >= count)
-          continue;
-        int cx, cy;
-        if (t < 2 * k + 1)
-          cx = c0[0] - k + t, cy = c0[1] - k;
-        else if (t < 4 * k + 2)
-          cx = c0[0] - k + (t - 2 * k - 1), cy = c0[1] + k;
-        else if (t < 6 * k + 1)
-          cx = c0[0] - k, cy = c0[1] - k + 1 + (t - 4 * k - 2);
-        else
-          cx = c0[0] + k, cy = c0[1] - k + 1 + (t - 6 * k - 1);
-        if (cx < lo[0] || cx > hi[0] || cy < lo[1] || cy > hi[1])
-          continue;
-        const float ax = cg.lo[0] + static_cast<float> (cx) * C;
-        const float ay = cg.lo[1] + static_cast<float> (cy) * C;
-        float dx = ax - v[0], dy = ay - v[1];
-        const float dx2 = v[0] - (ax + C), dy2 = v[1] - (ay + C);
-        dx = dx > dx2 ? dx : dx2;
-        dx = dx > 0.f ? dx : 0.f;
-        dy = dy > dy2 ? dy : dy2;
-        dy = dy > 0.f ? dy : 0.f;
-        const float dxy2 = dist2 (dx, dy, 0.f) * 0.9998f; // margin as above
-        if (dxy2 > best_d2)
-          continue;
-        const float rz = sqrtf (best_d2 - dxy2) * 1.0001f + 1e-6f;
-        int z0 = cellCoord (v[2] - rz, cg.lo[2], cg.inv), z1 = cellCoord (v[2] + rz, cg.lo[2], cg.inv);
-        z0 = z0 < lo[2] ? lo[2] : z0;
-        z1 = z1 > hi[2] ? hi[2] : z1;
-        if (z0 > z1)
-          continue;
-        const int base = (cx * cg.n[1] + cy) * cg.n[2];
-        rs[u] = offsets[base + z0];
-        re[u] = offsets[base + z1 + 1];
-      }
-#if defined(__CUDA_ARCH__)
-#pragma unroll
-#endif
-      for (int u = 0; u < kBatch; ++u)
-        testPoints (v, pts, rs[u], re[u], best_d2, best, best_idx);
-    }
-  }
-  return best;
-}
-
 /** \brief Whether cell coordinates \a c lie in [lo, hi] on every axis. */
 DSS_HD bool
 cellInBox (const int* c, const int* lo, const int* hi)
@@ -418,8 +308,8 @@ cellInBox (const int* c, const int* lo, const int* hi)
  *   down), and each direction stops at the first point whose z distance alone, with the row's xy distance, puts it
  *   further than the best point so far (every later point in that direction is further still);
  * - so a row's z range is not cut to the best distance first (forEachRow<false>): the row's cells of the search box
- *   bound the scans, the stops do the cutting (on the GPU the cut's square root and cell arithmetic cost a quarter of
- *   the instructions, for at most one more point loaded per direction).
+ *   bound the scans, the stops do the cutting (on the GPU the cut's square root and cell arithmetic cost more
+ *   instructions than the at most one more point loaded per direction: docs/tsdf.md).
  * Ties still go to the lowest pixel index: the stops are strict, so an equally near point is always tested. */
 DSS_HD int
 nearestPointZ (const float* v, float mu, const TSDFCellGridPOD& cg, const int* offsets, const TSDFPoint* pts,
@@ -478,8 +368,8 @@ nearestPointZ (const float* v, float mu, const TSDFCellGridPOD& cg, const int* o
  * with colour \a rgb (3 bytes, may be null). out(c) = out[c * stride]. */
 template <typename Store>
 DSS_HD void
-writeVoxel (const TSDFGridPOD& g, const TSDFParamsPOD& prm, const float* v, float sign, bool found,
-            const float* q, const std::uint8_t* rgb, Store store)
+writeVoxel (const TSDFGridPOD& g, const TSDFParamsPOD& prm, const float* v, float sign, bool found, const float* q,
+            const std::uint8_t* rgb, Store store)
 {
   const float T = prm.truncation;
   if (prm.encoding == kEncSingle) {

@@ -2,6 +2,7 @@
  * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include <pcl/dss/common/atomic_file.h>
 #include <pcl/dss/common/error.h>
 #include <pcl/dss/features/tsdf_core.h>
 #include <pcl/dss/features/tsdf_volume.h>
@@ -16,7 +17,7 @@
 #include <iterator>
 #include <limits>
 #include <sstream>
-#include <unistd.h>
+#include <system_error>
 
 namespace pcl {
 namespace dss {
@@ -112,8 +113,7 @@ TSDFVolume::resize (std::size_t n)
   if (half) {
     half_data.resize (total);
     data.clear ();
-  }
-  else {
+  } else {
     data.resize (total);
     half_data.clear ();
   }
@@ -145,12 +145,16 @@ put (std::string& s, const T& v)
   s.append (reinterpret_cast<const char*> (&v), sizeof (T));
 }
 
-/** Write \a content to \a path through a temporary file in the same folder, then rename. */
+/** Write \a header then \a bytes of \a payload to \a path atomically (atomicWrite: temporary file, then rename). The
+ * folder must exist: a missing one is an error, as a mistyped output path should be, not created. */
 void
 writeAtomically (const std::string& path, const std::string& header, const char* payload, std::size_t bytes)
 {
-  const std::string tmp = path + ".tmp" + std::to_string (::getpid ());
-  {
+  const std::filesystem::path parent = std::filesystem::path (path).parent_path ();
+  std::error_code ec;
+  if (!parent.empty () && !std::filesystem::is_directory (parent, ec))
+    throw IOError (path, "cannot open for writing: no folder " + parent.string ());
+  atomicWrite (path, [&] (const std::string& tmp) {
     std::ofstream f (tmp, std::ios::binary | std::ios::trunc);
     if (!f)
       throw IOError (path, "cannot open for writing");
@@ -158,19 +162,9 @@ writeAtomically (const std::string& path, const std::string& header, const char*
     if (bytes)
       f.write (payload, static_cast<std::streamsize> (bytes));
     f.flush ();
-    if (!f) {
-      f.close ();
-      std::error_code ec;
-      std::filesystem::remove (tmp, ec);
+    if (!f)
       throw IOError (path, "write failed (disk full?)");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename (tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove (tmp, ec);
-    throw IOError (path, "cannot rename the temporary file into place");
-  }
+  });
 }
 
 struct Reader
@@ -198,7 +192,8 @@ struct Reader
 void
 saveTSDFVolume (const std::string& path, const TSDFVolume& vol)
 {
-  if (vol.channels != numChannels (vol.encoding) || (vol.half ? vol.half_data.size () : vol.data.size ()) != vol.size ())
+  if (vol.channels != numChannels (vol.encoding)
+      || (vol.half ? vol.half_data.size () : vol.data.size ()) != vol.size ())
     throw IOError (path, "volume is inconsistent (channels or storage size do not match)");
   std::string h (kMagic, 8);
   put (h, kVersion);
@@ -270,20 +265,19 @@ parseTSDFVolume (const std::uint8_t* bytes, std::size_t size, const std::string&
         g.axes (rr, c) = r.get<float> ("axes");
     for (int a = 0; a < 3; ++a)
       g.voxel_size[a] = r.get<float> ("voxel size");
-    if (!g.origin.allFinite () || !g.axes.allFinite () || !g.voxel_size.allFinite () ||
-        (g.voxel_size.array () <= 0.f).any ())
+    if (!g.origin.allFinite () || !g.axes.allFinite () || !g.voxel_size.allFinite ()
+        || (g.voxel_size.array () <= 0.f).any ())
       throw IOError (name, "grid with a non-finite or non-positive value");
   }
   const std::size_t count = v.size (); // <= 1e5 * 6 * 2048^3 fits in 64 bits
   const std::size_t elem = v.half ? 2 : 4;
   if (r.left / elem != count || r.left % elem != 0)
-    throw IOError (name, "data size " + std::to_string (r.left) + " bytes does not match the header (" +
-                             std::to_string (count) + " values)");
+    throw IOError (name, "data size " + std::to_string (r.left) + " bytes does not match the header ("
+                             + std::to_string (count) + " values)");
   if (v.half) {
     v.half_data.resize (count);
     std::memcpy (v.half_data.data (), r.p, count * 2);
-  }
-  else {
+  } else {
     v.data.resize (count);
     std::memcpy (v.data.data (), r.p, count * 4);
   }
@@ -306,8 +300,8 @@ void
 saveTSDFNpy (const std::string& path, const TSDFVolume& vol, std::size_t grid)
 {
   if (grid >= vol.numGrids ())
-    throw IOError (path, "grid " + std::to_string (grid) + " out of range (" + std::to_string (vol.numGrids ()) +
-                             " grids)");
+    throw IOError (path,
+                   "grid " + std::to_string (grid) + " out of range (" + std::to_string (vol.numGrids ()) + " grids)");
   if ((vol.half ? vol.half_data.size () : vol.data.size ()) != vol.size ())
     throw IOError (path, "volume storage size does not match its header");
   std::ostringstream d;
@@ -328,8 +322,7 @@ saveTSDFNpy (const std::string& path, const TSDFVolume& vol, std::size_t grid)
     for (std::size_t i = 0; i < n; ++i)
       f[i] = halfToFloat (vol.half_data[off + i]);
     writeAtomically (path, h, reinterpret_cast<const char*> (f.data ()), n * 4);
-  }
-  else
+  } else
     writeAtomically (path, h, reinterpret_cast<const char*> (vol.data.data () + off), n * 4);
 }
 

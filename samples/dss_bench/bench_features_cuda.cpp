@@ -15,10 +15,12 @@ namespace {
 
 using namespace pcl::dss;
 
+/** GPU time of the work a callable queues on \a stream (events on that stream). */
 struct Events
 {
+  cudaStream_t stream;
   cudaEvent_t a = nullptr, b = nullptr;
-  Events ()
+  explicit Events (cudaStream_t s) : stream (s)
   {
     cudaEventCreate (&a);
     cudaEventCreate (&b);
@@ -32,9 +34,9 @@ struct Events
   double
   seconds (F&& f)
   {
-    cudaEventRecord (a, 0);
+    cudaEventRecord (a, stream);
     f ();
-    cudaEventRecord (b, 0);
+    cudaEventRecord (b, stream);
     cudaEventSynchronize (b);
     float ms = 0.f;
     cudaEventElapsedTime (&ms, a, b);
@@ -63,7 +65,7 @@ runBatch (benchmark::State& st, const TSDFGridVector& grids, const Eigen::Vector
   for (int w = 0; w < 3; ++w) // warm-up: module load, allocations
     ctx.run (grids, dims, opt);
   ctx.synchronize ();
-  Events ev;
+  Events ev (ctx.context ()->stream ());
   for (auto _ : st)
     st.SetIterationTime (ev.seconds ([&] { ctx.run (grids, dims, opt); }));
   const double voxels = static_cast<double> (grids.size ()) * dims.x () * dims.y () * dims.z ();
@@ -72,18 +74,17 @@ runBatch (benchmark::State& st, const TSDFGridVector& grids, const Eigen::Vector
                                                 benchmark::Counter::kIsIterationInvariantRate);
   st.SetLabel (encodingName (opt.encoding) + (opt.half ? " half" : " float") + " cell "
                + (opt.cell_fraction == 0.f ? std::string ("auto") : std::to_string (opt.cell_fraction).substr (0, 4))
-               + (opt.batched_search                           ? " batched"
-                  : opt.cuda_search == TSDFCudaSearch::Z_ORDER ? " z-order"
-                  : opt.cuda_search == TSDFCudaSearch::ROWS    ? " row-wise"
-                                                               : " auto"));
+               + (opt.cuda_search == TSDFCudaSearch::Z_ORDER ? " z-order"
+                  : opt.cuda_search == TSDFCudaSearch::ROWS  ? " row-wise"
+                                                             : " auto"));
 }
 
-/** Search argument of the benchmarks: 0 row-wise (v3), 1 batched rows, 2 z order (v6), 3 automatic (the default:
- * z order for 64 grids or more, else row-wise). */
+/** Search argument of the benchmarks: 0 row-wise, 2 z order, 3 automatic (the default: z order for 64 grids or
+ * more, else row-wise). 1 is unused (it was a search since removed): the names of the other cases stay those of
+ * older builds, so that A/B runs compare them by name. */
 void
 setSearch (TSDFOptions& opt, long long arg)
 {
-  opt.batched_search = arg == 1;
   opt.cuda_search = arg == 0 ? TSDFCudaSearch::ROWS : arg == 2 ? TSDFCudaSearch::Z_ORDER : TSDFCudaSearch::AUTO;
 }
 
@@ -108,7 +109,6 @@ BENCHMARK (BM_TSDFCudaScene)
     ->Args ({2, 0, 0, 3})
     ->Args ({3, 1, 0, 3})
     ->Args ({0, 0, 0, 2})
-    ->Args ({0, 0, 0, 1})
     ->Args ({0, 0, 35, 0})
     ->Args ({0, 0, 100, 0})
     ->UseManualTime ()
@@ -136,7 +136,6 @@ BENCHMARK (BM_TSDFCudaBoxes)
     ->Args ({2000, 0, 50, 2})
     ->Args ({2000, 0, 35, 2})
     ->Args ({2000, 0, 20, 2})
-    ->Args ({2000, 0, 50, 1})
     ->UseManualTime ()
     ->Unit (benchmark::kMillisecond)
     ->Iterations (20);
@@ -150,7 +149,7 @@ BM_TSDFCudaUpload (benchmark::State& st)
   const dss_bench_tsdf::Frame& fr = dss_bench_tsdf::benchFrame ();
   TSDFCudaContext ctx;
   ctx.upload (fr.frame ());
-  Events ev;
+  Events ev (ctx.context ()->stream ());
   for (auto _ : st)
     st.SetIterationTime (ev.seconds ([&] { ctx.upload (fr.frame ()); }));
 }
@@ -191,7 +190,7 @@ BM_TSDFCudaDownload (benchmark::State& st)
   ctx.run (c.grids, c.dims, c.opt);
   TSDFVolume out;
   ctx.download (out); // allocates and faults in the host side once
-  Events ev;
+  Events ev (ctx.context ()->stream ());
   for (auto _ : st)
     st.SetIterationTime (ev.seconds ([&] { ctx.download (out); }));
   st.counters["GB/s"] = benchmark::Counter (static_cast<double> (ctx.resultBytes ()) * 1e-9,
@@ -218,7 +217,7 @@ BM_TSDFCudaComputeWorkspace (benchmark::State& st)
   TSDFVolume out;
   for (int w = 0; w < 2; ++w)
     computeTSDFCuda (frame, c.grids, c.dims, c.opt, out, ws);
-  Events ev;
+  Events ev (static_cast<TSDFCudaContext*> (ws.deviceContext ().get ())->context ()->stream ());
   for (auto _ : st)
     st.SetIterationTime (ev.seconds ([&] { computeTSDFCuda (frame, c.grids, c.dims, c.opt, out, ws); }));
 }

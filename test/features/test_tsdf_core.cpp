@@ -52,8 +52,7 @@ compareBruteForce (const SyntheticFrame& s, const TSDFVolume& vol, std::size_t& 
             }
             if (r.sign_ambiguous) // the pixel itself may differ
               r.ambiguous = true;
-          }
-          else {
+          } else {
             std::vector<double> d (P.size ());
             for (std::size_t p = 0; p < P.size (); ++p) {
               d[p] = (P[p] - v).norm ();
@@ -105,7 +104,8 @@ sceneGridAround (const SyntheticFrame& s, const Eigen::Vector3i& dims, float vox
 } // namespace
 
 class TSDFCoreEncodings : public ::testing::TestWithParam<TSDFEncoding>
-{};
+{
+};
 
 TEST_P (TSDFCoreEncodings, SceneGridMatchesBruteForce)
 {
@@ -185,8 +185,8 @@ TEST (TSDFCore, ThreadCountDoesNotChangeTheResult)
 
 TEST (TSDFCore, CellSizeDoesNotChangeTheResult)
 {
-  // the cell grid only prunes the search: any cell edge and either search order gives the same nearest point, bit for
-  // bit (ties included: lowest pixel index), for the scene grid and for boxes of mixed sizes
+  // the cell grid only prunes the search: any cell edge gives the same nearest point, bit for bit (ties included:
+  // lowest pixel index), for the scene grid and for boxes of mixed sizes
   const unsigned seed = testSeed (405);
   const SyntheticFrame s = makeSyntheticFrame (80, 60, seed);
   std::mt19937 rng (seed);
@@ -209,17 +209,12 @@ TEST (TSDFCore, CellSizeDoesNotChangeTheResult)
       for (std::size_t i = 0; i < ref.size (); ++i)
         near += std::abs (ref.data[i]) < ref.truncation && std::abs (ref.data[i]) > 0.f;
       EXPECT_GT (near, 100u);
-      for (const bool batched : {true, false})
-        for (const float f : {0.13f, 0.f, 0.5f, 1.7f, 4.f}) {
-          if (!batched && f > 1.f)
-            continue;
-          opt.cell_fraction = f;
-          opt.batched_search = batched;
-          TSDFVolume v;
-          computeTSDF (s.frame (), grids, d, opt, v);
-          EXPECT_EQ (v.data, ref.data) << "cell_fraction " << f << (batched ? " batched" : " row-wise")
-                                       << (which ? " boxes" : " scene") << " seed " << seed;
-        }
+      for (const float f : {0.13f, 0.f, 0.5f, 1.7f, 4.f}) {
+        opt.cell_fraction = f;
+        TSDFVolume v;
+        computeTSDF (s.frame (), grids, d, opt, v);
+        EXPECT_EQ (v.data, ref.data) << "cell_fraction " << f << (which ? " boxes" : " scene") << " seed " << seed;
+      }
     }
   }
   TSDFOptions bad;
@@ -403,8 +398,7 @@ TEST (TSDFCore, InvalidInputsThrow)
   try {
     computeTSDF (s.frame (), {bad}, dims, TSDFOptions (), vol);
     FAIL ();
-  }
-  catch (const InvalidInput& e) {
+  } catch (const InvalidInput& e) {
     EXPECT_NE (std::string (e.what ()).find ("pcl::dss::computeTSDF"), std::string::npos);
     EXPECT_NE (std::string (e.what ()).find ("grid 0"), std::string::npos);
   }
@@ -432,8 +426,7 @@ TEST (TSDFCore, InvalidBoxesThrow)
   try {
     gridsFromBoxes ({b, b, z}, 1.25f, dims);
     FAIL ();
-  }
-  catch (const InvalidInput& e) {
+  } catch (const InvalidInput& e) {
     EXPECT_NE (std::string (e.what ()).find ("box 2"), std::string::npos) << e.what ();
   }
 }

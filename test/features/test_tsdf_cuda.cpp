@@ -10,12 +10,17 @@
 #include <pcl/dss/common/error.h>
 #include <pcl/dss/features/tsdf_core.h>
 #include <pcl/dss/features/tsdf_cuda.h>
+#include <pcl/dss/gpu/context.h>
+#include <pcl/dss/gpu/memory.h>
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <string>
+#include <thread>
 
 using namespace pcl::dss;
 using namespace pcl::dss::test;
@@ -50,6 +55,16 @@ smallSceneGrid ()
   return vg;
 }
 
+/** The bytes of a volume's storage (float or half). */
+std::vector<unsigned char>
+storageBytes (const TSDFVolume& v)
+{
+  const void* p = v.half ? static_cast<const void*> (v.half_data.data ()) : static_cast<const void*> (v.data.data ());
+  const std::size_t n = v.half ? v.half_data.size () * 2 : v.data.size () * 4;
+  const auto* b = static_cast<const unsigned char*> (p);
+  return std::vector<unsigned char> (b, b + n);
+}
+
 } // namespace
 
 TEST (TSDFCuda, NoDeviceIsReportedNotCrashed)
@@ -57,14 +72,14 @@ TEST (TSDFCuda, NoDeviceIsReportedNotCrashed)
   // Works with and without a GPU: deviceAvailable never throws, and a context throws a clear error without one.
   if (TSDFCudaContext::deviceAvailable ()) {
     EXPECT_NO_THROW (TSDFCudaContext ());
-  }
-  else {
+  } else {
     EXPECT_THROW (TSDFCudaContext (), pcl::dss::Exception);
   }
 }
 
 class TSDFCudaEncodings : public ::testing::TestWithParam<std::tuple<TSDFEncoding, bool>>
-{};
+{
+};
 
 TEST_P (TSDFCudaEncodings, SceneAndBoxesEqualCPU)
 {
@@ -165,19 +180,17 @@ TEST (TSDFCuda, TwoThousandBoxesInOneCallEqualCPU)
   std::mt19937 rng (seed);
   const Eigen::Vector3i dims (8, 8, 8);
   const TSDFGridVector grids = gridsFromBoxes (randomBoxes (s.points, 2000, rng), 1.25f, dims);
-  for (const int variant : {0, 1, 2}) { // float, half, float with the batched search
-    const bool half = variant == 1;
+  for (const bool half : {false, true}) {
     TSDFOptions opt;
     opt.half = half;
-    opt.batched_search = variant == 2;
     TSDFVolume cpu, gpu;
     computeTSDF (s.frame (), grids, dims, opt, cpu);
     computeTSDFCuda (s.frame (), grids, dims, opt, gpu);
     ASSERT_EQ (gpu.numGrids (), 2000u);
     const auto r = half ? compare (gpu, cpu, 1e-3, 1e-3) : compare (gpu, cpu, 1e-4, 0.0);
-    const char* name[] = {"float", "half", "float_batched"};
-    EXPECT_EQ (r.second, 0u) << name[variant] << ": max abs diff " << r.first << " seed " << seed;
-    RecordProperty (std::string ("max_abs_diff_") + name[variant], std::to_string (r.first));
+    const char* name = half ? "half" : "float";
+    EXPECT_EQ (r.second, 0u) << name << ": max abs diff " << r.first << " seed " << seed;
+    RecordProperty (std::string ("max_abs_diff_") + name, std::to_string (r.first));
     // many boxes must hold surface voxels, or equality says little
     std::size_t boxes_near = 0;
     for (std::size_t g = 0; g < cpu.numGrids (); ++g) {
@@ -313,4 +326,129 @@ TEST (TSDFCuda, InvalidInputThrows)
   bad.voxel_size.x () = 0.f;
   EXPECT_THROW (ctx.run ({bad}, Eigen::Vector3i (4, 4, 4), TSDFOptions ()), InvalidInput);
   EXPECT_THROW (ctx.run ({TSDFGrid ()}, Eigen::Vector3i (0, 4, 4), TSDFOptions ()), InvalidInput);
+}
+
+TEST (TSDFCuda, RunsOnTheGivenGpuContext)
+{
+  DSS_SKIP_WITHOUT_GPU ();
+  const gpu::Context::Ptr g = gpu::Context::create ();
+  TSDFCudaContext a (g), b;
+  EXPECT_EQ (a.context (), g);
+  ASSERT_TRUE (b.context ());
+  EXPECT_NE (b.context (), g) << "a context made without one must have its own";
+  EXPECT_NE (b.context ()->stream (), g->stream ());
+  EXPECT_THROW (a.deviceResultAsync (), InvalidInput);
+}
+
+TEST (TSDFCuda, TwoContextsOnTwoThreadsEqualCPU)
+{
+  // two TSDFCudaContexts on two gpu::Contexts of one device, driven from two threads at once (different frames,
+  // grids, encodings and searches, several rounds each): every result equals the CPU's, so neither context's work
+  // touches the other's buffers or waits on the wrong stream (compute-sanitizer racecheck runs this on the GPU)
+  DSS_SKIP_WITHOUT_GPU ();
+  const unsigned seed = testSeed (151);
+  std::mt19937 rng (seed);
+  const SyntheticFrame fa = makeSyntheticFrame (160, 120, seed), fb = makeSyntheticFrame (128, 96, seed + 1);
+  const VoxelGrid vg = smallSceneGrid ();
+  const Eigen::Vector3i bdims (30, 30, 30);
+  struct Job
+  {
+    const SyntheticFrame* frame;
+    TSDFGridVector grids;
+    Eigen::Vector3i dims;
+    TSDFOptions opt;
+    TSDFVolume cpu;
+    std::vector<TSDFVolume> gpu;
+    std::string error;
+  };
+  Job jobs[2];
+  jobs[0].frame = &fa;
+  jobs[0].grids = {TSDFGrid::fromVoxelGrid (vg, 0.2f)};
+  jobs[0].dims = vg.dims;
+  jobs[0].opt.encoding = TSDFEncoding::DIRECTIONAL_RGB;
+  jobs[0].opt.cuda_search = TSDFCudaSearch::ROWS;
+  jobs[1].frame = &fb;
+  jobs[1].grids = gridsFromBoxes (randomBoxes (fb.points, 300, rng), 1.25f, bdims);
+  jobs[1].dims = bdims;
+  jobs[1].opt.half = true;
+  for (Job& j : jobs)
+    computeTSDF (j.frame->frame (), j.grids, j.dims, j.opt, j.cpu);
+  const gpu::Context::Ptr g0 = gpu::Context::create (), g1 = gpu::Context::create ();
+  ASSERT_NE (g0->stream (), g1->stream ());
+  const gpu::Context::Ptr gctx[2] = {g0, g1};
+  constexpr int kRounds = 4;
+  std::atomic<int> ready{0};
+  auto work = [&] (int w) {
+    Job& j = jobs[w];
+    try {
+      TSDFCudaContext ctx (gctx[w]);
+      ++ready;
+      while (ready.load () < 2) // start together, so the two streams' work overlaps
+        std::this_thread::yield ();
+      for (int r = 0; r < kRounds; ++r) {
+        ctx.upload (j.frame->frame ());
+        ctx.run (j.grids, j.dims, j.opt);
+        j.gpu.emplace_back ();
+        ctx.download (j.gpu.back ());
+      }
+    } catch (const std::exception& e) {
+      j.error = e.what ();
+      ++ready;
+    }
+  };
+  std::thread t0 (work, 0), t1 (work, 1);
+  t0.join ();
+  t1.join ();
+  for (int w = 0; w < 2; ++w) {
+    const Job& j = jobs[w];
+    ASSERT_TRUE (j.error.empty ()) << "thread " << w << ": " << j.error;
+    ASSERT_EQ (j.gpu.size (), static_cast<std::size_t> (kRounds));
+    for (int r = 0; r < kRounds; ++r) {
+      const auto d = j.opt.half ? compare (j.gpu[r], j.cpu, 1e-3, 1e-3) : compare (j.gpu[r], j.cpu, 1e-4, 0.0);
+      EXPECT_EQ (d.second, 0u) << "thread " << w << " round " << r << ": max abs diff " << d.first << " seed " << seed;
+    }
+  }
+}
+
+TEST (TSDFCuda, ConsumerOnTheSameStreamReadsDeviceResultAsync)
+{
+  // a GPU consumer (as the RPN will be) reads the result in stream order without a host wait: copies queued right
+  // after run on the same gpu::Context's stream, and on a second context made to wait for the first, hold the bytes
+  // the download gives. The result buffer first holds another frame's result of the same size, so a copy that ran
+  // ahead of the voxel kernel would show.
+  DSS_SKIP_WITHOUT_GPU ();
+  const unsigned seed = testSeed (161);
+  std::mt19937 rng (seed);
+  const SyntheticFrame s = makeSyntheticFrame (160, 120, seed), other = makeSyntheticFrame (160, 120, seed + 1000);
+  const Eigen::Vector3i dims (30, 30, 30);
+  const TSDFGridVector boxes = gridsFromBoxes (randomBoxes (s.points, 400, rng), 1.25f, dims);
+  const gpu::Context::Ptr g = gpu::Context::create (), g2 = gpu::Context::create ();
+  TSDFCudaContext ctx (g);
+  for (const bool half : {true, false}) {
+    TSDFOptions opt;
+    opt.half = half;
+    TSDFVolume poison, want;
+    ctx.upload (other.frame ());
+    ctx.run (boxes, dims, opt);
+    ctx.download (poison);
+    const std::size_t bytes = ctx.resultBytes ();
+    gpu::DeviceBuffer same (bytes, "the consumer's copy"), second (bytes, "the second context's copy");
+    ctx.upload (s.frame ());
+    ctx.run (boxes, dims, opt);
+    ASSERT_EQ (ctx.resultBytes (), bytes);
+    const void* dev = ctx.deviceResultAsync ();
+    ASSERT_EQ (cudaMemcpyAsync (same.data (), dev, bytes, cudaMemcpyDeviceToDevice, g->stream ()), cudaSuccess);
+    g2->waitFor (*g);
+    ASSERT_EQ (cudaMemcpyAsync (second.data (), dev, bytes, cudaMemcpyDeviceToDevice, g2->stream ()), cudaSuccess);
+    g2->synchronize ("test");
+    ctx.download (want);
+    const std::vector<unsigned char> ref = storageBytes (want), bad = storageBytes (poison);
+    ASSERT_EQ (ref.size (), bytes);
+    EXPECT_NE (ref, bad) << "the poison frame gives the same bytes: the test proves nothing";
+    std::vector<unsigned char> got (bytes), got2 (bytes);
+    ASSERT_EQ (cudaMemcpy (got.data (), same.data (), bytes, cudaMemcpyDeviceToHost), cudaSuccess);
+    ASSERT_EQ (cudaMemcpy (got2.data (), second.data (), bytes, cudaMemcpyDeviceToHost), cudaSuccess);
+    EXPECT_TRUE (got == ref) << (half ? "half" : "float") << ": same stream";
+    EXPECT_TRUE (got2 == ref) << (half ? "half" : "float") << ": second context after waitFor";
+  }
 }

@@ -6,11 +6,14 @@
  * points by (cell, z) for the z-order search, the default for batches of boxes, or a counting-sort scatter, and the
  * summed-area table of the counts), then one thread per voxel, warps aligned to the grids' columns where that idles
  * few lanes (VoxelMap), running the per-voxel code shared with the CPU core (tsdf_kernel.h). Built with -fmad=false
- * so both give the same floats.
+ * so both give the same floats. Every launch, copy, memset and cub call is queued on the stream of the state's
+ * gpu::Context; the host waits on that stream only (downloads, destruction, a buffer that grows).
  */
 #include "tsdf_launch.h"
 
 #include <pcl/dss/common/error.h>
+#include <pcl/dss/gpu/device.h>
+#include <pcl/dss/gpu/memory.h>
 
 #include <cub/device/device_radix_sort.cuh>
 #include <cub/device/device_scan.cuh>
@@ -26,48 +29,7 @@ namespace detail {
 
 namespace {
 
-void
-check (cudaError_t e, const char* what)
-{
-  if (e != cudaSuccess)
-    throw Exception (std::string ("[pcl::dss::TSDFCudaContext] ") + what + ": " + cudaGetErrorString (e));
-}
-
-void
-checkLaunch (const char* what)
-{
-  check (cudaGetLastError (), what);
-}
-
-/** A growable device buffer. */
-struct DevBuf
-{
-  void* ptr = nullptr;
-  std::size_t bytes = 0;
-  void
-  reserve (std::size_t b, const char* what)
-  {
-    if (b <= bytes)
-      return;
-    if (ptr)
-      cudaFree (ptr);
-    ptr = nullptr;
-    bytes = 0;
-    check (cudaMalloc (&ptr, b), what);
-    bytes = b;
-  }
-  ~DevBuf ()
-  {
-    if (ptr)
-      cudaFree (ptr);
-  }
-  template <typename T>
-  T*
-  as () const
-  {
-    return static_cast<T*> (ptr);
-  }
-};
+const char* const kWhere = "pcl::dss::TSDFCudaContext";
 
 /** Depth of every pixel (camera z of its point, 0 where missing) and, when \a cells is set, the cell of every point
  * with its rank inside the cell (atomicAdd on the cell's counter: a counting sort, the order inside a cell is
@@ -176,9 +138,8 @@ satXYKernel (TSDFCellGridPOD cg, int axis, int* __restrict__ sat)
 
 enum : int
 {
-  kSearchRows = 0,    ///< nearestPoint (v3)
-  kSearchBatched = 1, ///< nearestPointBatched
-  kSearchZ = 2        ///< nearestPointZ on rows sorted by z (v6)
+  kSearchRows = 0, ///< nearestPoint
+  kSearchZ = 1     ///< nearestPointZ on rows sorted by z
 };
 
 /** Radix-sort key of a point: its cell in the high 32 bits, its z as an order-preserving unsigned in the low ones
@@ -218,11 +179,9 @@ gatherZKernel (const float* __restrict__ pts, std::size_t n, const unsigned long
   sorted[r] = q;
 }
 
-template <typename OutT>
-struct Store;
+template <typename OutT> struct Store;
 
-template <>
-struct Store<float>
+template <> struct Store<float>
 {
   float* out;
   std::size_t base, stride;
@@ -233,8 +192,7 @@ struct Store<float>
   }
 };
 
-template <>
-struct Store<__half>
+template <> struct Store<__half>
 {
   __half* out;
   std::size_t base, stride;
@@ -313,8 +271,7 @@ __global__ void __launch_bounds__ (256, MinBlocks)
         q[0] = p[0], q[1] = p[1], q[2] = p[2];
       }
     }
-  }
-  else if (Search == kSearchZ) {
+  } else if (Search == kSearchZ) {
     float d2;
     const int seed = pixel >= 0 && depth[pixel] > 0.f ? pixel : -1;
     const int b = nearestPointZ (v, mu, cg, offsets, sorted, sat, pts, seed, d2);
@@ -325,11 +282,9 @@ __global__ void __launch_bounds__ (256, MinBlocks)
       if (rgb)
         col = rgb + 3 * static_cast<std::size_t> (b);
     }
-  }
-  else {
+  } else {
     float d2;
-    const int b = Search == kSearchBatched ? nearestPointBatched (v, mu, cg, offsets, sorted, sat, d2)
-                                           : nearestPoint (v, mu, cg, offsets, sorted, sat, d2);
+    const int b = nearestPoint (v, mu, cg, offsets, sorted, sat, d2);
     if (b >= 0) {
       const TSDFPoint s = sorted[b];
       found = true;
@@ -340,8 +295,8 @@ __global__ void __launch_bounds__ (256, MinBlocks)
   }
   Store<OutT> st{out, (g * prm.channels * nx) * ny * nz + r, vpg};
   // the grid is loaded again for the channels instead of being kept across the search: through an opaque copy of
-  // the pointer, so that the compiler cannot reuse the first load (measured alone, at the z-order kernel's 32
-  // registers: spills 80 -> 32 bytes, 2000 boxes 11.0 -> 10.7 ms on an H100)
+  // the pointer, so that the compiler cannot reuse the first load (fewer register spills at the z-order kernel's
+  // 32 registers; bench/NOTES.md)
   const TSDFGridPOD* gp = grids + g;
   asm volatile("" : "+l"(gp));
   writeVoxel (*gp, prm, v, sign, found, q, col, st);
@@ -349,23 +304,22 @@ __global__ void __launch_bounds__ (256, MinBlocks)
 
 constexpr int kBlock = 256;
 
-/** The voxel kernel of the search asked for. Z order: 8 blocks of 256 per SM (32 registers: 13.9 -> 11.5 ms for
- * 2000 boxes on an H100 against 54 registers at 4 blocks, where the search waited on loads; at 8 blocks it is near
- * issue-bound, bench/NOTES.md). Row-wise as in v3 (48 registers: there the scene grid took 0.44 ms, 0.50 ms at 32). */
+/** The voxel kernel of the search asked for, on \a stream. Z order: 8 blocks of 256 per SM (32 registers: the search
+ * no longer waits on loads as it did at 4 blocks; near issue-bound there). Row-wise: the compiler's register count
+ * (48), which suits the scene grid better than 32 (bench/NOTES.md). */
 template <typename OutT>
 void
-launchVoxels (unsigned nb, bool zsearch, bool batched, const TSDFGridPOD* g, std::size_t total, const VoxelMap& map,
-              const TSDFParamsPOD& prm, const TSDFCameraPOD& cam, const TSDFCellGridPOD& cells, const float* dep,
-              const float* pts, const std::uint8_t* rgb, const int* off, const TSDFPoint* srt, const int* sat,
-              OutT* out)
+launchVoxels (cudaStream_t stream, unsigned nb, bool zsearch, const TSDFGridPOD* g, std::size_t total,
+              const VoxelMap& map, const TSDFParamsPOD& prm, const TSDFCameraPOD& cam, const TSDFCellGridPOD& cells,
+              const float* dep, const float* pts, const std::uint8_t* rgb, const int* off, const TSDFPoint* srt,
+              const int* sat, OutT* out)
 {
   if (zsearch)
-    tsdfKernel<OutT, kSearchZ, 8><<<nb, kBlock>>> (g, total, map, prm, cam, cells, dep, pts, rgb, off, srt, sat, out);
-  else if (batched)
-    tsdfKernel<OutT, kSearchBatched>
-        <<<nb, kBlock>>> (g, total, map, prm, cam, cells, dep, pts, rgb, off, srt, sat, out);
+    tsdfKernel<OutT, kSearchZ, 8>
+        <<<nb, kBlock, 0, stream>>> (g, total, map, prm, cam, cells, dep, pts, rgb, off, srt, sat, out);
   else
-    tsdfKernel<OutT, kSearchRows><<<nb, kBlock>>> (g, total, map, prm, cam, cells, dep, pts, rgb, off, srt, sat, out);
+    tsdfKernel<OutT, kSearchRows>
+        <<<nb, kBlock, 0, stream>>> (g, total, map, prm, cam, cells, dep, pts, rgb, off, srt, sat, out);
 }
 
 unsigned
@@ -378,50 +332,57 @@ blocksFor (std::size_t n)
 
 struct TSDFCudaState
 {
+  cudaStream_t stream = nullptr;
   std::size_t npix = 0;
   bool has_rgb = false;
-  DevBuf points, rgb, depth, keys, ranks, counts, sorted, offsets, sat, grids, temp, out, zk0, zk1, zv0, zv1;
+  gpu::DeviceBuffer points, rgb, depth, keys, ranks, counts, sorted, offsets, sat, grids, temp, out, zk0, zk1, zv0, zv1;
   std::size_t out_bytes = 0;
+
+  /** At least \a bytes in \a b. A buffer that grows drops its old allocation, which work queued earlier on the
+   * stream may still read: the stream is waited for first (only then; a kept size costs nothing). */
+  void
+  grow (gpu::DeviceBuffer& b, std::size_t bytes, const char* what)
+  {
+    if (b.data () && bytes <= b.bytes ())
+      return;
+    if (b.data ())
+      gpu::checkCuda (cudaStreamSynchronize (stream), kWhere, "CUDA error in queued work");
+    b.reserve (bytes, what);
+  }
 };
 
-bool
-tsdfCudaDeviceAvailable ()
-{
-  int n = 0;
-  if (cudaGetDeviceCount (&n) != cudaSuccess) {
-    (void)cudaGetLastError ();
-    return false;
-  }
-  return n > 0;
-}
-
 TSDFCudaState*
-tsdfCudaCreate ()
+tsdfCudaCreate (CUstream_st* stream)
 {
-  if (!tsdfCudaDeviceAvailable ())
-    throw Exception ("[pcl::dss::TSDFCudaContext] no CUDA device available");
-  return new TSDFCudaState;
+  TSDFCudaState* s = new TSDFCudaState;
+  s->stream = stream;
+  return s;
 }
 
 void
-tsdfCudaDestroy (TSDFCudaState* s)
+tsdfCudaDestroy (TSDFCudaState* s) noexcept
 {
-  if (s) {
-    cudaDeviceSynchronize ();
-    delete s;
-  }
+  if (!s)
+    return;
+  // the buffers may still be in use by queued work: wait for this stream only (not the whole device)
+  if (cudaStreamSynchronize (s->stream) != cudaSuccess)
+    (void)cudaGetLastError ();
+  delete s;
 }
 
 void
 tsdfCudaUpload (TSDFCudaState* s, const float* points, const std::uint8_t* rgb, std::size_t npix)
 {
   s->npix = npix;
-  s->points.reserve (npix * 3 * sizeof (float), "cudaMalloc(points)");
-  check (cudaMemcpy (s->points.ptr, points, npix * 3 * sizeof (float), cudaMemcpyHostToDevice), "upload points");
+  s->grow (s->points, npix * 3 * sizeof (float), "the points");
+  gpu::checkCuda (
+      cudaMemcpyAsync (s->points.data (), points, npix * 3 * sizeof (float), cudaMemcpyHostToDevice, s->stream), kWhere,
+      "upload points");
   s->has_rgb = rgb != nullptr;
   if (rgb) {
-    s->rgb.reserve (npix * 3, "cudaMalloc(rgb)");
-    check (cudaMemcpy (s->rgb.ptr, rgb, npix * 3, cudaMemcpyHostToDevice), "upload colour");
+    s->grow (s->rgb, npix * 3, "the colours");
+    gpu::checkCuda (cudaMemcpyAsync (s->rgb.data (), rgb, npix * 3, cudaMemcpyHostToDevice, s->stream), kWhere,
+                    "upload colour");
   }
 }
 
@@ -431,84 +392,89 @@ tsdfCudaRun (TSDFCudaState* s, const TSDFCameraPOD& cam, const TSDFCellGridPOD& 
 {
   const std::size_t n = s->npix;
   if (n == 0)
-    throw Exception ("[pcl::dss::TSDFCudaContext::run] no frame uploaded");
+    DSS_THROW (InvalidInput, "pcl::dss::TSDFCudaContext::run", "no frame uploaded");
   if (num_cells + 1 > static_cast<std::size_t> (0x7fffffff))
-    throw Exception ("[pcl::dss::TSDFCudaContext::run] too many cells");
+    DSS_THROW (InvalidInput, "pcl::dss::TSDFCudaContext::run", "too many cells");
+  cudaStream_t st = s->stream;
   // the projective encoding reads the voxel's own pixel only: no cell grid
   const bool need_cells = prm.encoding != kEncProjectiveDirectional;
   // TSDFOptions::cuda_search, resolved by makeTSDFPlan: rows sorted by z for nearestPointZ
-  const bool zsearch = need_cells && !prm.batched && prm.zorder;
-  s->depth.reserve (n * sizeof (float), "cudaMalloc(depth)");
-  s->keys.reserve (n * sizeof (int), "cudaMalloc(keys)");
-  s->ranks.reserve (n * sizeof (int), "cudaMalloc(ranks)");
-  s->sorted.reserve (n * sizeof (TSDFPoint), "cudaMalloc(sorted points)");
-  s->counts.reserve ((num_cells + 1) * sizeof (int), "cudaMalloc(cell counts)");
-  s->offsets.reserve ((num_cells + 1) * sizeof (int), "cudaMalloc(cell offsets)");
-  s->grids.reserve (num_grids * sizeof (TSDFGridPOD), "cudaMalloc(grids)");
-  check (cudaMemcpyAsync (s->grids.ptr, grids, num_grids * sizeof (TSDFGridPOD), cudaMemcpyHostToDevice, 0),
-         "upload grids");
+  const bool zsearch = need_cells && prm.zorder;
+  s->grow (s->depth, n * sizeof (float), "the depth image");
+  s->grow (s->keys, n * sizeof (int), "the point cells");
+  s->grow (s->ranks, n * sizeof (int), "the point ranks");
+  s->grow (s->sorted, n * sizeof (TSDFPoint), "the sorted points");
+  s->grow (s->counts, (num_cells + 1) * sizeof (int), "the cell counts");
+  s->grow (s->offsets, (num_cells + 1) * sizeof (int), "the cell offsets");
+  s->grow (s->grids, num_grids * sizeof (TSDFGridPOD), "the grids");
+  gpu::checkCuda (
+      cudaMemcpyAsync (s->grids.data (), grids, num_grids * sizeof (TSDFGridPOD), cudaMemcpyHostToDevice, st), kWhere,
+      "upload grids");
   if (need_cells)
-    check (cudaMemsetAsync (s->counts.ptr, 0, (num_cells + 1) * sizeof (int), 0), "clear cell counts");
-  depthKeyKernel<<<blocksFor (n), kBlock>>> (s->points.as<float> (), n, cam, cells, need_cells,
-                                             s->depth.as<float> (), s->keys.as<int> (), s->ranks.as<int> (),
-                                             s->counts.as<int> ());
-  checkLaunch ("depthKeyKernel");
+    gpu::checkCuda (cudaMemsetAsync (s->counts.data (), 0, (num_cells + 1) * sizeof (int), st), kWhere,
+                    "clear cell counts");
+  depthKeyKernel<<<blocksFor (n), kBlock, 0, st>>> (s->points.as<float> (), n, cam, cells, need_cells,
+                                                    s->depth.as<float> (), s->keys.as<int> (), s->ranks.as<int> (),
+                                                    s->counts.as<int> ());
+  gpu::checkLaunch ("pcl::dss::TSDFCudaContext: depthKeyKernel");
   if (need_cells) {
     std::size_t temp_bytes = 0;
     const int items = static_cast<int> (num_cells + 1);
-    check (cub::DeviceScan::ExclusiveSum (nullptr, temp_bytes, s->counts.as<int> (), s->offsets.as<int> (), items, 0),
-           "cub scan (size query)");
-    s->temp.reserve (temp_bytes, "cudaMalloc(scan temp)");
-    check (cub::DeviceScan::ExclusiveSum (s->temp.ptr, temp_bytes, s->counts.as<int> (), s->offsets.as<int> (), items,
-                                          0),
-           "cub scan");
-    if (zsearch) { // rows sorted by z: one radix sort of (cell, z) keys
-      s->zk0.reserve (n * 8, "cudaMalloc(sort keys)");
-      s->zk1.reserve (n * 8, "cudaMalloc(sort keys)");
-      s->zv0.reserve (n * 4, "cudaMalloc(sort values)");
-      s->zv1.reserve (n * 4, "cudaMalloc(sort values)");
-      zKeyKernel<<<blocksFor (n), kBlock>>> (s->points.as<float> (), n, s->keys.as<int> (),
-                                             s->zk0.as<unsigned long long> (), s->zv0.as<int> ());
-      checkLaunch ("zKeyKernel");
-      std::size_t sort_bytes = 0;
-      check (cub::DeviceRadixSort::SortPairs (nullptr, sort_bytes, s->zk0.as<unsigned long long> (),
-                                              s->zk1.as<unsigned long long> (), s->zv0.as<int> (), s->zv1.as<int> (),
-                                              static_cast<int> (n), 0, 64, 0),
-             "cub radix sort (size query)");
-      s->temp.reserve (std::max (temp_bytes, sort_bytes), "cudaMalloc(sort temp)");
-      check (cub::DeviceRadixSort::SortPairs (s->temp.ptr, sort_bytes, s->zk0.as<unsigned long long> (),
-                                              s->zk1.as<unsigned long long> (), s->zv0.as<int> (), s->zv1.as<int> (),
-                                              static_cast<int> (n), 0, 64, 0),
-             "cub radix sort");
-      gatherZKernel<<<blocksFor (n), kBlock>>> (s->points.as<float> (), n, s->zk1.as<unsigned long long> (),
-                                                s->zv1.as<int> (), s->sorted.as<TSDFPoint> ());
-      checkLaunch ("gatherZKernel");
+    gpu::checkCuda (
+        cub::DeviceScan::ExclusiveSum (nullptr, temp_bytes, s->counts.as<int> (), s->offsets.as<int> (), items, st),
+        kWhere, "cub scan (size query)");
+    std::size_t sort_bytes = 0;
+    if (zsearch) {
+      s->grow (s->zk0, n * 8, "the sort keys");
+      s->grow (s->zk1, n * 8, "the sort keys");
+      s->grow (s->zv0, n * 4, "the sort values");
+      s->grow (s->zv1, n * 4, "the sort values");
+      gpu::checkCuda (cub::DeviceRadixSort::SortPairs (nullptr, sort_bytes, s->zk0.as<unsigned long long> (),
+                                                       s->zk1.as<unsigned long long> (), s->zv0.as<int> (),
+                                                       s->zv1.as<int> (), static_cast<int> (n), 0, 64, st),
+                      kWhere, "cub radix sort (size query)");
     }
-    else {
-      scatterKernel<<<blocksFor (n), kBlock>>> (s->points.as<float> (), n, s->keys.as<int> (), s->ranks.as<int> (),
-                                                s->offsets.as<int> (), s->sorted.as<TSDFPoint> ());
-      checkLaunch ("scatterKernel");
+    // one scratch buffer for the scan and the sort, sized for both before either is queued
+    s->grow (s->temp, std::max (temp_bytes, sort_bytes), "the scan and sort scratch");
+    gpu::checkCuda (cub::DeviceScan::ExclusiveSum (s->temp.data (), temp_bytes, s->counts.as<int> (),
+                                                   s->offsets.as<int> (), items, st),
+                    kWhere, "cub scan");
+    if (zsearch) { // rows sorted by z: one radix sort of (cell, z) keys
+      zKeyKernel<<<blocksFor (n), kBlock, 0, st>>> (s->points.as<float> (), n, s->keys.as<int> (),
+                                                    s->zk0.as<unsigned long long> (), s->zv0.as<int> ());
+      gpu::checkLaunch ("pcl::dss::TSDFCudaContext: zKeyKernel");
+      gpu::checkCuda (cub::DeviceRadixSort::SortPairs (s->temp.data (), sort_bytes, s->zk0.as<unsigned long long> (),
+                                                       s->zk1.as<unsigned long long> (), s->zv0.as<int> (),
+                                                       s->zv1.as<int> (), static_cast<int> (n), 0, 64, st),
+                      kWhere, "cub radix sort");
+      gatherZKernel<<<blocksFor (n), kBlock, 0, st>>> (s->points.as<float> (), n, s->zk1.as<unsigned long long> (),
+                                                       s->zv1.as<int> (), s->sorted.as<TSDFPoint> ());
+      gpu::checkLaunch ("pcl::dss::TSDFCudaContext: gatherZKernel");
+    } else {
+      scatterKernel<<<blocksFor (n), kBlock, 0, st>>> (s->points.as<float> (), n, s->keys.as<int> (),
+                                                       s->ranks.as<int> (), s->offsets.as<int> (),
+                                                       s->sorted.as<TSDFPoint> ());
+      gpu::checkLaunch ("pcl::dss::TSDFCudaContext: scatterKernel");
     }
     // summed-area table of the counts: voxels whose whole search box is empty skip the search
     const std::size_t sat_n = static_cast<std::size_t> (cells.n[0] + 1) * (cells.n[1] + 1) * (cells.n[2] + 1);
-    s->sat.reserve (sat_n * sizeof (int), "cudaMalloc(cell count table)");
-    satInitKernel<<<blocksFor (sat_n), kBlock>>> (s->offsets.as<int> (), cells, sat_n, s->sat.as<int> ());
-    checkLaunch ("satInitKernel");
-    satXYKernel<<<blocksFor (static_cast<std::size_t> (cells.n[0]) * cells.n[2]), kBlock>>> (cells, 1,
-                                                                                             s->sat.as<int> ());
-    checkLaunch ("satXYKernel(y)");
-    satXYKernel<<<blocksFor (static_cast<std::size_t> (cells.n[1]) * cells.n[2]), kBlock>>> (cells, 0,
-                                                                                             s->sat.as<int> ());
-    checkLaunch ("satXYKernel(x)");
+    s->grow (s->sat, sat_n * sizeof (int), "the cell count table");
+    satInitKernel<<<blocksFor (sat_n), kBlock, 0, st>>> (s->offsets.as<int> (), cells, sat_n, s->sat.as<int> ());
+    gpu::checkLaunch ("pcl::dss::TSDFCudaContext: satInitKernel");
+    satXYKernel<<<blocksFor (static_cast<std::size_t> (cells.n[0]) * cells.n[2]), kBlock, 0, st>>> (cells, 1,
+                                                                                                    s->sat.as<int> ());
+    gpu::checkLaunch ("pcl::dss::TSDFCudaContext: satXYKernel(y)");
+    satXYKernel<<<blocksFor (static_cast<std::size_t> (cells.n[1]) * cells.n[2]), kBlock, 0, st>>> (cells, 0,
+                                                                                                    s->sat.as<int> ());
+    gpu::checkLaunch ("pcl::dss::TSDFCudaContext: satXYKernel(x)");
   }
 
   const std::size_t vpg = static_cast<std::size_t> (prm.dims[0]) * prm.dims[1] * prm.dims[2];
   const std::size_t total = num_grids * vpg;
   const std::size_t values = total * prm.channels;
   s->out_bytes = values * (half ? 2 : 4);
-  s->out.reserve (s->out_bytes, "cudaMalloc(output)");
-  const std::uint8_t* rgb =
-      prm.encoding == kEncDirectionalRGB && s->has_rgb ? s->rgb.as<std::uint8_t> () : nullptr;
+  s->grow (s->out, s->out_bytes, "the TSDF result");
+  const std::uint8_t* rgb = prm.encoding == kEncDirectionalRGB && s->has_rgb ? s->rgb.as<std::uint8_t> () : nullptr;
   // warps aligned to the grids' columns where that idles at most 1 lane in 8 (30^3 boxes: 30 of 32 lanes; the
   // 208 x 208 x 100 scene grid would idle 28 of 128 and keeps one voxel per thread)
   VoxelMap map{prm.dims[2], 0, 0};
@@ -531,33 +497,25 @@ tsdfCudaRun (TSDFCudaState* s, const TSDFCameraPOD& cam, const TSDFCellGridPOD& 
   const TSDFPoint* srt = s->sorted.as<TSDFPoint> ();
   const int* sat = s->sat.as<int> ();
   if (half)
-    launchVoxels (nb, zsearch, prm.batched != 0, g, total, map, prm, cam, cells, dep, pts, rgb, off, srt, sat,
-                  s->out.as<__half> ());
+    launchVoxels (st, nb, zsearch, g, total, map, prm, cam, cells, dep, pts, rgb, off, srt, sat, s->out.as<__half> ());
   else
-    launchVoxels (nb, zsearch, prm.batched != 0, g, total, map, prm, cam, cells, dep, pts, rgb, off, srt, sat,
-                  s->out.as<float> ());
-  checkLaunch ("tsdfKernel");
+    launchVoxels (st, nb, zsearch, g, total, map, prm, cam, cells, dep, pts, rgb, off, srt, sat, s->out.as<float> ());
+  gpu::checkLaunch ("pcl::dss::TSDFCudaContext: tsdfKernel");
 }
 
 const void*
 tsdfCudaResult (const TSDFCudaState* s, std::size_t& bytes)
 {
   bytes = s->out_bytes;
-  return s->out.ptr;
-}
-
-void
-tsdfCudaSynchronize (TSDFCudaState*)
-{
-  check (cudaDeviceSynchronize (), "synchronize");
+  return s->out.data ();
 }
 
 void
 tsdfCudaDownload (TSDFCudaState* s, void* host, std::size_t bytes)
 {
   if (bytes != s->out_bytes)
-    throw Exception ("[pcl::dss::TSDFCudaContext::download] result size mismatch");
-  check (cudaMemcpy (host, s->out.ptr, bytes, cudaMemcpyDeviceToHost), "download");
+    DSS_THROW (InvalidInput, "pcl::dss::TSDFCudaContext::download", "result size mismatch");
+  gpu::checkCuda (cudaMemcpyAsync (host, s->out.data (), bytes, cudaMemcpyDeviceToHost, s->stream), kWhere, "download");
 }
 
 } // namespace detail

@@ -11,43 +11,43 @@
 #include <cstddef>
 #include <cstdint>
 
+struct CUstream_st; // cudaStream_t, declared as cuda_runtime_api.h does
+
 namespace pcl {
 namespace dss {
 namespace detail {
 
-/** \brief Device buffers of one context (opaque to the host code). */
+/** \brief Device buffers of one TSDFCudaContext and the stream its work is queued on (opaque to the host code).
+ * The caller makes the stream's device current around every call. */
 struct TSDFCudaState;
 
-/** \brief Whether a CUDA device is present. */
-bool
-tsdfCudaDeviceAvailable ();
-
+/** \brief A state whose work goes to \a stream (the gpu::Context's; it must outlive the state). */
 TSDFCudaState*
-tsdfCudaCreate ();
+tsdfCudaCreate (CUstream_st* stream);
 
+/** \brief Waits for the state's stream (not the device), then frees its buffers. */
 void
-tsdfCudaDestroy (TSDFCudaState* s);
+tsdfCudaDestroy (TSDFCudaState* s) noexcept;
 
-/** \brief Copy \a npix organised points (xyz) and optional colour (3 bytes each, may be null) to the device. */
+/** \brief Queue the copy of \a npix organised points (xyz) and optional colour (3 bytes each, may be null) to the
+ * device; the host arrays may be reused when it returns (pageable copies are staged before they return). */
 void
 tsdfCudaUpload (TSDFCudaState* s, const float* points, const std::uint8_t* rgb, std::size_t npix);
 
-/** \brief Queue the cell-grid build and the voxel kernel. \a grids: \a num_grids host structs. */
+/** \brief Queue the cell-grid build and the voxel kernel. \a grids: \a num_grids host structs (copied before the
+ * call returns). */
 void
 tsdfCudaRun (TSDFCudaState* s, const TSDFCameraPOD& cam, const TSDFCellGridPOD& cells, std::size_t num_cells,
              const TSDFGridPOD* grids, std::size_t num_grids, const TSDFParamsPOD& prm, bool half);
 
-/** \brief Wait, then copy the result (\a bytes, which must equal the result's size) to \a host. */
+/** \brief Queue the copy of the result (\a bytes, which must equal the result's size) to \a host; the caller waits
+ * on the stream before reading it. */
 void
 tsdfCudaDownload (TSDFCudaState* s, void* host, std::size_t bytes);
 
 /** \brief The device buffer of the last result and its size (\a bytes); does not wait. */
 const void*
 tsdfCudaResult (const TSDFCudaState* s, std::size_t& bytes);
-
-/** \brief Wait for the queued work; throws on a CUDA error. */
-void
-tsdfCudaSynchronize (TSDFCudaState* s);
 
 } // namespace detail
 } // namespace dss

@@ -28,11 +28,11 @@ namespace dss {
  */
 struct TSDFFrame
 {
-  const float* points = nullptr;            ///< 3 floats per pixel, organised, NaN = missing
-  const std::uint8_t* rgb = nullptr;        ///< optional 3 bytes per pixel (needed by DIRECTIONAL_RGB)
-  CameraModel camera;                       ///< intrinsics and image size (pixel_offset honoured)
+  const float* points = nullptr;     ///< 3 floats per pixel, organised, NaN = missing
+  const std::uint8_t* rgb = nullptr; ///< optional 3 bytes per pixel (needed by DIRECTIONAL_RGB)
+  CameraModel camera;                ///< intrinsics and image size (pixel_offset honoured)
   Eigen::Matrix3f world_to_camera = Eigen::Matrix3f::Identity (); ///< rotation points -> camera frame
-  Eigen::Vector3f world_to_camera_t = Eigen::Vector3f::Zero ();  ///< translation points -> camera frame
+  Eigen::Vector3f world_to_camera_t = Eigen::Vector3f::Zero ();   ///< translation points -> camera frame
 
   /** \brief Number of pixels (= points). */
   std::size_t
@@ -48,8 +48,8 @@ struct TSDFFrame
  *
  * ROWS: the CPU's row-wise search. Z_ORDER: the points of every cell sorted by z (one radix sort), each row scanned
  * outwards from the voxel's height and the voxel's own pixel's point tried first (nearestPointZ): fewer point tests,
- * a sort more to build the cells. AUTO: Z_ORDER for batches of boxes (kAutoCellFractionGrids grids or more; 2000
- * boxes on an H100: 9.14 ms against 11.5 row-wise), ROWS for a scene grid (0.27 ms against 0.47). */
+ * a sort more to build the cells. AUTO: Z_ORDER for batches of boxes (kAutoCellFractionGrids grids or more), ROWS
+ * for a scene grid: the faster one for each (docs/tsdf.md). */
 enum class TSDFCudaSearch
 {
   AUTO,
@@ -70,18 +70,15 @@ struct TSDFOptions
    * kAutoCellFractionGrids grids or more (proposal boxes: their sizes spread widely and finer cells suit the small
    * ones on the GPU; the CPU is faster with the coarser cells). */
   float cell_fraction = 0.f;
-  /** Nearest-point search: one row of cells at a time (default), or rows in batches of 4 with their bounds loaded
-   * together (an experiment: slower on the H100, see bench/NOTES.md; kept for the benchmarks). Same result. */
-  bool batched_search = false;
-  /** CUDA only (the CPU always searches row-wise); ignored with batched_search. Same result whichever is used. */
+  /** CUDA only (the CPU always searches row-wise). Same result whichever is used. */
   TSDFCudaSearch cuda_search = TSDFCudaSearch::AUTO;
 };
 
-/** \brief TSDFOptions::cell_fraction = 0: the fraction of the CPU, and of the GPU for a few grids. 100 boxes on
- * 2 CPU threads: 252 ms at 0.5, 316 ms at 0.25. */
+/** \brief TSDFOptions::cell_fraction = 0: the fraction of the CPU, and of the GPU for a few grids (the CPU is faster
+ * with these coarser cells than with kAutoCellFractionCudaBoxes, even on boxes: docs/tsdf.md). */
 constexpr float kAutoCellFraction = 0.5f;
-/** \brief TSDFOptions::cell_fraction = 0: the fraction of the GPU from kAutoCellFractionGrids grids on (2000 boxes
- * on an H100, z order: 11.6 ms at 0.5, 9.14 ms at 0.25). */
+/** \brief TSDFOptions::cell_fraction = 0: the fraction of the GPU from kAutoCellFractionGrids grids on (faster there
+ * than kAutoCellFraction: docs/tsdf.md). */
 constexpr float kAutoCellFractionCudaBoxes = 0.25f;
 /** \brief The number of grids from which a CUDA call counts as a batch of boxes (TSDFOptions::cell_fraction and
  * TSDFCudaSearch::AUTO). */
@@ -106,13 +103,13 @@ TSDFGridVector
 gridsFromBoxes (const OrientedBox3DVector& boxes, float padding, const Eigen::Vector3i& dims);
 
 /** \brief Scratch memory of the TSDF, kept between calls: the CPU's (each pixel's depth and cell, the bucketed
- * points, the cell offsets and their summed-area table: about 60 MB for the scene grid) and, once a CUDA overload has
+ * points, the cell offsets and their summed-area table: tens of MB for the scene grid) and, once a CUDA overload has
  * used it, a TSDFCudaContext (the device buffers).
  *
  * A loop over frames that passes the same workspace to computeTSDF does not allocate that memory and fault it in
- * again on every call (about half of a scene grid's time on a small machine); computeTSDFCuda with a workspace does
- * not create a CUDA context and its device buffers on every call. Not shared between threads: one workspace per
- * thread. Copies start empty (the buffers are scratch, not state), so an object that holds one (such as
+ * again on every call (a large share of a scene grid's time on a small machine: docs/tsdf.md); computeTSDFCuda with a
+ * workspace does not create a CUDA context and its device buffers on every call. Not shared between threads: one
+ * workspace per thread. Copies start empty (the buffers are scratch, not state), so an object that holds one (such as
  * TSDFEstimation) stays copyable. */
 class TSDFWorkspace
 {
@@ -161,8 +158,8 @@ private:
  * \throws InvalidInput (see validateTSDFInput)
  */
 void
-computeTSDF (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::Vector3i& dims,
-             const TSDFOptions& opt, TSDFVolume& out);
+computeTSDF (const TSDFFrame& frame, const TSDFGridVector& grids, const Eigen::Vector3i& dims, const TSDFOptions& opt,
+             TSDFVolume& out);
 
 /** \brief computeTSDF with the scratch memory of \a workspace (reused from the previous call; same result). */
 void
