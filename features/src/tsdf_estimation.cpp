@@ -52,5 +52,6 @@ computeTSDFOnDevice (TSDFDevice device, const TSDFFrame& frame, const TSDFGridVe
 } // namespace dss
 } // namespace pcl
 
-template class pcl::dss::TSDFEstimation<pcl::PointXYZ>;
-template class pcl::dss::TSDFEstimation<pcl::PointXYZRGB>;
+// the supported point types (others: define PCL_NO_PRECOMPILE and include the header, which then includes the impl)
+template class PCL_EXPORTS pcl::dss::TSDFEstimation<pcl::PointXYZ>;
+template class PCL_EXPORTS pcl::dss::TSDFEstimation<pcl::PointXYZRGB>;

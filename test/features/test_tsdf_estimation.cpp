@@ -78,11 +78,10 @@ checkAgainstKdTree (const std::vector<Eigen::Vector3d>& up, const std::vector<Ei
               cand_pix.push_back (r.pixel);
             }
             r.ambiguous = r.sign_ambiguous;
-          }
-          else {
-            tree.radiusSearch (pcl::PointXYZ (static_cast<float> (v.x ()), static_cast<float> (v.y ()),
-                                              static_cast<float> (v.z ())),
-                               mu + 1e-5, idx, d2);
+          } else {
+            tree.radiusSearch (
+                pcl::PointXYZ (static_cast<float> (v.x ()), static_cast<float> (v.y ()), static_cast<float> (v.z ())),
+                mu + 1e-5, idx, d2);
             for (int n : idx)
               r.dmin = std::min (r.dmin, (up[pixel_of[n]] - v).norm ());
             for (int n : idx)
@@ -176,7 +175,7 @@ TEST (TSDFEstimation, RandomCloudsMatchKdTree)
     const unsigned seed = testSeed (900 + trial);
     const SyntheticFrame s = makeSyntheticFrame (96, 72, seed);
     const auto up = uprightOf (s);
-    const TSDFEncoding enc = trial == 0 ? TSDFEncoding::DIRECTIONAL
+    const TSDFEncoding enc = trial == 0   ? TSDFEncoding::DIRECTIONAL
                              : trial == 1 ? TSDFEncoding::DIRECTIONAL_RGB
                                           : TSDFEncoding::PROJECTIVE_DIRECTIONAL;
     TSDFEstimation<pcl::PointXYZRGB> est;
@@ -226,6 +225,106 @@ TEST (TSDFEstimation, OneEstimatorOverAStreamOfFramesMatchesKdTree)
   est.setInputCloud (cloudFromSynthetic<pcl::PointXYZRGB> (sparse));
   est.compute (b);
   EXPECT_EQ (a.data, b.data);
+}
+
+TEST (TSDFEstimation, IndicesSelectThePointsThatFeedTheTSDF)
+{
+  // setIndices: only the indexed points count, the pixel grid stays (other pixels are missing depth). Checked
+  // against the kd-tree reference on the indexed subset, and against the same cloud with the other points NaN
+  const unsigned seed = testSeed (907);
+  const SyntheticFrame s = makeSyntheticFrame (96, 72, seed);
+  const auto up = uprightOf (s);
+  std::mt19937 rng (seed);
+  std::bernoulli_distribution keep (0.6);
+  pcl::IndicesPtr indices (new pcl::Indices);
+  std::vector<Eigen::Vector3d> up_sub (up.size (), Eigen::Vector3d::Constant (std::nan ("")));
+  const auto full = cloudFromSynthetic<pcl::PointXYZRGB> (s);
+  pcl::PointCloud<pcl::PointXYZRGB>::Ptr masked (new pcl::PointCloud<pcl::PointXYZRGB> (*full));
+  for (int v = 0; v < s.camera.height; ++v)
+    for (int u = 0; u < s.camera.width; ++u) {
+      const int i = v * s.camera.width + u;
+      if (u < 60 && keep (rng)) { // the right part of the image and 40 % of the rest are left out
+        indices->push_back (i);
+        up_sub[i] = up[i];
+      } else
+        (*masked)[i].x = (*masked)[i].y = (*masked)[i].z = std::numeric_limits<float>::quiet_NaN ();
+    }
+  const VoxelGrid grid = gridAtMedian (up, Eigen::Vector3i (40, 36, 30), 0.04f);
+  for (const TSDFEncoding enc : {TSDFEncoding::DIRECTIONAL_RGB, TSDFEncoding::PROJECTIVE_DIRECTIONAL}) {
+    TSDFEstimation<pcl::PointXYZRGB> est;
+    est.setCameraModel (s.camera);
+    est.setEncoding (enc);
+    est.setSceneGrid (grid);
+    est.setInputCloud (full);
+    TSDFVolume all;
+    est.compute (all);
+    est.setIndices (indices);
+    TSDFVolume sub;
+    est.compute (sub);
+    std::size_t near = 0, amb = 0;
+    checkAgainstKdTree (up_sub, colourOf (s.rgb), s.camera, sub, near, amb);
+    EXPECT_GT (near, 200u) << encodingName (enc) << " seed " << seed;
+    EXPECT_LT (amb, sub.voxelsPerGrid () / 200);
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < sub.size (); ++i)
+      differ += sub.data[i] != all.data[i];
+    EXPECT_GT (differ, sub.size () / 50) << encodingName (enc) << ": the indices changed too little to tell";
+    TSDFEstimation<pcl::PointXYZRGB> ref;
+    ref.setCameraModel (s.camera);
+    ref.setEncoding (enc);
+    ref.setSceneGrid (grid);
+    ref.setInputCloud (masked);
+    TSDFVolume want;
+    ref.compute (want);
+    EXPECT_EQ (sub.data, want.data) << encodingName (enc);
+    // boxes over the indexed subset too
+    std::mt19937 brng (seed);
+    est.setBoxes (randomBoxes (s.points, 4, brng), 1.25f, 16);
+    est.compute (sub);
+    ASSERT_EQ (sub.numGrids (), 4u);
+    checkAgainstKdTree (up_sub, colourOf (s.rgb), s.camera, sub, near, amb);
+    // back to every point: the same as without indices
+    est.setIndices (pcl::IndicesPtr ());
+    est.setSceneGrid (grid);
+    TSDFVolume again;
+    est.compute (again);
+    EXPECT_EQ (again.data, all.data) << encodingName (enc);
+  }
+}
+
+TEST (TSDFEstimation, BadIndicesAreRejected)
+{
+  const SyntheticFrame s = makeSyntheticFrame (32, 24, testSeed (908));
+  TSDFEstimation<pcl::PointXYZ> est;
+  est.setInputCloud (cloudFromSynthetic<pcl::PointXYZ> (s));
+  est.setCameraModel (s.camera);
+  est.setSceneGrid (gridAtMedian (uprightOf (s), Eigen::Vector3i (8, 8, 8), 0.1f));
+  TSDFVolume vol;
+  auto expectError = [&] (const pcl::Indices& idx, const std::string& what) {
+    est.setIndices (pcl::IndicesPtr (new pcl::Indices (idx)));
+    try {
+      est.compute (vol);
+      ADD_FAILURE () << "indices accepted: " << what;
+    } catch (const InvalidInput& e) {
+      EXPECT_NE (std::string (e.what ()).find (what), std::string::npos) << e.what ();
+    }
+  };
+  expectError ({}, "select no point");
+  expectError ({0, 5, 32 * 24}, "index 768 (entry 2 of setIndices) is outside the 768 points");
+  expectError ({3, -1}, "index -1 (entry 1");
+  // indices that select only missing points: the cloud has no valid point
+  pcl::Indices missing;
+  for (std::size_t i = 0; i < s.depth.size (); ++i)
+    if (!(s.depth[i] > 0.f))
+      missing.push_back (static_cast<int> (i));
+  ASSERT_FALSE (missing.empty ());
+  expectError (missing, "no valid point");
+  pcl::Indices valid;
+  for (std::size_t i = 0; i < s.depth.size () && valid.size () < 3; ++i)
+    if (s.depth[i] > 0.f)
+      valid.push_back (static_cast<int> (i));
+  est.setIndices (pcl::IndicesPtr (new pcl::Indices (valid)));
+  EXPECT_NO_THROW (est.compute (vol));
 }
 
 TEST (TSDFEstimation, RoomYawTurnsTheGrid)
@@ -438,8 +537,7 @@ TEST (TSDFEstimation, InvalidInputGivesClearErrors)
   else {
     try {
       est.compute (vol);
-    }
-    catch (const pcl::dss::Exception& e) {
+    } catch (const pcl::dss::Exception& e) {
       EXPECT_NE (std::string (e.what ()).find ("CUDA"), std::string::npos) << e.what ();
     }
   }

@@ -26,6 +26,11 @@ namespace dss {
  * a voxel comes from projecting it into that image); it is given in the upright frame (default) or in the camera
  * frame (\ref setCloudFrame). NaN points are missing depth.
  *
+ * PCL's contract: compute() runs initCompute(), the work, then deinitCompute(). Indices (setIndices) are honoured:
+ * only the indexed points feed the TSDF, and the cloud keeps its pixel grid, the other pixels counting as missing
+ * depth (so they neither give nearest points nor make voxels behind a surface). An index outside the cloud or an
+ * empty index list is an InvalidInput.
+ *
  * \code
  * pcl::dss::TSDFEstimation<pcl::PointXYZRGB> est;
  * est.setInputCloud (cloud);            // organised, upright frame
@@ -35,12 +40,11 @@ namespace dss {
  * est.compute (vol);                    // 3 x 208 x 208 x 100
  * \endcode
  */
-template <typename PointT>
-class TSDFEstimation : public pcl::PCLBase<PointT>
+template <typename PointT> class TSDFEstimation : public pcl::PCLBase<PointT>
 {
 public:
-  using Ptr = std::shared_ptr<TSDFEstimation<PointT>>;
-  using ConstPtr = std::shared_ptr<const TSDFEstimation<PointT>>;
+  using Ptr = pcl::shared_ptr<TSDFEstimation<PointT>>;
+  using ConstPtr = pcl::shared_ptr<const TSDFEstimation<PointT>>;
   using PointCloud = pcl::PointCloud<PointT>;
   using PointCloudConstPtr = typename PointCloud::ConstPtr;
   using pcl::PCLBase<PointT>::setInputCloud;
@@ -196,26 +200,35 @@ public:
     options_.threads = n;
   }
 
-  /** \brief Compute the volume. Throws InvalidInput for a missing, empty or unorganised cloud, a missing or
-   * mismatching camera, an invalid grid or box, or CUDA asked for in a build without it. */
+  /** \brief Compute the volume (initCompute, the TSDF of the indexed points, deinitCompute). Throws InvalidInput
+   * for a missing, empty or unorganised cloud, bad indices, a missing or mismatching camera, an invalid grid or box,
+   * or CUDA asked for in a build without it. */
   void
   compute (TSDFVolume& output);
 
 protected:
   using pcl::PCLBase<PointT>::input_;
+  using pcl::PCLBase<PointT>::indices_;
+  using pcl::PCLBase<PointT>::fake_indices_;
+  using pcl::PCLBase<PointT>::initCompute;
+  using pcl::PCLBase<PointT>::deinitCompute;
 
-  CameraModel camera_;                   ///< intrinsics + Rtilt
-  bool has_camera_ = false;              ///< setCameraModel was called
+  /** \brief The work of compute(), between initCompute and deinitCompute. */
+  void
+  computeVolume (TSDFVolume& output);
+
+  CameraModel camera_;                           ///< intrinsics + Rtilt
+  bool has_camera_ = false;                      ///< setCameraModel was called
   PointFrame cloud_frame_ = PointFrame::UPRIGHT; ///< frame of input_
   VoxelGrid scene_ = VoxelGrid::sceneDefault (); ///< scene grid (room frame)
-  float room_yaw_ = 0.f;                 ///< room yaw (radians)
-  OrientedBox3DVector boxes_;            ///< box batch
-  float padding_ = 1.25f;                ///< box padding factor
-  int box_dims_ = 30;                    ///< voxels per box axis
-  bool use_boxes_ = false;               ///< boxes instead of the scene grid
-  TSDFOptions options_;                  ///< encoding, truncation, precision, threads
-  TSDFDevice device_ = TSDFDevice::CPU;  ///< where to compute
-  TSDFWorkspace workspace_;              ///< scratch memory (CPU, or the CUDA context), kept between calls to compute
+  float room_yaw_ = 0.f;                         ///< room yaw (radians)
+  OrientedBox3DVector boxes_;                    ///< box batch
+  float padding_ = 1.25f;                        ///< box padding factor
+  int box_dims_ = 30;                            ///< voxels per box axis
+  bool use_boxes_ = false;                       ///< boxes instead of the scene grid
+  TSDFOptions options_;                          ///< encoding, truncation, precision, threads
+  TSDFDevice device_ = TSDFDevice::CPU;          ///< where to compute
+  TSDFWorkspace workspace_; ///< scratch memory (CPU, or the CUDA context), kept between calls to compute
 
 public:
   EIGEN_MAKE_ALIGNED_OPERATOR_NEW

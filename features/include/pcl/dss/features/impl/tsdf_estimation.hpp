@@ -20,21 +20,48 @@ template <typename PointT>
 void
 TSDFEstimation<PointT>::compute (TSDFVolume& output)
 {
-  const char* where = "pcl::dss::TSDFEstimation::compute";
   if (!input_)
-    DSS_THROW (InvalidInput, where, "no input cloud (call setInputCloud)");
+    DSS_THROW (InvalidInput, "pcl::dss::TSDFEstimation::compute", "no input cloud (call setInputCloud)");
+  if (!initCompute ())
+    DSS_THROW (InvalidInput, "pcl::dss::TSDFEstimation::compute", "initCompute failed (see PCL's error above)");
+  try {
+    computeVolume (output);
+  } catch (...) {
+    deinitCompute ();
+    throw;
+  }
+  deinitCompute ();
+}
+
+template <typename PointT>
+void
+TSDFEstimation<PointT>::computeVolume (TSDFVolume& output)
+{
+  const char* where = "pcl::dss::TSDFEstimation::compute";
   if (input_->empty ())
     DSS_THROW (InvalidInput, where, "the input cloud is empty");
   if (!has_camera_)
     DSS_THROW (InvalidInput, where, "no camera model (call setCameraModel)");
   if (!camera_.isValid ())
     DSS_THROW (InvalidInput, where, "invalid camera model");
-  if (!input_->isOrganized () || static_cast<int> (input_->width) != camera_.width ||
-      static_cast<int> (input_->height) != camera_.height)
+  if (!input_->isOrganized () || static_cast<int> (input_->width) != camera_.width
+      || static_cast<int> (input_->height) != camera_.height)
     DSS_THROW (InvalidInput, where,
-               "the cloud (" + std::to_string (input_->width) + "x" + std::to_string (input_->height) +
-                   ") must be organised with the camera's image size " + std::to_string (camera_.width) + "x" +
-                   std::to_string (camera_.height));
+               "the cloud (" + std::to_string (input_->width) + "x" + std::to_string (input_->height)
+                   + ") must be organised with the camera's image size " + std::to_string (camera_.width) + "x"
+                   + std::to_string (camera_.height));
+  const std::size_t n = input_->size ();
+  if (!fake_indices_) {
+    if (indices_->empty ())
+      DSS_THROW (InvalidInput, where, "the indices (setIndices) select no point");
+    for (std::size_t t = 0; t < indices_->size (); ++t) {
+      const auto idx = (*indices_)[t];
+      if (idx < 0 || static_cast<std::size_t> (idx) >= n)
+        DSS_THROW (InvalidInput, where,
+                   "index " + std::to_string (idx) + " (entry " + std::to_string (t) + " of setIndices) is outside the "
+                       + std::to_string (n) + " points of the cloud");
+    }
+  }
 
   TSDFGridVector grids;
   Eigen::Vector3i dims;
@@ -51,8 +78,7 @@ TSDFEstimation<PointT>::compute (TSDFVolume& output)
       output.half = o.half;
       return;
     }
-  }
-  else {
+  } else {
     if (!scene_.isValid ())
       DSS_THROW (InvalidInput, where, "invalid scene grid (voxel size and dims must be positive, origin finite)");
     if (!std::isfinite (room_yaw_))
@@ -61,21 +87,27 @@ TSDFEstimation<PointT>::compute (TSDFVolume& output)
     grids.push_back (TSDFGrid::fromVoxelGrid (scene_, room_yaw_));
   }
 
-  const std::size_t n = input_->size ();
-  std::vector<float> xyz (3 * n);
+  // the organised pixel grid stays: points not in the indices are missing depth (NaN), like invalid ones
+  std::vector<float> xyz (3 * n, std::numeric_limits<float>::quiet_NaN ());
   const Eigen::Matrix3f c2u = camera_.cameraToUpright ();
   const bool cam_frame = cloud_frame_ == PointFrame::CAMERA;
-  for (std::size_t i = 0; i < n; ++i) {
+  auto convert = [&] (std::size_t i) {
     const PointT& p = (*input_)[i];
     Eigen::Vector3f q (p.x, p.y, p.z);
     if (!q.allFinite ())
-      q.setConstant (std::numeric_limits<float>::quiet_NaN ());
-    else if (cam_frame)
+      return;
+    if (cam_frame)
       q = c2u * q;
     xyz[3 * i] = q.x ();
     xyz[3 * i + 1] = q.y ();
     xyz[3 * i + 2] = q.z ();
-  }
+  };
+  if (fake_indices_)
+    for (std::size_t i = 0; i < n; ++i)
+      convert (i);
+  else
+    for (const auto idx : *indices_)
+      convert (static_cast<std::size_t> (idx));
   std::vector<std::uint8_t> rgb;
   if constexpr (pcl::traits::has_color_v<PointT>) {
     rgb.resize (3 * n);
@@ -97,5 +129,3 @@ TSDFEstimation<PointT>::compute (TSDFVolume& output)
 
 } // namespace dss
 } // namespace pcl
-
-#define PCL_INSTANTIATE_TSDFEstimation(T) template class PCL_EXPORTS pcl::dss::TSDFEstimation<T>;
