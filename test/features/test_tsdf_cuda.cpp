@@ -55,6 +55,52 @@ smallSceneGrid ()
   return vg;
 }
 
+/** One TSDF call of a test: a frame, its grids and options. */
+struct TSDFCall
+{
+  const SyntheticFrame* s;
+  TSDFGridVector grids;
+  Eigen::Vector3i dims;
+  TSDFOptions opt;
+};
+
+TSDFOptions
+optionsOf (TSDFEncoding enc, bool half = false, TSDFCudaSearch search = TSDFCudaSearch::AUTO)
+{
+  TSDFOptions o;
+  o.encoding = enc;
+  o.half = half;
+  o.cuda_search = search;
+  return o;
+}
+
+/** Four calls of mixed kinds over two frames of different sizes: boxes (directional), the small scene grid
+ * (directional + rgb, single) and boxes again, so that a context running them in turn regrows and reuses its
+ * buffers. Not copyable: the calls point at the frames. */
+struct MixedCalls
+{
+  SyntheticFrame big, small;
+  std::vector<TSDFCall> calls;
+
+  explicit MixedCalls (unsigned seed)
+      : big (makeSyntheticFrame (160, 120, seed)), small (makeSyntheticFrame (64, 48, seed + 1))
+  {
+    std::mt19937 rng (seed);
+    const VoxelGrid vg = smallSceneGrid ();
+    const Eigen::Vector3i bdims (30, 30, 30);
+    calls = {{&big, gridsFromBoxes (randomBoxes (big.points, 80, rng), 1.25f, bdims), bdims,
+              optionsOf (TSDFEncoding::DIRECTIONAL)},
+             {&small, {TSDFGrid::fromVoxelGrid (vg, 0.2f)}, vg.dims, optionsOf (TSDFEncoding::DIRECTIONAL_RGB)},
+             {&big, {TSDFGrid::fromVoxelGrid (vg, 0.2f)}, vg.dims, optionsOf (TSDFEncoding::SINGLE)},
+             {&small, gridsFromBoxes (randomBoxes (small.points, 70, rng), 1.25f, bdims), bdims,
+              optionsOf (TSDFEncoding::DIRECTIONAL)}};
+  }
+  MixedCalls (const MixedCalls&) = delete;
+  MixedCalls&
+  operator= (const MixedCalls&)
+      = delete;
+};
+
 /** The bytes of a volume's storage (float or half). */
 std::vector<unsigned char>
 storageBytes (const TSDFVolume& v)
@@ -243,27 +289,12 @@ TEST (TSDFCuda, WorkspaceContextReusedAcrossFramesEqualsCPU)
   // leaks into a later one
   DSS_SKIP_WITHOUT_GPU ();
   const unsigned seed = testSeed (131);
-  std::mt19937 rng (seed);
-  const SyntheticFrame big = makeSyntheticFrame (160, 120, seed), small = makeSyntheticFrame (64, 48, seed + 1);
-  const VoxelGrid vg = smallSceneGrid ();
-  const Eigen::Vector3i bdims (30, 30, 30);
-  struct Call
-  {
-    const SyntheticFrame* s;
-    TSDFGridVector grids;
-    Eigen::Vector3i dims;
-    TSDFEncoding enc;
-  };
-  const std::vector<Call> calls = {
-      {&big, gridsFromBoxes (randomBoxes (big.points, 80, rng), 1.25f, bdims), bdims, TSDFEncoding::DIRECTIONAL},
-      {&small, {TSDFGrid::fromVoxelGrid (vg, 0.2f)}, vg.dims, TSDFEncoding::DIRECTIONAL_RGB},
-      {&big, {TSDFGrid::fromVoxelGrid (vg, 0.2f)}, vg.dims, TSDFEncoding::SINGLE},
-      {&small, gridsFromBoxes (randomBoxes (small.points, 70, rng), 1.25f, bdims), bdims, TSDFEncoding::DIRECTIONAL}};
+  const MixedCalls mixed (seed);
+  const std::vector<TSDFCall>& calls = mixed.calls;
   TSDFWorkspace ws;
   const void* ctx = nullptr;
   for (std::size_t c = 0; c < calls.size (); ++c) {
-    TSDFOptions opt;
-    opt.encoding = calls[c].enc;
+    const TSDFOptions& opt = calls[c].opt;
     TSDFVolume cpu, gpu;
     computeTSDF (calls[c].s->frame (), calls[c].grids, calls[c].dims, opt, cpu);
     computeTSDFCuda (calls[c].s->frame (), calls[c].grids, calls[c].dims, opt, gpu, ws);
@@ -342,57 +373,41 @@ TEST (TSDFCuda, RunsOnTheGivenGpuContext)
 
 TEST (TSDFCuda, TwoContextsOnTwoThreadsEqualCPU)
 {
-  // two TSDFCudaContexts on two gpu::Contexts of one device, driven from two threads at once (different frames,
-  // grids, encodings and searches, several rounds each): every result equals the CPU's, so neither context's work
-  // touches the other's buffers or waits on the wrong stream (compute-sanitizer racecheck runs this on the GPU)
+  // two TSDFCudaContexts on two gpu::Contexts of one device, driven from two threads at once, each alternating two
+  // calls of the mixed set (frames of two sizes, scene grid and boxes, four encodings; thread 1 in half) for several
+  // rounds, so their buffers regrow while the other stream runs: every result equals the CPU's, so neither
+  // context's work touches the other's buffers or waits on the wrong stream (compute-sanitizer racecheck runs this
+  // on the GPU)
   DSS_SKIP_WITHOUT_GPU ();
   const unsigned seed = testSeed (151);
-  std::mt19937 rng (seed);
-  const SyntheticFrame fa = makeSyntheticFrame (160, 120, seed), fb = makeSyntheticFrame (128, 96, seed + 1);
-  const VoxelGrid vg = smallSceneGrid ();
-  const Eigen::Vector3i bdims (30, 30, 30);
-  struct Job
-  {
-    const SyntheticFrame* frame;
-    TSDFGridVector grids;
-    Eigen::Vector3i dims;
-    TSDFOptions opt;
-    TSDFVolume cpu;
-    std::vector<TSDFVolume> gpu;
-    std::string error;
-  };
-  Job jobs[2];
-  jobs[0].frame = &fa;
-  jobs[0].grids = {TSDFGrid::fromVoxelGrid (vg, 0.2f)};
-  jobs[0].dims = vg.dims;
-  jobs[0].opt.encoding = TSDFEncoding::DIRECTIONAL_RGB;
-  jobs[0].opt.cuda_search = TSDFCudaSearch::ROWS;
-  jobs[1].frame = &fb;
-  jobs[1].grids = gridsFromBoxes (randomBoxes (fb.points, 300, rng), 1.25f, bdims);
-  jobs[1].dims = bdims;
-  jobs[1].opt.half = true;
-  for (Job& j : jobs)
-    computeTSDF (j.frame->frame (), j.grids, j.dims, j.opt, j.cpu);
-  const gpu::Context::Ptr g0 = gpu::Context::create (), g1 = gpu::Context::create ();
-  ASSERT_NE (g0->stream (), g1->stream ());
-  const gpu::Context::Ptr gctx[2] = {g0, g1};
-  constexpr int kRounds = 4;
+  const MixedCalls mixed (seed);
+  std::vector<TSDFCall> calls = mixed.calls;
+  for (std::size_t c = 0; c < calls.size (); ++c)
+    calls[c].opt.half = c % 2 == 1; // thread w runs calls w and w + 2
+  std::vector<TSDFVolume> cpu (calls.size ());
+  for (std::size_t c = 0; c < calls.size (); ++c)
+    computeTSDF (calls[c].s->frame (), calls[c].grids, calls[c].dims, calls[c].opt, cpu[c]);
+  const gpu::Context::Ptr gctx[2] = {gpu::Context::create (), gpu::Context::create ()};
+  ASSERT_NE (gctx[0]->stream (), gctx[1]->stream ());
+  constexpr int kRounds = 6;
+  std::vector<TSDFVolume> results[2];
+  std::string errors[2];
   std::atomic<int> ready{0};
   auto work = [&] (int w) {
-    Job& j = jobs[w];
     try {
       TSDFCudaContext ctx (gctx[w]);
       ++ready;
       while (ready.load () < 2) // start together, so the two streams' work overlaps
         std::this_thread::yield ();
       for (int r = 0; r < kRounds; ++r) {
-        ctx.upload (j.frame->frame ());
+        const TSDFCall& j = calls[w + 2 * (r % 2)];
+        ctx.upload (j.s->frame ());
         ctx.run (j.grids, j.dims, j.opt);
-        j.gpu.emplace_back ();
-        ctx.download (j.gpu.back ());
+        results[w].emplace_back ();
+        ctx.download (results[w].back ());
       }
     } catch (const std::exception& e) {
-      j.error = e.what ();
+      errors[w] = e.what ();
       ++ready;
     }
   };
@@ -400,12 +415,14 @@ TEST (TSDFCuda, TwoContextsOnTwoThreadsEqualCPU)
   t0.join ();
   t1.join ();
   for (int w = 0; w < 2; ++w) {
-    const Job& j = jobs[w];
-    ASSERT_TRUE (j.error.empty ()) << "thread " << w << ": " << j.error;
-    ASSERT_EQ (j.gpu.size (), static_cast<std::size_t> (kRounds));
+    ASSERT_TRUE (errors[w].empty ()) << "thread " << w << ": " << errors[w];
+    ASSERT_EQ (results[w].size (), static_cast<std::size_t> (kRounds));
     for (int r = 0; r < kRounds; ++r) {
-      const auto d = j.opt.half ? compare (j.gpu[r], j.cpu, 1e-3, 1e-3) : compare (j.gpu[r], j.cpu, 1e-4, 0.0);
-      EXPECT_EQ (d.second, 0u) << "thread " << w << " round " << r << ": max abs diff " << d.first << " seed " << seed;
+      const std::size_t c = w + 2 * (r % 2);
+      const TSDFVolume& g = results[w][r];
+      const auto d = calls[c].opt.half ? compare (g, cpu[c], 1e-3, 1e-3) : compare (g, cpu[c], 1e-4, 0.0);
+      EXPECT_EQ (d.second, 0u) << "thread " << w << " round " << r << " (call " << c << "): max abs diff " << d.first
+                               << " seed " << seed;
     }
   }
 }

@@ -251,11 +251,15 @@ TEST (TSDFEstimation, IndicesSelectThePointsThatFeedTheTSDF)
     }
   const VoxelGrid grid = gridAtMedian (up, Eigen::Vector3i (40, 36, 30), 0.04f);
   for (const TSDFEncoding enc : {TSDFEncoding::DIRECTIONAL_RGB, TSDFEncoding::PROJECTIVE_DIRECTIONAL}) {
-    TSDFEstimation<pcl::PointXYZRGB> est;
-    est.setCameraModel (s.camera);
-    est.setEncoding (enc);
-    est.setSceneGrid (grid);
-    est.setInputCloud (full);
+    auto estimator = [&] (const pcl::PointCloud<pcl::PointXYZRGB>::Ptr& cloud) {
+      TSDFEstimation<pcl::PointXYZRGB> e;
+      e.setCameraModel (s.camera);
+      e.setEncoding (enc);
+      e.setSceneGrid (grid);
+      e.setInputCloud (cloud);
+      return e;
+    };
+    TSDFEstimation<pcl::PointXYZRGB> est = estimator (full);
     TSDFVolume all;
     est.compute (all);
     est.setIndices (indices);
@@ -269,13 +273,8 @@ TEST (TSDFEstimation, IndicesSelectThePointsThatFeedTheTSDF)
     for (std::size_t i = 0; i < sub.size (); ++i)
       differ += sub.data[i] != all.data[i];
     EXPECT_GT (differ, sub.size () / 50) << encodingName (enc) << ": the indices changed too little to tell";
-    TSDFEstimation<pcl::PointXYZRGB> ref;
-    ref.setCameraModel (s.camera);
-    ref.setEncoding (enc);
-    ref.setSceneGrid (grid);
-    ref.setInputCloud (masked);
     TSDFVolume want;
-    ref.compute (want);
+    estimator (masked).compute (want);
     EXPECT_EQ (sub.data, want.data) << encodingName (enc);
     // boxes over the indexed subset too
     std::mt19937 brng (seed);
