@@ -2,7 +2,8 @@
 # A/B on the device from prebuilt binaries (bench/run_gpu_prebuilt.sh's build-gpu-prebuilt): the baseline
 # build-gpu-prebuilt/dss_bench_base (a copy of main's dss_bench, same benchmark arguments) against this build's
 # dss_bench, interleaved twice on the same card; then test_features_cuda, test_features_core and, with MEMCHECK=1,
-# compute-sanitizer memcheck on the scene, 2000-box and encodings tests. F: the benchmark filter.
+# compute-sanitizer memcheck on the scene, 2000-box and encodings tests and racecheck on the two-context tests.
+# F: the benchmark filter.
 #   here:   git stash; cmake --build build-gpu-prebuilt; cp build-gpu-prebuilt/dss_bench{,_base}; git stash pop;
 #           cmake --build build-gpu-prebuilt
 #   device: carry ["build-gpu-prebuilt", "build-tsdf-benchdeps"], command: MEMCHECK=1 bash bench/ab_gpu.sh
@@ -28,4 +29,7 @@ if [ -n "${MEMCHECK:-}" ]; then
   timeout 150 compute-sanitizer --tool memcheck "$P/test_features_cuda" \
     --gtest_filter='*TwoThousand*:*SceneAndBoxes*directional_float*:*FullSize*' >"$OUT/memcheck.log" 2>&1
   echo "memcheck rc=$?: $(grep -E 'ERROR SUMMARY' "$OUT/memcheck.log" | tail -1)"
+  timeout 120 compute-sanitizer --tool racecheck "$P/test_features_cuda" \
+    --gtest_filter='*TwoContextsOnTwoThreads*:*ConsumerOnTheSameStream*' >"$OUT/racecheck.log" 2>&1
+  echo "racecheck rc=$?: $(grep -E 'RACECHECK SUMMARY|ERROR SUMMARY' "$OUT/racecheck.log" | tail -1)"
 fi

@@ -20,8 +20,11 @@ cp -r "$L/cmake/benchmark" "$D/prefix/lib/x86_64-linux-gnu/cmake/"
 cmake --build "$B" -j2 --target test_nets_cuda samples/dss_bench/CMakeFiles/dss_bench.dir/bench_nets_cuda.cpp.o
 CUDA_LIB=${CUDA_LIB:-/usr/local/cuda/lib}
 c++ -O3 "$B/samples/dss_bench/CMakeFiles/dss_bench.dir/bench_nets_cuda.cpp.o" -o "$D/bin/dss_bench" \
-  "$B/nets/src/libpcl_dss_nets.a" "$B/pcl_dss/common/libpcl_dss_common.a" "$L/libbenchmark_main.a" \
+  "$B/nets/src/libpcl_dss_nets.a" $(ls "$B/pcl_dss/gpu/libpcl_dss_gpu.a" 2>/dev/null) \
+  "$B/pcl_dss/common/libpcl_dss_common.a" "$L/libbenchmark_main.a" \
   "$L/libbenchmark.so.1.7.1" -fopenmp -lpthread -L"$CUDA_LIB" -lcublas -lcublasLt -lcudnn -lcudart \
   -Wl,-rpath,"$CUDA_LIB" -lrt -ldl
 cp "$B/test/nets/test_nets_cuda" "$D/bin/"
+# the source folder the binaries were configured in (they look models/ up there): run_nets_gpu.sh links it
+sed -n 's/^CMAKE_HOME_DIRECTORY:INTERNAL=//p' "$B/CMakeCache.txt" >"$D/bin/source_dir"
 ls -la "$D/bin"

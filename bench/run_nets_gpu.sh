@@ -21,9 +21,10 @@ mkdir -p "$OUT"
 DEV=$ROOT/.nets-gpu-dev
 export CMAKE_PREFIX_PATH="$DEV/prefix${CMAKE_PREFIX_PATH:+:$CMAKE_PREFIX_PATH}"
 export LD_LIBRARY_PATH="$DEV/prefix/lib/x86_64-linux-gnu:/usr/local/cuda/lib64${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
-# the binaries find models/ through the source folder they were configured in (/work/main on the Debian machine;
-# $DSS_BUILT_SOURCE_DIRS names others)
-for d in /work/main ${DSS_BUILT_SOURCE_DIRS:-}; do
+# prebuilt binaries find models/ through the source folder they were configured in (bench/pack_nets_gpu_dev.sh
+# records it in .nets-gpu-dev/bin/source_dir; $DSS_BUILT_SOURCE_DIRS names others): where it does not exist here it
+# becomes a link to this checkout
+for d in $(cat "$DEV/bin/source_dir" 2>/dev/null) ${DSS_BUILT_SOURCE_DIRS:-}; do
   [ -e "$d" ] || { mkdir -p "$(dirname "$d")" && ln -s "$ROOT" "$d"; }
 done
 {

@@ -106,10 +106,16 @@ if [ -x "$BEN" ]; then
 fi
 if [ $SANITIZE = 1 ]; then
   timeout 75 compute-sanitizer --tool memcheck "$T" \
-    --gtest_filter='*SceneAndBoxes*directional_float*:*InvalidInput*:*TwoThousand*' \
+    --gtest_filter='*SceneAndBoxes*directional_float*:*InvalidInput*:*TwoThousand*:*TwoContexts*:*Consumer*' \
     >"$OUT/memcheck.log" 2>&1
   echo "memcheck rc=$?: $(grep -E 'ERROR SUMMARY' "$OUT/memcheck.log" | tail -1)" | tee -a "$OUT/env.txt"
   { echo "=== compute-sanitizer memcheck"; cat "$OUT/memcheck.log"; } >>"$OUT/test_cuda.log" && rm -f "$OUT/memcheck.log"
+  # two TSDF contexts on two streams from two threads, and a consumer reading the result in stream order
+  timeout 120 compute-sanitizer --tool racecheck "$T" \
+    --gtest_filter='*TwoContextsOnTwoThreads*:*ConsumerOnTheSameStream*' >"$OUT/racecheck.log" 2>&1
+  echo "racecheck rc=$?: $(grep -E 'RACECHECK SUMMARY|ERROR SUMMARY' "$OUT/racecheck.log" | tail -1)" |
+    tee -a "$OUT/env.txt"
+  { echo "=== compute-sanitizer racecheck"; cat "$OUT/racecheck.log"; } >>"$OUT/test_cuda.log" && rm -f "$OUT/racecheck.log"
 fi
 if [ $NCU = 1 ]; then
   timeout 150 ncu --kernel-name regex:tsdfKernel --launch-skip 2 --launch-count 1 --section SpeedOfLight \

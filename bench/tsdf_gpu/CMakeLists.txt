@@ -1,5 +1,6 @@
 # Fallback build of the CUDA TSDF for the GPU machine when the whole tree does not configure there (other modules
-# in flux): pcl_dss_common + features (PCL off) + test_features_cuda/test_features_core + a bench binary made of
+# in flux): pcl_dss_common + the GPU runtime (pcl_dss_gpu) + features (PCL off) + test_features_cuda/test_features_core
+# + a bench binary made of
 # samples/dss_bench/bench_features_{cuda,core}.cpp. Used by bench/run_tsdf_gpu.sh only.
 cmake_minimum_required(VERSION 3.22)
 project(pcl_dss_tsdf_gpu LANGUAGES C CXX CUDA)
@@ -13,7 +14,9 @@ endif()
 get_filename_component(DSS_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
 set(DSS_WITH_CUDA ON)
 set(DSS_WITH_PCL OFF)
+list(APPEND CMAKE_MODULE_PATH ${DSS_ROOT}/cmake)
 find_package(CUDAToolkit REQUIRED)
+find_package(CUDNN REQUIRED) # pcl_dss_gpu links cuDNN (its contexts own the handles)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP)
 find_package(Threads REQUIRED)
@@ -22,6 +25,7 @@ find_package(benchmark REQUIRED)
 include(GNUInstallDirs)
 include(${DSS_ROOT}/cmake/DssHelpers.cmake)
 add_subdirectory(${DSS_ROOT}/pcl_dss/common common)
+add_subdirectory(${DSS_ROOT}/pcl_dss/gpu gpu)
 add_subdirectory(${DSS_ROOT}/features features)
 foreach(_t test_features_cuda test_features_core)
   if(_t STREQUAL test_features_cuda)
