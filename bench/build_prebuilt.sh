@@ -17,10 +17,12 @@ if [ -n "$rev" ]; then
 fi
 case $dir in /*) ;; *) dir=$ROOT/$dir ;; esac
 launcher=()
-command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_CUDA_COMPILER_LAUNCHER=ccache)
+l=$(command -v jobslot || command -v ccache || true) # jobslot: ccache behind a machine-wide compile limit, where set up
+[ -n "$l" ] && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER="$l" -DCMAKE_CUDA_COMPILER_LAUNCHER="$l")
 b=$dir.build
+mkdir -p "$b"
 cmake -S "$src" -B "$b" -G Ninja -DCMAKE_BUILD_TYPE=Release -DDSS_WITH_PCL=OFF -DDSS_WITH_OPENCV=OFF \
-  -DDSS_WITH_ONEDNN=OFF -DCMAKE_CUDA_ARCHITECTURES=90 "${launcher[@]}" >"$b.configure.log"
+  -DDSS_WITH_ONEDNN=OFF -DCMAKE_CUDA_ARCHITECTURES=90 "${launcher[@]}" >"$b/configure.log"
 targets=${DSS_PREBUILT_TARGETS:-dss_bench test_gpu test_features_cuda test_nets_cuda}
 avail=$(cmake --build "$b" --target help | sed -n 's/^\([A-Za-z0-9_]*\): .*/\1/p')
 build=()
