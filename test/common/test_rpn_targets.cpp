@@ -219,11 +219,22 @@ TEST (SampleRpnTargets, CountsLayoutAndTargets)
       OrientedBox3D::fromYaw (yawRotation (yaw) * s.center (4, 4, 3), yaw + 0.1f, Eigen::Vector3f (0.3f, 0.2f, 0.4f)),
       OrientedBox3D::fromYaw (yawRotation (yaw) * s.center (9, 7, 5), yaw, Eigen::Vector3f (0.5f, 0.6f, 0.3f))};
   const std::size_t P = s.positions ().prod ();
+  RpnTargets reused;
   for (auto [n_pos, n_neg] : {std::pair<std::size_t, std::size_t> (300, 3000), {40, 3000}, {40, 100}, {0, 50}}) {
     const AnchorLabels L = handLabels (s, n_pos, n_neg);
     AnchorSampleOptions o;
     o.seed = 99;
     const RpnTargets r = sampleRpnTargets (s, L, gt, yaw, o);
+    // the overload that reuses its arrays gives the same as a fresh call, whatever it held before
+    sampleRpnTargets (s, L, gt, yaw, o, reused);
+    EXPECT_EQ (reused.positives, r.positives);
+    EXPECT_EQ (reused.negatives, r.negatives);
+    for (int lv = 0; lv < 2; ++lv) {
+      EXPECT_EQ (reused.level[lv].label, r.level[lv].label);
+      EXPECT_EQ (reused.level[lv].label_weight, r.level[lv].label_weight);
+      EXPECT_EQ (reused.level[lv].bbox_target, r.level[lv].bbox_target);
+      EXPECT_EQ (reused.level[lv].bbox_weight, r.level[lv].bbox_weight);
+    }
     const std::size_t want_pos = std::min<std::size_t> (n_pos, 128);
     EXPECT_EQ (r.positives.size (), want_pos);
     EXPECT_EQ (r.negatives.size (), std::min<std::size_t> (n_neg, 256 - want_pos));

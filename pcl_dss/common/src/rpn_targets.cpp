@@ -171,6 +171,15 @@ RpnTargets
 sampleRpnTargets (const AnchorSet& anchors, const AnchorLabels& labels, const OrientedBox3DVector& gt, float room_yaw,
                   const AnchorSampleOptions& options)
 {
+  RpnTargets r;
+  sampleRpnTargets (anchors, labels, gt, room_yaw, options, r);
+  return r;
+}
+
+void
+sampleRpnTargets (const AnchorSet& anchors, const AnchorLabels& labels, const OrientedBox3DVector& gt, float room_yaw,
+                  const AnchorSampleOptions& options, RpnTargets& r)
+{
   static const char* where = "pcl::dss::sampleRpnTargets";
   const std::size_t na = anchors.numAnchors ();
   if (labels.label.size () != na || labels.matched.size () != na)
@@ -192,49 +201,78 @@ sampleRpnTargets (const AnchorSet& anchors, const AnchorLabels& labels, const Or
     } else if (labels.label[i] == AnchorLabels::kNegative)
       neg.push_back (static_cast<std::int64_t> (i));
   }
-  const std::size_t total = static_cast<std::size_t> (options.anchors_per_image);
-  const std::size_t max_pos = static_cast<std::size_t> (std::floor (options.positive_fraction * total));
-  std::mt19937_64 rng (options.seed);
-  RpnTargets r;
-  r.positives = drawWithoutReplacement (std::move (pos), max_pos, rng);
-  r.negatives = drawWithoutReplacement (std::move (neg), total - r.positives.size (), rng);
 
-  // type -> (level slot, index within the level)
+  // type -> (level slot, index within the level); arrays sized (and zeroed) when they do not fit this set
   const std::size_t P = static_cast<std::size_t> (anchors.positions ().prod ());
   std::vector<int> slot_of (anchors.numTypes ());
+  auto locate = [&] (std::int64_t idx, RpnLevelTargets*& L, std::size_t& a, std::size_t& p) {
+    const int t = static_cast<int> (idx / static_cast<std::int64_t> (P));
+    L = &r.level[anchors.types ()[t].level - 1];
+    a = slot_of[t];
+    p = static_cast<std::size_t> (idx) % P;
+  };
+  bool fits = true;
   for (int lv = 1; lv <= 2; ++lv) {
     const std::vector<int> types = anchors.typesOfLevel (lv);
-    RpnLevelTargets& L = r.level[lv - 1];
-    L.level = lv;
-    L.num_types = static_cast<int> (types.size ());
-    L.positions = P;
-    L.label.assign (types.size () * P, 0.f);
-    L.label_weight.assign (types.size () * P, 0.f);
-    L.bbox_target.assign (6 * types.size () * P, 0.f);
-    L.bbox_weight.assign (6 * types.size () * P, 0.f);
+    const RpnLevelTargets& L = r.level[lv - 1];
+    fits = fits && L.level == lv && L.num_types == static_cast<int> (types.size ()) && L.positions == P
+           && L.label.size () == types.size () * P && L.label_weight.size () == types.size () * P
+           && L.bbox_target.size () == 6 * types.size () * P && L.bbox_weight.size () == 6 * types.size () * P;
     for (std::size_t a = 0; a < types.size (); ++a)
       slot_of[types[a]] = static_cast<int> (a);
   }
-  auto mark = [&] (std::int64_t idx, bool positive) {
-    const int t = static_cast<int> (idx / P);
-    const std::size_t p = idx % P, a = slot_of[t];
-    RpnLevelTargets& L = r.level[anchors.types ()[t].level - 1];
-    L.label_weight[a * P + p] = 1.f;
-    if (!positive)
-      return;
-    L.label[a * P + p] = 1.f;
-    const Eigen::Matrix<float, 6, 1> d
-        = AnchorSet::encode (anchors.box (static_cast<std::size_t> (idx), room_yaw), gt[labels.matched[idx]]);
-    for (std::size_t k = 0; k < 6; ++k) {
-      L.bbox_target[(6 * a + k) * P + p] = d[k];
-      L.bbox_weight[(6 * a + k) * P + p] = 1.f;
+  for (const std::int64_t i : r.positives)
+    fits = fits && i >= 0 && static_cast<std::size_t> (i) < na;
+  for (const std::int64_t i : r.negatives)
+    fits = fits && i >= 0 && static_cast<std::size_t> (i) < na;
+  if (fits) { // clear what the previous sample wrote
+    for (const auto* list : {&r.positives, &r.negatives})
+      for (const std::int64_t i : *list) {
+        RpnLevelTargets* L;
+        std::size_t a, p;
+        locate (i, L, a, p);
+        L->label[a * P + p] = L->label_weight[a * P + p] = 0.f;
+        for (std::size_t k = 0; k < 6; ++k)
+          L->bbox_target[(6 * a + k) * P + p] = L->bbox_weight[(6 * a + k) * P + p] = 0.f;
+      }
+  } else {
+    for (int lv = 1; lv <= 2; ++lv) {
+      const std::size_t A = anchors.typesOfLevel (lv).size ();
+      RpnLevelTargets& L = r.level[lv - 1];
+      L.level = lv;
+      L.num_types = static_cast<int> (A);
+      L.positions = P;
+      L.label.assign (A * P, 0.f);
+      L.label_weight.assign (A * P, 0.f);
+      L.bbox_target.assign (6 * A * P, 0.f);
+      L.bbox_weight.assign (6 * A * P, 0.f);
     }
-  };
-  for (std::int64_t i : r.positives)
-    mark (i, true);
-  for (std::int64_t i : r.negatives)
-    mark (i, false);
-  return r;
+  }
+
+  const std::size_t total = static_cast<std::size_t> (options.anchors_per_image);
+  const std::size_t max_pos = static_cast<std::size_t> (std::floor (options.positive_fraction * total));
+  std::mt19937_64 rng (options.seed);
+  r.positives = drawWithoutReplacement (std::move (pos), max_pos, rng);
+  r.negatives = drawWithoutReplacement (std::move (neg), total - r.positives.size (), rng);
+  for (const std::int64_t i : r.negatives) {
+    RpnLevelTargets* L;
+    std::size_t a, p;
+    locate (i, L, a, p);
+    L->label_weight[a * P + p] = 1.f;
+  }
+  for (const std::int64_t i : r.positives) {
+    RpnLevelTargets* L;
+    std::size_t a, p;
+    locate (i, L, a, p);
+    L->label_weight[a * P + p] = 1.f;
+    L->label[a * P + p] = 1.f;
+    const Eigen::Matrix<float, 6, 1> d
+        = AnchorSet::encode (anchors.box (static_cast<std::size_t> (i), room_yaw), gt[labels.matched[i]]);
+    for (std::size_t k = 0; k < 6; ++k) {
+      L->bbox_target[(6 * a + k) * P + p] = d[k];
+      L->bbox_weight[(6 * a + k) * P + p] = 1.f;
+    }
+  }
 }
 
 } // namespace dss

@@ -102,5 +102,11 @@ RpnTargets
 sampleRpnTargets (const AnchorSet& anchors, const AnchorLabels& labels, const OrientedBox3DVector& gt, float room_yaw,
                   const AnchorSampleOptions& options = AnchorSampleOptions ());
 
+/** \brief The same into \a out, reusing its arrays: when they already have this anchor set's sizes, only the
+ * entries of the previous sample are cleared (a trainer's per-image call then costs no 78 MB of fresh zeros). */
+void
+sampleRpnTargets (const AnchorSet& anchors, const AnchorLabels& labels, const OrientedBox3DVector& gt, float room_yaw,
+                  const AnchorSampleOptions& options, RpnTargets& out);
+
 } // namespace dss
 } // namespace pcl
