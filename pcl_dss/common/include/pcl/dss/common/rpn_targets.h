@@ -103,7 +103,7 @@ sampleRpnTargets (const AnchorSet& anchors, const AnchorLabels& labels, const Or
                   const AnchorSampleOptions& options = AnchorSampleOptions ());
 
 /** \brief The same into \a out, reusing its arrays: when they already have this anchor set's sizes, only the
- * entries of the previous sample are cleared (a trainer's per-image call then costs no 78 MB of fresh zeros). */
+ * entries of the previous sample are cleared, so a trainer's per-image call does not zero the full arrays again. */
 void
 sampleRpnTargets (const AnchorSet& anchors, const AnchorLabels& labels, const OrientedBox3DVector& gt, float room_yaw,
                   const AnchorSampleOptions& options, RpnTargets& out);
