@@ -151,6 +151,9 @@ TEST (CountPointsInAnchors, EqualsBruteForceWithRoomYaw)
       o.counted_fraction = f;
       const auto counts = countPointsInAnchors (s, upright, yaw, o);
       ASSERT_EQ (counts.size (), s.numAnchors ());
+      EmptyAnchorOptions one = o;
+      one.threads = 1;
+      EXPECT_EQ (countPointsInAnchors (s, upright, yaw, one), counts);
       std::size_t nonzero = 0;
       for (int t = 0; t < s.numTypes (); ++t)
         for (int ix = 0; ix < s.positions ().x (); ++ix)

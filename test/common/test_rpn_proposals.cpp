@@ -144,6 +144,9 @@ TEST (DecodeRpnProposals, EqualsReference)
     o.top_total = 300;
     const RpnProposals got = decodeRpnProposals (s, h.heads, mask, yaw, o);
     expectSame (got, referenceProposals (s, h, mask, yaw, o));
+    RpnProposalOptions one = o;
+    one.threads = 1;
+    expectSame (decodeRpnProposals (s, h.heads, mask, yaw, one), got);
     EXPECT_EQ (got.boxes.size (), 300u); // 19 x 25 kept, cut to 300
     for (const auto& b : got.boxes) {
       const float d = std::remainder (b.yaw () - yaw, 1.5707963f);

@@ -67,6 +67,14 @@ TEST (AssignAnchorLabels, EqualsFullBruteForce)
     const auto mask = randomMask (rng, s.numAnchors (), 0.6);
     const AnchorLabels L = assignAnchorLabels (s, mask, gt, room_yaw);
     ASSERT_EQ (L.label.size (), s.numAnchors ());
+    // one thread gives the same as all of them
+    AnchorLabelOptions one;
+    one.threads = 1;
+    const AnchorLabels L1 = assignAnchorLabels (s, mask, gt, room_yaw, one);
+    EXPECT_EQ (L1.label, L.label);
+    EXPECT_EQ (L1.max_iou, L.max_iou);
+    EXPECT_EQ (L1.matched, L.matched);
+    EXPECT_EQ (L1.best_anchor, L.best_anchor);
     std::vector<float> best (gt.size (), 0.f);
     std::vector<std::int64_t> best_idx (gt.size (), -1);
     constexpr float kTol = 1e-4f;
@@ -174,6 +182,11 @@ TEST (AssignAnchorLabels, LevelThresholdsAndBestAnchorRule)
   AnchorLabelOptions o;
   o.best_anchor_min_iou = 0.25f;
   L = assignAnchorLabels (s, {}, gt, yaw, o);
+  EXPECT_EQ (L.num_positive[0] + L.num_positive[1], 0u);
+  // a ground truth far outside the grid overlaps no anchor
+  gt = {OrientedBox3D::fromYaw (Eigen::Vector3f (1e20f, -1e20f, 0.f), 0.f, Eigen::Vector3f (0.3f, 0.3f, 0.3f))};
+  L = assignAnchorLabels (s, {}, gt, yaw);
+  EXPECT_EQ (L.best_anchor[0], -1);
   EXPECT_EQ (L.num_positive[0] + L.num_positive[1], 0u);
   // no ground truth: every non-empty anchor negative
   L = assignAnchorLabels (s, {}, {}, yaw);

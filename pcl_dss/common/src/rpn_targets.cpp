@@ -33,8 +33,11 @@ checkFlags (const AnchorSet& anchors, const std::vector<std::uint8_t>& non_empty
 void
 overlapRange (double bmin, double bmax, double first, double stride, double h, int n, int& lo, int& hi)
 {
-  lo = std::max (0, static_cast<int> (std::floor ((bmin - h - first) / stride)));
-  hi = std::min (n - 1, static_cast<int> (std::ceil ((bmax + h - first) / stride)));
+  // clamped in double before the conversion: a box far outside the grid gives an empty range, never an overflow
+  auto clampToGrid
+      = [n] (double v) { return static_cast<int> (std::max (-1.0, std::min (static_cast<double> (n), v))); };
+  lo = std::max (0, clampToGrid (std::floor ((bmin - h - first) / stride)));
+  hi = std::min (n - 1, clampToGrid (std::ceil ((bmax + h - first) / stride)));
 }
 
 } // namespace

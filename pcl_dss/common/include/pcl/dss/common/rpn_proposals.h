@@ -16,7 +16,7 @@ namespace dss {
 
 /** \brief The RPN heads' outputs of one image, in the layout of rpn_targets.h (RpnLevelTargets): per level,
  * \a score [2 A, P] softmax probabilities (channel a background, A + a object for the level's a-th type) and
- * \a bbox [6 A, P] offsets (channel 6 a + k). Index 0 is level 1, index 1 level 2. */
+ * \a bbox [6 A, P] offsets (channel 6 a + k), 2 A P and 6 A P floats. Index 0 is level 1, index 1 level 2. */
 struct RpnHeadOutputs
 {
   const float* score[2] = {nullptr, nullptr};
