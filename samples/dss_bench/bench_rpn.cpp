@@ -64,6 +64,14 @@ sceneMask ()
   return e;
 }
 
+/** One thread and all of them, in milliseconds of wall and process CPU time (the CPU column then counts every
+ * thread). */
+void
+threadArgs (benchmark::internal::Benchmark* b)
+{
+  b->ArgNames ({"threads"})->Arg (1)->Arg (0)->Unit (benchmark::kMillisecond)->MeasureProcessCPUTime ();
+}
+
 /** Point counts and the empty-anchor mask of the whole grid (arg: threads, 0 = all). */
 void
 BM_RpnEmptyAnchors (benchmark::State& state)
@@ -80,12 +88,7 @@ BM_RpnEmptyAnchors (benchmark::State& state)
   state.counters["points"] = static_cast<double> (scene ().points.size ());
   state.counters["removed_share"] = removed;
 }
-BENCHMARK (BM_RpnEmptyAnchors)
-    ->ArgNames ({"threads"})
-    ->Arg (1)
-    ->Arg (0)
-    ->Unit (benchmark::kMillisecond)
-    ->MeasureProcessCPUTime ();
+BENCHMARK (BM_RpnEmptyAnchors)->Apply (threadArgs);
 
 /** Label assignment of the non-empty anchors against 20 ground truths (arg: threads, 0 = all). */
 void
@@ -103,12 +106,7 @@ BM_RpnAssignLabels (benchmark::State& state)
   state.counters["non_empty_share"] = 1.0 - sceneMask ().removed_share;
   state.counters["positives"] = static_cast<double> (pos);
 }
-BENCHMARK (BM_RpnAssignLabels)
-    ->ArgNames ({"threads"})
-    ->Arg (1)
-    ->Arg (0)
-    ->Unit (benchmark::kMillisecond)
-    ->MeasureProcessCPUTime ();
+BENCHMARK (BM_RpnAssignLabels)->Apply (threadArgs);
 
 /** Sampling 256 anchors and writing both levels' targets into kept arrays. */
 void
