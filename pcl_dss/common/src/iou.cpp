@@ -5,6 +5,8 @@
 #include <pcl/dss/common/error.h>
 #include <pcl/dss/common/iou.h>
 
+#include "omp_threads.h"
+
 #include "box_geometry.h"
 
 #include <algorithm>
@@ -166,17 +168,6 @@ clipQuads (const detail::BoxGeometry& s, const detail::BoxGeometry& c)
   return std::abs (signedArea (p)); // the frame of c may be mirrored (left-handed axes)
 }
 
-int
-resolveThreads (int threads)
-{
-#ifdef _OPENMP
-  return threads > 0 ? threads : omp_get_max_threads ();
-#else
-  (void)threads;
-  return 1;
-#endif
-}
-
 } // namespace
 
 namespace detail {
@@ -221,8 +212,7 @@ makeGeometry (const OrientedBox3D& b)
     g.vy = 1.0;
     g.hx = ex;
     g.hy = ey;
-  }
-  else {
+  } else {
     g.ux = ax;
     g.uy = ay;
     g.vx = bx;
@@ -265,10 +255,9 @@ intersectionVolume (const BoxGeometry& a, const BoxGeometry& b)
     return 0.0;
   double area;
   if (a.axis_aligned && b.axis_aligned) {
-    area = (std::min (a.xmax, b.xmax) - std::max (a.xmin, b.xmin)) *
-           (std::min (a.ymax, b.ymax) - std::max (a.ymin, b.ymin));
-  }
-  else {
+    area = (std::min (a.xmax, b.xmax) - std::max (a.xmin, b.xmin))
+           * (std::min (a.ymax, b.ymax) - std::max (a.ymin, b.ymin));
+  } else {
     const double dx = a.cx - b.cx, dy = a.cy - b.cy, r = a.radius + b.radius;
     if (dx * dx + dy * dy >= r * r)
       return 0.0;
@@ -372,9 +361,10 @@ iou3dMatrix (const std::vector<OrientedBox3D>& a, const std::vector<OrientedBox3
     z0[i] = ga[i].zmin;
     z1[i] = ga[i].zmax;
   }
-  const int nt = resolveThreads (threads);
+  const int nt = detail::ompThreads (threads);
   (void)nt;
-  // column by column (threads only where there is enough work to pay for them): Eigen's storage is column-major, so each thread writes contiguous memory
+  // column by column (threads only where there is enough work to pay for them): Eigen's storage is column-major, so
+  // each thread writes contiguous memory
 #pragma omp parallel num_threads(nt) if (na * nb >= 16384)
   {
     std::vector<int> cand (na);
@@ -384,8 +374,8 @@ iou3dMatrix (const std::vector<OrientedBox3D>& a, const std::vector<OrientedBox3
       float* col = m.data () + j * na;
       int nc = 0;
       for (long i = 0; i < na; ++i) {
-        const bool overlap = (x0[i] < bj.xmax) & (bj.xmin < x1[i]) & (y0[i] < bj.ymax) & (bj.ymin < y1[i]) &
-                             (z0[i] < bj.zmax) & (bj.zmin < z1[i]);
+        const bool overlap = (x0[i] < bj.xmax) & (bj.xmin < x1[i]) & (y0[i] < bj.ymax) & (bj.ymin < y1[i])
+                             & (z0[i] < bj.zmax) & (bj.zmin < z1[i]);
         cand[nc] = static_cast<int> (i);
         nc += overlap;
         col[i] = 0.f;
