@@ -68,42 +68,15 @@ score (const NormalArrays& n, const Eigen::Vector3f& u, float inlier_deg, float 
 
 } // namespace
 
-UpEstimate
-estimateUpDirection (const std::vector<Eigen::Vector3f>& normals, const Eigen::Vector3f& prior_in,
-                     const UpEstimationParams& params)
+namespace {
+
+/** Coarse grid over the cap of half-angle \a max_tilt (radians) around \a prior in steps of \a cstep, the prior
+ * itself first (so that ties keep it): the direction of the best score. */
+Eigen::Vector3f
+coarseSearch (const NormalArrays& grid, const Eigen::Vector3f& prior, float max_tilt, float cstep,
+              const UpEstimationParams& params)
 {
-  UpEstimate out;
-  Eigen::Vector3f prior = prior_in;
-  if (!prior.allFinite () || prior.norm () < 1e-12f)
-    prior = Eigen::Vector3f::UnitZ ();
-  prior.normalize ();
-  out.up = prior;
-
-  std::vector<Eigen::Vector3f> all;
-  all.reserve (normals.size ());
-  for (const auto& n : normals) {
-    if (!n.allFinite ())
-      continue;
-    const float len = n.norm ();
-    if (!(len > 1e-6f))
-      continue;
-    all.push_back (n / len);
-  }
-  out.num_normals = static_cast<int> (all.size ());
-  if (all.empty ())
-    return out;
-
-  // Evenly strided subset for the grid searches.
-  const std::size_t cap = static_cast<std::size_t> (std::max (1, params.max_normals));
-  const NormalArrays grid = all.size () > cap
-                                ? NormalArrays (all, cap, static_cast<double> (all.size ()) / static_cast<double> (cap))
-                                : NormalArrays (all, all.size ());
-
-  const float max_tilt = std::clamp (params.max_tilt_deg, 0.f, 90.f) * kDeg;
-  const float cstep = std::max (0.1f, params.coarse_step_deg) * kDeg;
   const float w = params.wall_weight;
-
-  // Coarse grid over the cap around the prior (the prior itself first, so that ties keep it).
   const Eigen::Vector3f a = prior.unitOrthogonal ();
   const Eigen::Vector3f b = prior.cross (a);
   Eigen::Vector3f best = prior;
@@ -120,29 +93,40 @@ estimateUpDirection (const std::vector<Eigen::Vector3f>& normals, const Eigen::V
       }
     }
   }
+  return best;
+}
 
-  // Fine grid around the coarse optimum.
-  {
-    const float fstep = std::max (0.05f, params.fine_step_deg) * kDeg;
-    const int K = static_cast<int> (std::ceil (cstep / fstep));
-    const Eigen::Vector3f c = best;
-    const Eigen::Vector3f ca = c.unitOrthogonal ();
-    const Eigen::Vector3f cb = c.cross (ca);
-    float fbest = -1.f;
-    for (int i = -K; i <= K; ++i)
-      for (int j = -K; j <= K; ++j) {
-        const Eigen::Vector3f u = (c + std::tan (i * fstep) * ca + std::tan (j * fstep) * cb).normalized ();
-        const float s = score (grid, u, params.fine_inlier_deg, w);
-        if (s > fbest) {
-          fbest = s;
-          best = u;
-        }
+/** Fine grid (steps of params.fine_step_deg) over +-\a cstep around \a c: the direction of the best score. */
+Eigen::Vector3f
+fineSearch (const NormalArrays& grid, const Eigen::Vector3f& c, float cstep, const UpEstimationParams& params)
+{
+  const float w = params.wall_weight;
+  Eigen::Vector3f best = c;
+  const float fstep = std::max (0.05f, params.fine_step_deg) * kDeg;
+  const int K = static_cast<int> (std::ceil (cstep / fstep));
+  const Eigen::Vector3f ca = c.unitOrthogonal ();
+  const Eigen::Vector3f cb = c.cross (ca);
+  float fbest = -1.f;
+  for (int i = -K; i <= K; ++i)
+    for (int j = -K; j <= K; ++j) {
+      const Eigen::Vector3f u = (c + std::tan (i * fstep) * ca + std::tan (j * fstep) * cb).normalized ();
+      const float s = score (grid, u, params.fine_inlier_deg, w);
+      if (s > fbest) {
+        fbest = s;
+        best = u;
       }
-  }
+    }
+  return best;
+}
 
-  // Weighted least-squares refinement on all normals.
-  Eigen::Vector3f u = best;
-  bool constrained = true;
+/** Rounds of the weighted least-squares refinement on \a all normals from \a u; \a constrained is false when only
+ * one direction is pinned down. */
+Eigen::Vector3f
+refineUp (const std::vector<Eigen::Vector3f>& all, Eigen::Vector3f u, const Eigen::Vector3f& prior,
+          const UpEstimationParams& params, bool& constrained)
+{
+  const float w = params.wall_weight;
+  constrained = true;
   const float cos_h = std::cos (params.fine_inlier_deg * kDeg), sin_v = std::sin (params.fine_inlier_deg * kDeg);
   for (int it = 0; it < std::max (1, params.refine_iterations); ++it) {
     Eigen::Matrix3d M = Eigen::Matrix3d::Zero ();
@@ -183,6 +167,49 @@ estimateUpDirection (const std::vector<Eigen::Vector3f>& normals, const Eigen::V
     if (u.dot (prior) < 0.f)
       u = -u;
   }
+  return u;
+}
+
+} // namespace
+
+UpEstimate
+estimateUpDirection (const std::vector<Eigen::Vector3f>& normals, const Eigen::Vector3f& prior_in,
+                     const UpEstimationParams& params)
+{
+  UpEstimate out;
+  Eigen::Vector3f prior = prior_in;
+  if (!prior.allFinite () || prior.norm () < 1e-12f)
+    prior = Eigen::Vector3f::UnitZ ();
+  prior.normalize ();
+  out.up = prior;
+
+  std::vector<Eigen::Vector3f> all;
+  all.reserve (normals.size ());
+  for (const auto& n : normals) {
+    if (!n.allFinite ())
+      continue;
+    const float len = n.norm ();
+    if (!(len > 1e-6f))
+      continue;
+    all.push_back (n / len);
+  }
+  out.num_normals = static_cast<int> (all.size ());
+  if (all.empty ())
+    return out;
+
+  // Evenly strided subset for the grid searches.
+  const std::size_t cap = static_cast<std::size_t> (std::max (1, params.max_normals));
+  const NormalArrays grid = all.size () > cap
+                                ? NormalArrays (all, cap, static_cast<double> (all.size ()) / static_cast<double> (cap))
+                                : NormalArrays (all, all.size ());
+
+  const float max_tilt = std::clamp (params.max_tilt_deg, 0.f, 90.f) * kDeg;
+  const float cstep = std::max (0.1f, params.coarse_step_deg) * kDeg;
+
+  const Eigen::Vector3f coarse = coarseSearch (grid, prior, max_tilt, cstep, params);
+  const Eigen::Vector3f best = fineSearch (grid, coarse, cstep, params);
+  bool constrained = true;
+  Eigen::Vector3f u = refineUp (all, best, prior, params, constrained);
   if (u.dot (prior) < 0.f)
     u = -u;
   out.up = u;

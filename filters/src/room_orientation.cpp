@@ -183,48 +183,28 @@ layoutFromNormals (const pcl::PointCloud<pcl::PointXYZ>& cloud, std::vector<floa
   // floor: the lowest horizontal plane of upward-facing points below the camera, accepted only where next to no
   // point of the scene lies below it (a table top or a bed seen over a hidden floor has legs, walls and furniture
   // sides below it; then the floor is no visible plane and the estimate falls back to a flagged percentile)
-  const float cos_floor = std::cos (params.floor_normal_deg * kDeg);
-  std::vector<int> hidx;
-  std::vector<float> heights;
-  // upward-facing (normals face the camera, which stands above the floor) and below the camera: no ceilings
-  for (std::size_t i = 0; i < pts->size (); ++i)
-    if ((*nrm)[i].normal_z > cos_floor && (*pts)[i].z < -params.floor_min_below) {
-      hidx.push_back (static_cast<int> (i));
-      heights.push_back ((*pts)[i].z);
-    }
-  const int floor_min
-      = std::max (params.floor_min_points, static_cast<int> (params.floor_min_fraction * out.num_normals));
-  LevelParams lp;
-  lp.bin = params.floor_bin;
-  lp.min_fraction = 0.f;
-  lp.min_count = floor_min;
-  float level = 0.f;
-  if (findLowestLevel (heights, level, lp)) {
-    std::vector<int> cand;
-    for (std::size_t k = 0; k < hidx.size (); ++k)
-      if (std::abs (heights[k] - level) <= params.floor_band)
-        cand.push_back (hidx[k]);
-    Eigen::Vector4f plane;
-    std::vector<int> inliers;
-    const int n = detail::fitPlaneAlongAxis (pts, nrm, cand, Eigen::Vector3f::UnitZ (), params.floor_eps_deg * kDeg,
-                                             params.floor_distance, plane, &inliers);
-    if (n >= floor_min) {
-      // the camera's distance to the plane: unlike the inliers' z it does not depend on a small residual tilt of
-      // the upright frame (1 degree moves floor points 5 m away by 9 cm)
-      const float h = -plane (3);
-      // points of the whole sample (with or without normals) clearly below the plane
-      std::size_t below = 0;
-      for (const auto& p : cloud)
-        below += plane.head<3> ().dot (p.getVector3fMap ()) + plane (3) < -params.floor_below_margin; // NaN: false
-      out.floor_points_below = static_cast<int> (below);
-      const double allowed = std::max (static_cast<double> (params.floor_max_below_points),
-                                       static_cast<double> (params.floor_max_below_fraction) * all_z.size ());
-      if (static_cast<double> (below) <= allowed) {
-        out.floor_height = h;
-        out.floor_from_plane = true;
-        out.floor_inliers = n;
-        out.floor_plane = plane;
-      }
+  const FloorSearchParams fp = floorSearchParams (params, params.floor_eps_deg, out.num_normals);
+  const int floor_min = fp.min_count;
+  detail::PclPlaneFitter fitter (pts, nrm);
+  Eigen::Vector4f plane = Eigen::Vector4f::Zero ();
+  const int n
+      = findFloorPlane (detail::toEigen (*pts), detail::toEigen (*nrm), Eigen::Vector3f::UnitZ (), fp, fitter, plane);
+  if (n > 0 && n >= floor_min) {
+    // the camera's distance to the plane: unlike the inliers' z it does not depend on a small residual tilt of
+    // the upright frame (1 degree moves floor points 5 m away by 9 cm)
+    const float h = -plane (3);
+    // points of the whole sample (with or without normals) clearly below the plane
+    std::size_t below = 0;
+    for (const auto& p : cloud)
+      below += plane.head<3> ().dot (p.getVector3fMap ()) + plane (3) < -params.floor_below_margin; // NaN: false
+    out.floor_points_below = static_cast<int> (below);
+    const double allowed = std::max (static_cast<double> (params.floor_max_below_points),
+                                     static_cast<double> (params.floor_max_below_fraction) * all_z.size ());
+    if (static_cast<double> (below) <= allowed) {
+      out.floor_height = h;
+      out.floor_from_plane = true;
+      out.floor_inliers = n;
+      out.floor_plane = plane;
     }
   }
   if (!out.floor_from_plane) {
@@ -240,5 +220,6 @@ layoutFromNormals (const pcl::PointCloud<pcl::PointXYZ>& cloud, std::vector<floa
 } // namespace dss
 } // namespace pcl
 
-PCL_INSTANTIATE_RoomOrientation (pcl::PointXYZ) PCL_INSTANTIATE_RoomOrientation (pcl::PointXYZRGB)
-    PCL_INSTANTIATE_RoomOrientation (pcl::PointXYZRGBA)
+template class PCL_EXPORTS pcl::dss::RoomOrientation<pcl::PointXYZ>;
+template class PCL_EXPORTS pcl::dss::RoomOrientation<pcl::PointXYZRGB>;
+template class PCL_EXPORTS pcl::dss::RoomOrientation<pcl::PointXYZRGBA>;

@@ -41,6 +41,20 @@ public:
     return 0;
   }
 };
+
+/** RANSAC of plane \a model (least-squares refined) around \a axis: \a eps_angle (radians), inlier \a distance. */
+void
+setUpAxisRansac (pcl::SACSegmentation<pcl::PointXYZ>& seg, int model, const Eigen::Vector3f& axis, float eps_angle,
+                 float distance, int iterations)
+{
+  seg.setOptimizeCoefficients (true);
+  seg.setModelType (model);
+  seg.setMethodType (pcl::SAC_RANSAC);
+  seg.setAxis (axis.normalized ());
+  seg.setEpsAngle (eps_angle);
+  seg.setDistanceThreshold (distance);
+  seg.setMaxIterations (iterations);
+}
 } // namespace
 
 void
@@ -112,20 +126,13 @@ computeSampleNormals (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, con
 int
 fitPlaneAlongAxis (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& points,
                    const pcl::PointCloud<pcl::Normal>::ConstPtr& normals, const std::vector<int>& candidates,
-                   const Eigen::Vector3f& axis, float eps_angle, float distance, Eigen::Vector4f& plane,
-                   std::vector<int>* inliers_out)
+                   const Eigen::Vector3f& axis, float eps_angle, float distance, Eigen::Vector4f& plane)
 {
   if (!points || !normals || candidates.size () < 3)
     return 0;
   pcl::SACSegmentationFromNormals<pcl::PointXYZ, pcl::Normal> seg;
-  seg.setOptimizeCoefficients (true);
-  seg.setModelType (pcl::SACMODEL_NORMAL_PARALLEL_PLANE);
-  seg.setMethodType (pcl::SAC_RANSAC);
-  seg.setAxis (axis.normalized ());
-  seg.setEpsAngle (eps_angle);
-  seg.setDistanceThreshold (distance);
+  setUpAxisRansac (seg, pcl::SACMODEL_NORMAL_PARALLEL_PLANE, axis, eps_angle, distance, 200);
   seg.setNormalDistanceWeight (0.05);
-  seg.setMaxIterations (200);
   seg.setInputCloud (points);
   seg.setInputNormals (normals);
   auto idx = pcl::make_shared<pcl::Indices> (candidates.begin (), candidates.end ());
@@ -143,8 +150,6 @@ fitPlaneAlongAxis (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& points,
   if (c.head<3> ().dot (axis) < 0.f)
     c = -c;
   plane = c;
-  if (inliers_out)
-    inliers_out->assign (inl.indices.begin (), inl.indices.end ());
   return static_cast<int> (inl.indices.size ());
 }
 
@@ -163,13 +168,7 @@ extractVerticalPlanes (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& points, c
     rest.push_back (candidates[static_cast<std::size_t> (k)]);
   const int min_in = std::max (3, static_cast<int> (min_inliers / step));
   pcl::SACSegmentation<pcl::PointXYZ> seg;
-  seg.setOptimizeCoefficients (true);
-  seg.setModelType (pcl::SACMODEL_PARALLEL_PLANE);
-  seg.setMethodType (pcl::SAC_RANSAC);
-  seg.setAxis (axis.normalized ());
-  seg.setEpsAngle (eps_angle);
-  seg.setDistanceThreshold (distance);
-  seg.setMaxIterations (100);
+  setUpAxisRansac (seg, pcl::SACMODEL_PARALLEL_PLANE, axis, eps_angle, distance, 100);
   seg.setInputCloud (points);
   for (int p = 0; p < max_planes && static_cast<int> (rest.size ()) >= min_in; ++p) {
     seg.setIndices (pcl::make_shared<pcl::Indices> (rest.begin (), rest.end ()));
@@ -209,6 +208,15 @@ toEigen (const pcl::PointCloud<pcl::Normal>& normals)
     if (v.allFinite ())
       out.push_back (v);
   }
+  return out;
+}
+
+std::vector<Eigen::Vector3f>
+toEigen (const pcl::PointCloud<pcl::PointXYZ>& points)
+{
+  std::vector<Eigen::Vector3f> out (points.size ());
+  std::transform (points.begin (), points.end (), out.begin (),
+                  [] (const pcl::PointXYZ& p) { return Eigen::Vector3f (p.getVector3fMap ()); });
   return out;
 }
 

@@ -9,6 +9,8 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include <pcl/dss/filters/gravity_core.h>
+
 #include <Eigen/Core>
 
 #include <vector>
@@ -44,15 +46,7 @@ computeSampleNormals (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, con
 int
 fitPlaneAlongAxis (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& points,
                    const pcl::PointCloud<pcl::Normal>::ConstPtr& normals, const std::vector<int>& candidates,
-                   const Eigen::Vector3f& axis, float eps_angle, float distance, Eigen::Vector4f& plane,
-                   std::vector<int>* inliers = nullptr);
-
-/** \brief One plane found by \ref extractVerticalPlanes. */
-struct PlaneFit
-{
-  Eigen::Vector4f plane = Eigen::Vector4f::Zero (); ///< unit normal, offset
-  int inliers = 0;
-};
+                   const Eigen::Vector3f& axis, float eps_angle, float distance, Eigen::Vector4f& plane);
 
 /** \brief Up to \a max_planes planes parallel to \a axis (vertical planes for axis = up) among \a candidates, by
  * sequential RANSAC (pcl::SACSegmentation, SACMODEL_PARALLEL_PLANE, least-squares refined), each with at least
@@ -65,6 +59,39 @@ extractVerticalPlanes (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& points, c
 /** \brief The normals of \a normals as Eigen vectors (finite ones, in order). */
 std::vector<Eigen::Vector3f>
 toEigen (const pcl::PointCloud<pcl::Normal>& normals);
+
+/** \brief The points of \a points as Eigen vectors (all of them, in order). */
+std::vector<Eigen::Vector3f>
+toEigen (const pcl::PointCloud<pcl::PointXYZ>& points);
+
+/** \brief The \ref PlaneFitter of the PCL-free cores on PCL's RANSAC: \ref fitPlaneAlongAxis and
+ * \ref extractVerticalPlanes on \a points and \a normals. */
+class PclPlaneFitter : public PlaneFitter
+{
+public:
+  PclPlaneFitter (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& points,
+                  const pcl::PointCloud<pcl::Normal>::ConstPtr& normals)
+      : points_ (points), normals_ (normals)
+  {}
+
+  int
+  fitPlaneAlongAxis (const std::vector<int>& candidates, const Eigen::Vector3f& axis, float eps_angle, float distance,
+                     Eigen::Vector4f& plane) override
+  {
+    return detail::fitPlaneAlongAxis (points_, normals_, candidates, axis, eps_angle, distance, plane);
+  }
+
+  std::vector<PlaneFit>
+  fitParallelPlanes (const std::vector<int>& candidates, const Eigen::Vector3f& axis, float eps_angle, float distance,
+                     int max_planes, int min_inliers) override
+  {
+    return detail::extractVerticalPlanes (points_, candidates, axis, eps_angle, distance, max_planes, min_inliers);
+  }
+
+private:
+  pcl::PointCloud<pcl::PointXYZ>::ConstPtr points_;
+  pcl::PointCloud<pcl::Normal>::ConstPtr normals_;
+};
 
 } // namespace detail
 } // namespace dss

@@ -13,7 +13,7 @@ if(TARGET pcl_dss_synthetic)
   list(APPEND _defs DSS_HAVE_SYNTHETIC=1)
 endif()
 dss_add_gtest(test_filters
-  SOURCES test_manhattan.cpp test_gravity_alignment.cpp test_room_orientation.cpp test_sampling.cpp
+  SOURCES test_manhattan.cpp test_gravity_core.cpp test_gravity_alignment.cpp test_room_orientation.cpp test_sampling.cpp
           test_upright_sample.cpp
   DEPS ${_deps})
 target_compile_definitions(test_filters PRIVATE ${_defs})

@@ -130,5 +130,3 @@ GravityAlignment<PointT>::applyFilter (PointCloud& output)
 
 } // namespace dss
 } // namespace pcl
-
-#define PCL_INSTANTIATE_GravityAlignment(T) template class PCL_EXPORTS pcl::dss::GravityAlignment<T>;

@@ -72,5 +72,3 @@ RoomOrientation<PointT>::compute (RoomLayout& layout)
 
 } // namespace dss
 } // namespace pcl
-
-#define PCL_INSTANTIATE_RoomOrientation(T) template class PCL_EXPORTS pcl::dss::RoomOrientation<T>;
