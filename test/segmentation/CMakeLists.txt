@@ -13,7 +13,7 @@ if(TARGET pcl_dss_synthetic)
   list(APPEND _defs DSS_HAVE_SYNTHETIC=1)
 endif()
 dss_add_gtest(test_segmentation
-  SOURCES test_hierarchical_grouping.cpp test_selective_search_3d.cpp
+  SOURCES test_hierarchical_grouping.cpp test_selective_search_core.cpp test_selective_search_3d.cpp
   DEPS ${_deps})
 target_compile_definitions(test_segmentation PRIVATE ${_defs})
 

@@ -554,3 +554,98 @@ TEST (SelectiveSearch3D, DoorOfAHeldOutSyntheticSceneIsRecalled)
   EXPECT_LT (before, 0.25f);
 }
 #endif
+
+TEST (SelectiveSearch3D, IndicesAreHonoured)
+{
+  // the indexed points only: the same proposals as on the cloud whose other points are missing
+  const auto cloud = renderRoom (120, 90, 0.f, furniture (), nullptr, 0.001f, 3);
+  auto indices = pcl::make_shared<pcl::Indices> ();
+  auto masked = pcl::make_shared<Cloud> (*cloud);
+  for (int v = 0; v < 90; ++v)
+    for (int u = 0; u < 120; ++u) {
+      const int i = v * 120 + u;
+      if (u >= 50)
+        indices->push_back (i);
+      else
+        (*masked)[static_cast<std::size_t> (i)].x = (*masked)[static_cast<std::size_t> (i)].y
+            = (*masked)[static_cast<std::size_t> (i)].z = std::numeric_limits<float>::quiet_NaN ();
+    }
+  auto run = [] (const Cloud::Ptr& c, const pcl::IndicesPtr& idx) {
+    SelectiveSearch3D<pcl::PointXYZRGB> ss;
+    ss.setInputCloud (c);
+    if (idx)
+      ss.setIndices (idx);
+    OrientedBox3DVector props;
+    ss.compute (props); // room yaw and floor estimated: from the indexed points too
+    return std::make_pair (props, ss.getResult ());
+  };
+  const auto [with_indices, r1] = run (cloud, indices);
+  const auto [on_masked, r2] = run (masked, nullptr);
+  const auto [whole, r3] = run (cloud, nullptr);
+  EXPECT_EQ (r1.num_valid_points, static_cast<int> (indices->size ()));
+  EXPECT_EQ (r1.num_valid_points, r2.num_valid_points);
+  EXPECT_EQ (r1.floor_height, r2.floor_height);
+  EXPECT_EQ (r1.room_yaw, r2.room_yaw);
+  ASSERT_EQ (with_indices.size (), on_masked.size ());
+  for (std::size_t k = 0; k < with_indices.size (); ++k) {
+    EXPECT_TRUE (with_indices[k].centroid == on_masked[k].centroid) << k;
+    EXPECT_TRUE (with_indices[k].half_size == on_masked[k].half_size) << k;
+    EXPECT_TRUE (with_indices[k].basis == on_masked[k].basis) << k;
+  }
+  // and the indices mattered: the whole cloud has more points, and boxes left of the indexed part
+  EXPECT_GT (r3.num_valid_points, r1.num_valid_points);
+  float min_x_whole = std::numeric_limits<float>::max (), min_x_indexed = std::numeric_limits<float>::max ();
+  for (const auto& b : whole)
+    min_x_whole = std::min (min_x_whole, b.centroid.x ());
+  for (const auto& b : with_indices)
+    min_x_indexed = std::min (min_x_indexed, b.centroid.x ());
+  EXPECT_LT (min_x_whole, min_x_indexed - 0.3f);
+  // an index outside the cloud is an error naming it
+  SelectiveSearch3D<pcl::PointXYZRGB> ss;
+  ss.setInputCloud (cloud);
+  ss.setIndices (pcl::make_shared<pcl::Indices> (pcl::Indices{0, 1, static_cast<int> (cloud->size ())}));
+  OrientedBox3DVector props;
+  try {
+    ss.compute (props);
+    ADD_FAILURE () << "no error for an index outside the cloud";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE (std::string (e.what ()).find ("outside the cloud"), std::string::npos) << e.what ();
+  }
+}
+
+TEST (SelectiveSearch3D, CoreOnPlainArraysGivesTheClassResult)
+{
+  // the PCL-free core on the frame's arrays and planarSegmentation's output = the PCL class
+  const auto cloud = renderRoom (120, 90, 0.2f, furniture (), nullptr, 0.001f, 4);
+  SelectiveSearch3D<pcl::PointXYZRGB> ss;
+  ss.setInputCloud (cloud);
+  ss.setRoomYaw (0.2f);
+  ss.setFloorHeight (kFloor);
+  OrientedBox3DVector props;
+  ss.compute (props);
+  std::vector<float> xyz;
+  std::vector<std::uint8_t> rgb;
+  for (const auto& p : *cloud) {
+    xyz.insert (xyz.end (), {p.x, p.y, p.z});
+    rgb.insert (rgb.end (), {p.r, p.g, p.b});
+  }
+  SelectiveSearchFrame frame;
+  frame.width = static_cast<int> (cloud->width);
+  frame.height = static_cast<int> (cloud->height);
+  frame.xyz = xyz.data ();
+  frame.rgb = rgb.data ();
+  const SelectiveSearchParams params;
+  const PlanarSegmentation planar = planarSegmentation (frame, params);
+  EXPECT_EQ (planar.num_planes, ss.getResult ().num_planes);
+  EXPECT_GT (planar.num_planes, 0);
+  EXPECT_GT (planar.num_clusters, 0);
+  SelectiveSearchResult result;
+  const OrientedBox3DVector core = selectiveSearch3D (frame, planar, 0.2f, kFloor, params, &result);
+  ASSERT_EQ (core.size (), props.size ());
+  for (std::size_t k = 0; k < core.size (); ++k) {
+    EXPECT_TRUE (core[k].centroid == props[k].centroid) << k;
+    EXPECT_TRUE (core[k].half_size == props[k].half_size) << k;
+    EXPECT_EQ (core[k].score, props[k].score) << k;
+  }
+  EXPECT_EQ (result.segments.labels, ss.getResult ().segments.labels);
+}

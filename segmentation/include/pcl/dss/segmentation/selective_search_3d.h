@@ -6,128 +6,27 @@
 
 #include <pcl/dss/common/box.h>
 #include <pcl/dss/filters/room_orientation.h>
-#include <pcl/dss/segmentation/hierarchical_grouping.h>
+#include <pcl/dss/segmentation/selective_search_core.h>
 
 #include <pcl/pcl_base.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
-#include <cstdint>
-#include <string>
 #include <vector>
 
 namespace pcl {
 namespace dss {
 
-/** \brief Colour space of an initial segmentation strategy: the graph segmentation of planes and the colour
- * histograms of the grouping use it (8-bit channels, OpenCV's cv::cvtColor conventions; HSV with the hue over
- * 0..255, i.e. COLOR_RGB2HSV_FULL). */
-enum class SegmentationColorSpace
-{
-  RGB, ///< the camera's R, G, B
-  HSV, ///< hue, saturation, value (less sensitive to shading)
-  LAB  ///< CIE L*a*b* (perceptually more uniform)
-};
+/** \brief The planar segmentation 3D Selective Search starts from, by PCL's organised algorithms: integral-image
+ * normals of the frame's points with small holes filled (\ref fillSmallHoles), pcl::OrganizedMultiPlaneSegmentation,
+ * \ref growPlanes, then organised Euclidean clustering (pcl::OrganizedConnectedComponentSegmentation) of the rest.
+ * \a frame must be valid (\ref validateSelectiveSearchInput). */
+PlanarSegmentation
+planarSegmentation (const SelectiveSearchFrame& frame, const SelectiveSearchParams& params);
 
-/** \brief Name of a colour space: "rgb", "hsv" or "lab". */
-const char*
-colorSpaceName (SegmentationColorSpace space);
-
-/** \brief The colour space named \a name ("rgb", "hsv", "lab", any case). \throws InvalidInput for another name. */
-SegmentationColorSpace
-colorSpaceFromName (const std::string& name);
-
-/** \brief One initial segmentation of 3D Selective Search (a diversification strategy in the sense of Uijlings et
- * al. 2013): which planes and which Euclidean clusters are split by the graph-based colour + depth segmentation, in
- * which colour space and with which Felzenszwalb k. Every strategy gives its own segmentation (planes, clusters and
- * normals are shared) and one hierarchy per weighting of \ref SelectiveSearchParams::weightings; all hierarchies' boxes
- * are pooled, ranked and deduplicated together. */
-struct SegmentationStrategy
-{
-  SegmentationColorSpace color_space = SegmentationColorSpace::RGB; ///< of the graph segmentation and histograms
-  float graph_k = 300.f;                                            ///< Felzenszwalb's k (larger: larger segments); > 0
-  float split_fraction = 0.1f; ///< planes covering more than this share of the image are split; > 0 (>= 1: none)
-  /// Euclidean clusters (the non-planar rest) covering more than this share are split likewise; > 0 (>= 1: none).
-  /// On noisy far walls the planes often fail and wall and door end up in one cluster.
-  float cluster_split_fraction = 1.f;
-};
-
-/** \brief The default strategies (the best setting measured on 60 held-out synthetic scenes that stays under
- * 2 s per frame; docs/selective_search.md gives the numbers). */
-std::vector<SegmentationStrategy>
-defaultSegmentationStrategies ();
-
-/** \brief Parameters of 3D Selective Search (\ref SelectiveSearch3D). Pixel counts are for a 640 x 480 image
- * and scale with the image area. */
-struct SelectiveSearchParams
-{
-  // --- initial segmentation: planes (pcl::OrganizedMultiPlaneSegmentation on integral-image normals)
-  int hole_fill_radius = 2;              ///< missing pixels with enough valid neighbours within this window get their
-                                         ///< mean point for normal estimation and plane fitting only (0: off);
-                                         ///< scattered dropouts otherwise leave most pixels without a normal
-  bool normal_covariance = false;        ///< integral-image COVARIANCE_MATRIX normals instead of AVERAGE_3D_GRADIENT
-  float normal_smoothing = 10.f;         ///< integral-image normal smoothing size (pixels at 640 wide)
-  float normal_max_depth_change = 0.02f; ///< integral-image max depth change factor
-  int plane_min_pixels = 800;            ///< a plane needs this many inliers
-  float plane_angular_deg = 4.f;         ///< neighbouring normals within this angle join a plane
-  float plane_distance = 0.03f;          ///< ... and plane offsets within this (m)
-  float plane_max_curvature = 0.02f;     ///< points with higher curvature are not planar
-  int plane_grow_pixels = 6;             ///< planes grow this many pixels into unassigned neighbours ...
-  float plane_grow_distance = 0.015f;    ///< ... that lie within this (m, times depth^2 beyond 1 m) of the plane
-  // --- graph-based colour + depth segmentation of large planes (Felzenszwalb; cv::ximgproc
-  // GraphSegmentation); which planes are split, in which colour space and with which k: \a strategies
-  float graph_sigma = 0.8f;        ///< Gaussian smoothing before the graph
-  int graph_min_pixels = 400;      ///< minimum graph segment size (pixels at 640 x 480)
-  float graph_depth_scale = 100.f; ///< depth channel = metres x this, next to the colour channels in 0..255
-  /// the initial segmentations (at least one); each gives one hierarchy per weighting, all boxes pooled
-  std::vector<SegmentationStrategy> strategies = defaultSegmentationStrategies ();
-  // --- the non-planar rest: organised Euclidean clustering (pcl::OrganizedConnectedComponentSegmentation)
-  float cluster_distance = 0.01f;      ///< neighbouring pixels closer than this (m) join a cluster ...
-  bool cluster_depth_dependent = true; ///< ... times depth^2 (m^-1: 1 cm at 1 m, 9 cm at 3 m; depth quantisation)
-  int min_segment_pixels = 60;         ///< segments smaller than this are dropped (pixels at 640 x 480)
-  // --- grouping
-  int adjacency_radius = 2; ///< segments within this many pixels are adjacent (bridges missing depth)
-  int color_bins = 25;      ///< histogram bins per colour channel
-  std::vector<SimilarityWeights> weightings = defaultWeightings (); ///< one hierarchy per weighting and strategy
-  // --- boxes
-  float min_box_size = 0.02f; ///< thinner box extents are grown to this (m)
-  float duplicate_iou = 0.9f; ///< boxes above this 3D IoU with a better one are dropped
-  int max_proposals = 2000;   ///< at most this many proposals (< 0: all)
-  std::uint64_t seed = 1;     ///< the random factor of the ranking
-  int min_valid_points = 100; ///< fewer finite points: compute() throws InvalidInput
-};
-
-/** \brief What one run produced besides the boxes (for pictures, tests and tuning). */
-struct SelectiveSearchResult
-{
-  LabelImage segments;             ///< initial segmentation of the first strategy (labels per pixel)
-  std::vector<int> segment_source; ///< per segment of \a segments: 0 plane, 1 split plane, 2 cluster, 3 split cluster
-  std::vector<LabelImage> strategy_segments;             ///< per strategy: its initial segmentation
-  std::vector<std::vector<int>> strategy_segment_source; ///< per strategy: per segment, as \a segment_source
-  int num_valid_points = 0;                              ///< finite input points
-  int num_normals = 0;                                   ///< of those, with a finite normal
-  int num_planes = 0;                                    ///< planes found
-  int num_large_planes = 0;                              ///< of those, split by the first strategy
-  std::vector<std::vector<GroupingRegion>> hierarchies;  ///< per strategy, one per weighting (see hierarchy_*)
-  std::vector<int> hierarchy_strategy;                   ///< per hierarchy: its strategy (index into strategy_segments)
-  std::vector<int> hierarchy_weighting;                  ///< per hierarchy: its weighting (index into the weightings)
-  int num_boxes_before_duplicates = 0; ///< boxes of all hierarchies (tight + floor) before duplicate removal
-  std::vector<std::pair<int, int>> proposal_region; ///< per proposal: (hierarchy, region)
-  std::vector<char> proposal_floor;                 ///< per proposal: 1 = the floor-extended box
-  float room_yaw = 0.f;                             ///< used
-  float floor_height = 0.f;                         ///< used
-  double seconds_segmentation = 0.0;                ///< wall time of the initial segmentation
-  double seconds_grouping = 0.0;                    ///< wall time of grouping, boxes and duplicates
-};
-
-/** \brief Check every field of \a params (ranges, non-empty strategies and weightings, known colour spaces);
- * \a where names the caller in the message. Called by selectiveSearch3D; tools call it when they read a parameter
- * file so that a bad value is reported with the file, before any frame is processed.
- * \throws InvalidInput naming the first bad field. */
-void
-validateSelectiveSearchParams (const SelectiveSearchParams& params, const char* where);
-
-/** \brief The PCL-free body of \ref SelectiveSearch3D on an organised XYZRGB cloud in the upright frame.
+/** \brief 3D Selective Search on an organised XYZRGB cloud in the upright frame: the planar segmentation with PCL's
+ * organised algorithms (integral-image normals, pcl::OrganizedMultiPlaneSegmentation, organised Euclidean
+ * clustering), then the PCL-free core (\ref selectiveSearch3D on a \ref SelectiveSearchFrame).
  * \throws InvalidInput (not organised, too few valid points, bad parameters). */
 std::vector<OrientedBox3D>
 selectiveSearch3D (const pcl::PointCloud<pcl::PointXYZRGB>& upright, float room_yaw, float floor_height,
@@ -149,6 +48,9 @@ selectiveSearch3D (const pcl::PointCloud<pcl::PointXYZRGB>& upright, float room_
  * setRoomYaw / \ref setFloorHeight or \ref setRoomLayout; otherwise compute() estimates them with \ref
  * RoomOrientation.
  *
+ * Indices (setIndices) are honoured: only the indexed points are used, the others count as missing depth (the
+ * image grid stays, since the segmentation works on it); an index outside the cloud is an InvalidInput.
+ *
  * \code
  * pcl::dss::SelectiveSearch3D<pcl::PointXYZRGB> ss;
  * ss.setInputCloud (upright_cloud);
@@ -160,6 +62,8 @@ template <typename PointT> class SelectiveSearch3D : public pcl::PCLBase<PointT>
 {
 protected:
   using pcl::PCLBase<PointT>::input_;
+  using pcl::PCLBase<PointT>::indices_;
+  using pcl::PCLBase<PointT>::fake_indices_;
 
 public:
   using PointCloud = pcl::PointCloud<PointT>;
@@ -216,9 +120,10 @@ public:
     params_.max_proposals = n;
   }
 
-  /** \brief Run 3D Selective Search. \a proposals: boxes in the upright frame, best first, label 0, score in
-   * (0, 1] descending. \throws InvalidInput for no, empty, unorganised or all-NaN input (fewer than
-   * min_valid_points finite points). */
+  /** \brief Run 3D Selective Search (initCompute, the search on the indexed points, deinitCompute). \a proposals:
+   * boxes in the upright frame, best first, label 0, score in (0, 1] descending. \throws InvalidInput for no,
+   * empty, unorganised or all-NaN input (fewer than min_valid_points finite indexed points), or indices outside the
+   * cloud. */
   void
   compute (std::vector<OrientedBox3D>& proposals);
 

@@ -12,6 +12,8 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
+#include <vector>
 
 namespace pcl {
 namespace dss {
@@ -31,6 +33,18 @@ SelectiveSearch3D<PointT>::compute (std::vector<OrientedBox3D>& proposals)
                "the input cloud is not organised (" + std::to_string (input_->width) + " x "
                    + std::to_string (input_->height) + ", " + std::to_string (input_->size ())
                    + " points); 3D Selective Search needs the depth image's grid");
+  if (!this->initCompute ())
+    DSS_THROW (InvalidInput, where, "invalid input or indices");
+  // with user indices, the points outside them count as missing depth (the image grid stays)
+  std::vector<char> used (input_->size (), fake_indices_ ? 1 : 0);
+  if (!fake_indices_)
+    for (const auto i : *indices_) {
+      if (i < 0 || static_cast<std::size_t> (i) >= input_->size ())
+        DSS_THROW (InvalidInput, where,
+                   "index " + std::to_string (i) + " outside the cloud of " + std::to_string (input_->size ())
+                       + " points");
+      used[static_cast<std::size_t> (i)] = 1;
+    }
   const float nan = std::numeric_limits<float>::quiet_NaN ();
   pcl::PointCloud<pcl::PointXYZRGB> cloud;
   cloud.resize (input_->size ());
@@ -41,7 +55,7 @@ SelectiveSearch3D<PointT>::compute (std::vector<OrientedBox3D>& proposals)
   for (std::size_t i = 0; i < input_->size (); ++i) {
     const PointT& p = (*input_)[i];
     pcl::PointXYZRGB& q = cloud[i];
-    if (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z)) {
+    if (used[i] && std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z)) {
       q.x = p.x;
       q.y = p.y;
       q.z = p.z;
@@ -73,9 +87,8 @@ SelectiveSearch3D<PointT>::compute (std::vector<OrientedBox3D>& proposals)
       floor = layout.floor_height;
   }
   proposals = selectiveSearch3D (cloud, yaw, floor, params_, &result_);
+  this->deinitCompute ();
 }
 
 } // namespace dss
 } // namespace pcl
-
-#define PCL_INSTANTIATE_SelectiveSearch3D(T) template class PCL_EXPORTS pcl::dss::SelectiveSearch3D<T>;
