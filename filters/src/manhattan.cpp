@@ -70,6 +70,22 @@ score (const NormalArrays& n, const Eigen::Vector3f& u, float inlier_deg, float 
 
 namespace {
 
+/** The best-scoring direction offered so far (the first of equal scores). */
+struct BestDirection
+{
+  Eigen::Vector3f dir;
+  float value;
+
+  void
+  offer (const Eigen::Vector3f& u, float s)
+  {
+    if (s > value) {
+      value = s;
+      dir = u;
+    }
+  }
+};
+
 /** Coarse grid over the cap of half-angle \a max_tilt (radians) around \a prior in steps of \a cstep, the prior
  * itself first (so that ties keep it): the direction of the best score. */
 Eigen::Vector3f
@@ -79,21 +95,16 @@ coarseSearch (const NormalArrays& grid, const Eigen::Vector3f& prior, float max_
   const float w = params.wall_weight;
   const Eigen::Vector3f a = prior.unitOrthogonal ();
   const Eigen::Vector3f b = prior.cross (a);
-  Eigen::Vector3f best = prior;
-  float best_score = score (grid, prior, params.coarse_inlier_deg, w);
+  BestDirection best{prior, score (grid, prior, params.coarse_inlier_deg, w)};
   for (float theta = cstep; theta <= max_tilt + 1e-6f; theta += cstep) {
     const int nphi = std::max (6, static_cast<int> (std::ceil (2.0 * kPi * std::sin (theta) / cstep)));
     for (int k = 0; k < nphi; ++k) {
       const float phi = static_cast<float> (2.0 * kPi * k / nphi);
       const Eigen::Vector3f u = std::cos (theta) * prior + std::sin (theta) * (std::cos (phi) * a + std::sin (phi) * b);
-      const float s = score (grid, u, params.coarse_inlier_deg, w);
-      if (s > best_score) {
-        best_score = s;
-        best = u;
-      }
+      best.offer (u, score (grid, u, params.coarse_inlier_deg, w));
     }
   }
-  return best;
+  return best.dir;
 }
 
 /** Fine grid (steps of params.fine_step_deg) over +-\a cstep around \a c: the direction of the best score. */
@@ -101,22 +112,17 @@ Eigen::Vector3f
 fineSearch (const NormalArrays& grid, const Eigen::Vector3f& c, float cstep, const UpEstimationParams& params)
 {
   const float w = params.wall_weight;
-  Eigen::Vector3f best = c;
   const float fstep = std::max (0.05f, params.fine_step_deg) * kDeg;
   const int K = static_cast<int> (std::ceil (cstep / fstep));
   const Eigen::Vector3f ca = c.unitOrthogonal ();
   const Eigen::Vector3f cb = c.cross (ca);
-  float fbest = -1.f;
+  BestDirection best{c, -1.f};
   for (int i = -K; i <= K; ++i)
     for (int j = -K; j <= K; ++j) {
       const Eigen::Vector3f u = (c + std::tan (i * fstep) * ca + std::tan (j * fstep) * cb).normalized ();
-      const float s = score (grid, u, params.fine_inlier_deg, w);
-      if (s > fbest) {
-        fbest = s;
-        best = u;
-      }
+      best.offer (u, score (grid, u, params.fine_inlier_deg, w));
     }
-  return best;
+  return best.dir;
 }
 
 /** Rounds of the weighted least-squares refinement on \a all normals from \a u; \a constrained is false when only

@@ -19,8 +19,6 @@ namespace pcl {
 namespace dss {
 
 namespace {
-constexpr float kDeg = 3.14159265358979323846f / 180.f;
-
 Eigen::Matrix3f
 flipYZ ()
 {
@@ -30,28 +28,15 @@ flipYZ ()
 }
 constexpr const char* kWhere = "pcl::dss::RoomOrientation::compute";
 
-/** z of the valid points of \a cloud; throws when fewer than params.min_points. */
-std::vector<float>
-validHeights (const pcl::PointCloud<pcl::PointXYZ>& cloud, const RoomLayoutParams& params)
-{
-  std::vector<float> all_z;
-  all_z.reserve (cloud.size ());
-  for (const auto& p : cloud)
-    if (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z))
-      all_z.push_back (p.z);
-  if (all_z.size () < static_cast<std::size_t> (std::max (0, params.min_points)))
-    DSS_THROW (InvalidInput, kWhere,
-               "only " + std::to_string (all_z.size ()) + " valid points (need " + std::to_string (params.min_points)
-                   + ")");
-  return all_z;
-}
-
-/** Yaw and floor from the sampled points with their normals (\a pts, \a nrm: facing the camera) and every sampled
- * point (\a cloud, whose valid heights are \a all_z). */
+/** The core on PCL clouds: \a cloud every sampled point, \a pts and \a nrm the ones with normals. */
 RoomLayout
-layoutFromNormals (const pcl::PointCloud<pcl::PointXYZ>& cloud, std::vector<float> all_z,
-                   const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& pts,
-                   const pcl::PointCloud<pcl::Normal>::ConstPtr& nrm, const RoomLayoutParams& params);
+layoutFromNormals (const pcl::PointCloud<pcl::PointXYZ>& cloud, const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& pts,
+                   const pcl::PointCloud<pcl::Normal>::ConstPtr& nrm, const RoomLayoutParams& params)
+{
+  detail::PclPlaneFitter fitter (pts, nrm);
+  return estimateRoomLayoutFromNormals (detail::toEigen (cloud), detail::toEigen (*pts), detail::toEigen (*nrm), fitter,
+                                        params);
+}
 } // namespace
 
 RoomLayout
@@ -63,7 +48,7 @@ estimateRoomLayout (const UprightSample& sample, const RoomLayoutParams& params)
     DSS_THROW (InvalidInput, kWhere,
                "upright sample: " + std::to_string (sample.normals->size ()) + " normals for "
                    + std::to_string (sample.points->size ()) + " points");
-  return layoutFromNormals (*sample.cloud, validHeights (*sample.cloud, params), sample.points, sample.normals, params);
+  return layoutFromNormals (*sample.cloud, sample.points, sample.normals, params);
 }
 
 RoomLayout
@@ -74,7 +59,6 @@ estimateRoomLayout (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud,
     DSS_THROW (InvalidInput, kWhere, "no input cloud");
   if (given && given->size () != cloud->size ())
     DSS_THROW (InvalidInput, kWhere, "normals do not match the cloud");
-  std::vector<float> all_z = validHeights (*cloud, params);
 
   auto pts = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>> ();
   auto nrm = pcl::make_shared<pcl::PointCloud<pcl::Normal>> ();
@@ -119,103 +103,8 @@ estimateRoomLayout (const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud,
     } else
       detail::computeSampleNormals (cloud, np, Eigen::Matrix3f::Identity (), *pts, *nrm);
   }
-  return layoutFromNormals (*cloud, std::move (all_z), pts, nrm, params);
+  return layoutFromNormals (*cloud, pts, nrm, params);
 }
-
-namespace {
-RoomLayout
-layoutFromNormals (const pcl::PointCloud<pcl::PointXYZ>& cloud, std::vector<float> all_z,
-                   const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& pts,
-                   const pcl::PointCloud<pcl::Normal>::ConstPtr& nrm, const RoomLayoutParams& params)
-{
-  RoomLayout out;
-  out.num_points = static_cast<int> (all_z.size ());
-  out.num_normals = static_cast<int> (nrm->size ());
-
-  // yaw
-  const std::vector<Eigen::Vector3f> normals = detail::toEigen (*nrm);
-  // area weights: a sample stands for a patch growing with the squared range (camera at the origin), so distant
-  // walls are not outvoted by the sides of nearby furniture turned off the room's axes
-  std::vector<float> area;
-  if (params.yaw_area_weights && normals.size () == pts->size ()) {
-    area.reserve (pts->size ());
-    for (const auto& p : *pts) {
-      const float r = std::clamp (p.getVector3fMap ().norm (), params.yaw_min_range, params.yaw_max_range);
-      area.push_back (r * r);
-    }
-  }
-  const YawEstimate ye = estimateRoomYaw (normals, params.yaw, area.empty () ? nullptr : &area);
-  out.yaw_valid = ye.valid;
-  out.yaw = ye.valid ? ye.yaw : 0.f;
-  if (ye.valid && params.max_planes > 0) {
-    // refine with RANSAC wall planes: point fits are not biased by depth noise the way local normals are
-    std::vector<int> cand;
-    const double win = 15.0 * kDeg, q = 3.14159265358979323846 / 2.0;
-    for (std::size_t i = 0; i < nrm->size (); ++i) {
-      const auto& n = (*nrm)[i];
-      if (!(std::abs (n.normal_z) < params.yaw.max_normal_z))
-        continue;
-      double d = std::fmod (std::atan2 (n.normal_y, n.normal_x) - ye.yaw + q / 2.0, q);
-      if (d < 0.0)
-        d += q;
-      if (std::abs (d - q / 2.0) <= win)
-        cand.push_back (static_cast<int> (i));
-    }
-    const auto planes = detail::extractVerticalPlanes (
-        pts, cand, Eigen::Vector3f::UnitZ (), 10.f * kDeg, params.plane_distance, params.max_planes,
-        std::max (params.plane_min_points, static_cast<int> (0.03f * out.num_normals)));
-    std::vector<Eigen::Vector3f> pn;
-    std::vector<float> pw;
-    for (const auto& p : planes) {
-      pn.push_back (p.plane.head<3> ());
-      pw.push_back (static_cast<float> (p.inliers));
-    }
-    int used = 0;
-    const float refined = refineYawFromPlanes (pn, pw, ye.yaw, 8.f, &used);
-    if (used > 0) {
-      out.yaw = refined;
-      out.yaw_planes = used;
-    }
-  }
-  out.yaw_confidence = ye.confidence;
-  out.yaw_support = ye.support;
-
-  // floor: the lowest horizontal plane of upward-facing points below the camera, accepted only where next to no
-  // point of the scene lies below it (a table top or a bed seen over a hidden floor has legs, walls and furniture
-  // sides below it; then the floor is no visible plane and the estimate falls back to a flagged percentile)
-  const FloorSearchParams fp = floorSearchParams (params, params.floor_eps_deg, out.num_normals);
-  const int floor_min = fp.min_count;
-  detail::PclPlaneFitter fitter (pts, nrm);
-  Eigen::Vector4f plane = Eigen::Vector4f::Zero ();
-  const int n
-      = findFloorPlane (detail::toEigen (*pts), detail::toEigen (*nrm), Eigen::Vector3f::UnitZ (), fp, fitter, plane);
-  if (n > 0 && n >= floor_min) {
-    // the camera's distance to the plane: unlike the inliers' z it does not depend on a small residual tilt of
-    // the upright frame (1 degree moves floor points 5 m away by 9 cm)
-    const float h = -plane (3);
-    // points of the whole sample (with or without normals) clearly below the plane
-    std::size_t below = 0;
-    for (const auto& p : cloud)
-      below += plane.head<3> ().dot (p.getVector3fMap ()) + plane (3) < -params.floor_below_margin; // NaN: false
-    out.floor_points_below = static_cast<int> (below);
-    const double allowed = std::max (static_cast<double> (params.floor_max_below_points),
-                                     static_cast<double> (params.floor_max_below_fraction) * all_z.size ());
-    if (static_cast<double> (below) <= allowed) {
-      out.floor_height = h;
-      out.floor_from_plane = true;
-      out.floor_inliers = n;
-      out.floor_plane = plane;
-    }
-  }
-  if (!out.floor_from_plane) {
-    const float q = std::clamp (params.fallback_percentile, 0.f, 1.f);
-    auto k = all_z.begin () + static_cast<std::ptrdiff_t> (q * static_cast<float> (all_z.size () - 1));
-    std::nth_element (all_z.begin (), k, all_z.end ());
-    out.floor_height = *k;
-  }
-  return out;
-}
-} // namespace
 
 } // namespace dss
 } // namespace pcl

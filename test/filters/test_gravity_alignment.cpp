@@ -5,6 +5,8 @@
 #include <pcl/dss/common/error.h>
 #include <pcl/dss/filters/gravity_alignment.h>
 
+#include <pcl/common/io.h>
+
 #include "random_holes.h"
 #include "room_scene.h"
 
@@ -209,6 +211,18 @@ TEST (GravityAlignment, UnorganisedAndIndexedInput)
   EXPECT_EQ (out.size (), idx->size ());
   EXPECT_EQ (out.height, 1u);
   EXPECT_LT (tiltErrorDeg (ga.getRtilt (), cam.Rtilt), 0.7);
+  // ... and it is what the extracted subset gives: the same estimate and the same points
+  pcl::PointCloud<pcl::PointXYZRGBA> subset_out;
+  auto subset = pcl::make_shared<pcl::PointCloud<pcl::PointXYZRGBA>> ();
+  pcl::copyPointCloud (*org, *idx, *subset);
+  GravityAlignment<pcl::PointXYZRGBA> on_subset;
+  on_subset.setInputCloud (subset);
+  on_subset.filter (subset_out);
+  EXPECT_TRUE (on_subset.getRtilt () == ga.getRtilt ());
+  EXPECT_EQ (on_subset.getEstimate ().num_normals, ga.getEstimate ().num_normals);
+  EXPECT_EQ (on_subset.getEstimate ().message, ga.getEstimate ().message);
+  ASSERT_EQ (subset_out.size (), out.size ());
+  EXPECT_EQ (std::memcmp (subset_out.points.data (), out.points.data (), out.size () * sizeof (pcl::PointXYZRGBA)), 0);
 }
 
 TEST (GravityAlignment, ManhattanWhenTheFloorIsHidden)

@@ -9,6 +9,7 @@
 
 #include <dss_test_utils.h>
 
+#include <pcl/common/io.h>
 #include <pcl/features/normal_3d.h>
 #include <pcl/search/kdtree.h>
 
@@ -19,8 +20,8 @@
 #include <random>
 
 using namespace pcl::dss;
-using pcl::dss::test::RoomSpec;
 using pcl::dss::test::randomRoom;
+using pcl::dss::test::RoomSpec;
 
 namespace {
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
@@ -67,6 +68,42 @@ TEST (RoomOrientation, YawAndFloorOfRandomRooms)
     EXPECT_LT (L.yaw, static_cast<float> (3.14159265 / 4));
   }
   EXPECT_GE (floors_found, 6); // most of these rooms show their floor
+}
+
+TEST (RoomOrientation, IndicesAreHonoured)
+{
+  // the indexed points only: the layout of the extracted subset, and not that of the whole cloud
+  std::mt19937 rng (pcl::dss::test::testSeed () + 21);
+  const RoomSpec s = randomRoom (rng, 520, 3.f);
+  CameraModel cam;
+  const auto depth = pcl::dss::test::renderRoom (s, cam);
+  const auto up = pcl::dss::test::depthToCloud<pcl::PointXYZRGB> (depth, cam, PointFrame::UPRIGHT);
+  auto idx = pcl::make_shared<pcl::Indices> ();
+  for (std::size_t i = 0; i < up->size (); ++i)
+    if (i % up->width < up->width / 2) // the left half of the image
+      idx->push_back (static_cast<int> (i));
+  RoomOrientation<pcl::PointXYZRGB> ro;
+  ro.setInputCloud (up);
+  ro.setIndices (idx);
+  RoomLayout with_indices;
+  ro.compute (with_indices);
+  auto subset = pcl::make_shared<pcl::PointCloud<pcl::PointXYZRGB>> ();
+  pcl::copyPointCloud (*up, *idx, *subset);
+  RoomOrientation<pcl::PointXYZRGB> ro_subset;
+  ro_subset.setInputCloud (subset);
+  RoomLayout on_subset;
+  ro_subset.compute (on_subset);
+  EXPECT_EQ (with_indices.num_points, on_subset.num_points);
+  EXPECT_EQ (with_indices.num_normals, on_subset.num_normals);
+  EXPECT_EQ (with_indices.yaw, on_subset.yaw);
+  EXPECT_EQ (with_indices.floor_height, on_subset.floor_height);
+  EXPECT_EQ (with_indices.floor_inliers, on_subset.floor_inliers);
+  // the valid points seen are the indexed ones (the whole organised cloud would be block-sampled instead)
+  int finite = 0;
+  for (const auto& p : *subset)
+    finite += std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z);
+  EXPECT_EQ (with_indices.num_points, finite);
+  EXPECT_GT (finite, 1000);
 }
 
 TEST (RoomOrientation, GivenNormalsAndUnorganisedCloud)
