@@ -46,6 +46,10 @@ estimateRoomLayout (const UprightSample& sample, const RoomLayoutParams& params 
  * of z, flagged by floor_from_plane = false. Normals are computed (integral images on organised clouds, voxel grid
  * + normal estimation otherwise) unless given with \ref setInputNormals, or the whole sample is taken from the
  * gravity stage (\ref setUprightSample). Used by the anchors (room_yaw) and by 3D Selective Search.
+ *
+ * compute() runs initCompute, the estimate, deinitCompute. Indices are honoured: only the indexed points (and their
+ * given normals) are used, sampled as an unorganised cloud; with an upright sample neither the cloud nor its indices
+ * are read (the sample is the gravity stage's, of its own input).
  */
 template <typename PointT> class RoomOrientation : public pcl::PCLBase<PointT>
 {
