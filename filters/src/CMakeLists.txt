@@ -1,6 +1,6 @@
 # pcl_dss_filters: GravityAlignment (a pcl::Filter) and RoomOrientation, on a PCL-free Manhattan-frame core.
 dss_add_library(filters
-  SOURCES manhattan.cpp surface_normals.cpp gravity_alignment.cpp room_orientation.cpp
+  SOURCES manhattan.cpp surface_normals.cpp gravity_alignment.cpp room_orientation.cpp preprocessing.cpp
   PUBLIC_DEPS pcl_dss_common Eigen3::Eigen ${PCL_LIBRARIES})
 # the public headers live in filters/include (this file is in filters/src)
 target_include_directories(pcl_dss_filters PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/../include>

@@ -1,3 +1,8 @@
+# The tools' front end: the preprocessing stage (cloud -> gravity -> room) against the two stages by hand, on frames
+# read with the tools' input loader.
+if(TARGET pcl_dss_filters AND TARGET pcl_dss_io)
+  dss_add_gtest(test_preprocessing SOURCES test_preprocessing.cpp DEPS pcl_dss_filters pcl_dss_io)
+endif()
 # The tools end to end where no module's suite covers them: dss_demo on the synthetic frame it makes itself (the
 # README's demo command), and bad input that must fail with a one-line reason and leave no output folder behind.
 if(TARGET dss_demo)
