@@ -12,11 +12,11 @@
  * <output>/recall_curve.png. Another method's proposals (e.g. the RPN's) join the table with --proposals
  * NAME=FOLDER, where FOLDER holds <frame>.json files in the same schema.
  */
+#include <pcl/dss/common/atomic_file.h>
 #include <pcl/dss/common/error.h>
 #include <pcl/dss/common/evaluation.h>
-#include <pcl/dss/common/atomic_file.h>
 #include <pcl/dss/io/depth_image_to_point_cloud.h>
-#include <pcl/dss/io/sunrgbd.h>
+#include <pcl/dss/io/frame_source.h>
 #include <pcl/dss/io/writers.h>
 #include <pcl/dss/segmentation/selective_search_3d.h>
 #ifdef DSS_HAVE_SYNTHETIC
@@ -28,6 +28,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "tool_support.h"
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -35,32 +37,17 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <memory>
 #include <mutex>
 #include <sstream>
-#include <thread>
 
 namespace fs = std::filesystem;
 using namespace pcl::dss;
 
 namespace {
 
-bool quiet = false;
-std::mutex say_mutex;
-
-void
-say (const std::string& s)
-{
-  if (quiet)
-    return;
-  std::lock_guard<std::mutex> lock (say_mutex);
-  std::cerr << "dss_3dss: " << s << std::endl;
-}
-
-double
-now ()
-{
-  return std::chrono::duration<double> (std::chrono::steady_clock::now ().time_since_epoch ()).count ();
-}
+using tools::now;
+using tools::say;
 
 std::string
 fmt (double v, int prec = 3)
@@ -78,11 +65,12 @@ struct Method
   BoxesPerImage boxes;
 };
 
-/** A frame to process: a folder, or a synthetic scene index. */
-struct FrameSource
+/** A frame to process: one of the input's frames, or a synthetic scene index. */
+struct Job
 {
-  std::string folder;
-  std::uint64_t scene = 0;
+  bool from_input = false;
+  std::size_t item = 0;    ///< index into the input's FrameSource
+  std::uint64_t scene = 0; ///< synthetic scene index
 };
 
 /** The recall-vs-IoU curves as a PNG plot (one line per method). */
@@ -273,13 +261,22 @@ main (int argc, char** argv)
 {
   CLI::App app{"dss_3dss: 3D Selective Search proposals (the Deep Sliding Shapes baseline) and the proposal "
                "evaluation (recall at IoU 0.25 / 0.5, ABO, recall-vs-IoU curve, per class)"};
-  std::string input, output;
+  tools::setToolName ("dss_3dss");
+  tools::CommonFlags flags;
+  tools::CommonFlagHelp help;
+  help.input = "a SUN RGB-D frame folder, a dataset folder (train.txt / test.txt), or a folder of frames "
+               "(searched recursively)";
+  help.output = "output folder: <frame>.json, <frame>_top.png, evaluation.*";
+  help.model = "JSON file of SelectiveSearchParams fields to override (e.g. {\"graph_sigma\": 0.5, \"strategies\": "
+               "[{\"color_space\": \"hsv\", \"graph_k\": 300, \"split_fraction\": 0.02}]}); default: built-in";
+  help.device = "cpu (3D Selective Search runs on the CPU only)";
+  help.threads = "CPU threads: frames processed in parallel (0 = all)";
+  help.seed = "seed of the synthetic scenes and of the proposal ranking";
+  help.quiet = "no progress messages";
+  tools::addCommonFlags (app, flags, help);
+  app.get_option ("--output")->required ();
   int synthetic = 0;
-  std::uint64_t seed = 1;
   float synthetic_scale = 1.f;
-  std::string device = "cpu";
-  std::string model;
-  int threads = 1;
   int max_proposals = 2000;
   int top = 30;
   int pictures = 10;
@@ -288,9 +285,6 @@ main (int argc, char** argv)
   std::string method_name = "3D-SS";
   std::vector<std::string> extra;
   float yaw = std::numeric_limits<float>::quiet_NaN ();
-  app.add_option ("-i,--input", input,
-                  "a SUN RGB-D frame folder, or a dataset folder of frames (searched recursively)");
-  app.add_option ("-o,--output", output, "output folder: <frame>.json, <frame>_top.png, evaluation.*")->required ();
 #ifdef DSS_HAVE_SYNTHETIC
   app.add_option ("--synthetic", synthetic,
                   "instead of --input: the first N held-out (test split) synthetic scenes, generated in memory")
@@ -298,14 +292,6 @@ main (int argc, char** argv)
   app.add_option ("--synthetic-scale", synthetic_scale, "image scale of the synthetic scenes (1 = sensor size)")
       ->check (CLI::Range (0.1f, 2.f));
 #endif
-  app.add_option ("--seed", seed, "seed of the synthetic scenes and of the proposal ranking");
-  app.add_option ("-m,--model", model,
-                  "JSON file of SelectiveSearchParams fields to override (e.g. {\"graph_sigma\": 0.5, \"strategies\": "
-                  "[{\"color_space\": \"hsv\", \"graph_k\": 300, \"split_fraction\": 0.02}]}); default: built-in")
-      ->check (CLI::ExistingFile);
-  app.add_option ("--device", device, "cpu (3D Selective Search runs on the CPU only)")
-      ->check (CLI::IsMember ({"cpu", "cuda"}));
-  app.add_option ("-j,--threads", threads, "frames processed in parallel")->check (CLI::PositiveNumber);
   app.add_option ("--max-proposals", max_proposals, "proposals kept (and evaluated) per frame")
       ->check (CLI::PositiveNumber);
   app.add_option ("--top", top, "proposals drawn in the pictures")->check (CLI::NonNegativeNumber);
@@ -319,13 +305,12 @@ main (int argc, char** argv)
   app.add_option ("--proposals", extra,
                   "another method's proposals, NAME=FOLDER with FOLDER/<frame>.json (detections schema); adds a row");
   app.add_flag ("--no-compute", no_compute, "do not run 3D Selective Search: evaluate the --proposals folders only");
-  app.add_flag ("-q,--quiet", quiet, "no progress messages");
   CLI11_PARSE (app, argc, argv);
   (void)synthetic_scale;
+  const std::string &input = flags.input, &output = flags.output, &model = flags.model;
+  const std::uint64_t seed = flags.seed;
 
   try {
-    if (device != "cpu")
-      throw InvalidInput ("--device cuda: 3D Selective Search has no GPU implementation; use --device cpu");
     if (input.empty () == (synthetic == 0))
       throw InvalidInput ("give exactly one of --input and --synthetic");
     if (no_compute && extra.empty ())
@@ -341,7 +326,7 @@ main (int argc, char** argv)
                           + std::to_string (base_params.strategies.size ()) + " strategies");
 
     // ---- frames
-    std::vector<FrameSource> sources;
+    std::vector<Job> sources;
 #ifdef DSS_HAVE_SYNTHETIC
     SyntheticSceneGenerator::Params gp;
     gp.seed = seed;
@@ -349,18 +334,18 @@ main (int argc, char** argv)
     const SyntheticSceneGenerator gen (gp);
     for (std::uint64_t k = 0; static_cast<int> (sources.size ()) < synthetic; ++k)
       if (gen.isTestScene (k))
-        sources.push_back ({std::string (), k});
+        sources.push_back ({false, 0, k});
 #endif
+    std::unique_ptr<FrameSource> frames;
     if (!input.empty ()) {
       if (!fs::is_directory (input))
-        throw IOError (input, "not a folder");
-      if (fs::exists (fs::path (input) / "intrinsics.txt"))
-        sources.push_back ({input, 0});
-      else
-        for (const std::string& f : listSUNRGBDFrames (input))
-          sources.push_back ({f, 0});
-      if (sources.empty ())
-        throw IOError (input, "no SUN RGB-D frame folders (intrinsics.txt + depth/) below it");
+        throw IOError (input, "not a folder (a SUN RGB-D frame, a dataset or a folder of frames)");
+      FrameSourceOptions fo;
+      fo.cloud_frame = PointFrame::UPRIGHT;
+      fo.make_cloud = !no_compute;
+      frames = std::make_unique<FrameSource> (input, fo);
+      for (std::size_t i = 0; i < frames->size (); ++i)
+        sources.push_back ({true, i, 0});
     }
     const std::size_t nf = sources.size ();
     say (std::to_string (nf) + " frame(s)");
@@ -381,86 +366,73 @@ main (int argc, char** argv)
     std::vector<std::string> names (nf);
 
     // ---- run
-    std::atomic<std::size_t> next{0}, done{0};
+    std::atomic<std::size_t> done{0};
     std::mutex err_mutex;
-    std::string first_error;
     double seg_s = 0.0, group_s = 0.0;
     const double t0 = now ();
-    auto worker = [&] () {
-      for (std::size_t i = next++; i < nf; i = next++) {
-        try {
-          const double tf = now ();
-          RGBDFrame frame;
-          if (!sources[i].folder.empty ())
-            frame = loadSUNRGBDFrame (sources[i].folder);
-#ifdef DSS_HAVE_SYNTHETIC
-          else
-            frame = gen.generate (sources[i].scene);
-#endif
-          names[i] = frame.name;
-          ground_truth[i] = frame.boxes;
-          std::size_t np = 0;
-          std::string detail;
-          if (!no_compute) {
-            const auto cloud = frameToCloud (frame, PointFrame::UPRIGHT);
-            SelectiveSearch3D<pcl::PointXYZRGB> ss;
-            ss.setParams (base_params);
-            if (std::isfinite (yaw))
-              ss.setRoomYaw (yaw);
-            ss.setInputCloud (cloud);
-            ss.compute (methods[0].boxes[i]);
-            np = methods[0].boxes[i].size ();
-            writeDetectionsJSON ((fs::path (output) / (frame.name + ".json")).string (), frame.name,
-                                 methods[0].boxes[i], "proposals");
-            if (pictures < 0 || static_cast<int> (i) < pictures) {
-              const OrientedBox3DVector shown (methods[0].boxes[i].begin (),
-                                               methods[0].boxes[i].begin ()
-                                                   + std::min<std::size_t> (np, static_cast<std::size_t> (top)));
-              RenderOptions ro;
-              ro.draw_labels = false;
-              writeOverlayPNG ((fs::path (output) / (frame.name + "_top.png")).string (), frame, shown, &frame.boxes,
-                               ro);
-              writePNG (
-                  (fs::path (output) / (frame.name + "_segments.png")).string (),
-                  segmentsPicture (ss.getResult ().strategy_segments[static_cast<std::size_t> (segments_strategy)]));
-            }
-            const SelectiveSearchResult& r = ss.getResult ();
-            detail = " (" + std::to_string (r.num_valid_points) + " points, " + std::to_string (r.num_normals)
-                     + " normals, " + std::to_string (r.num_planes) + " planes, " + std::to_string (r.num_large_planes)
-                     + " large, " + std::to_string (r.segments.num_labels) + " segments, "
-                     + std::to_string (r.hierarchies.size ()) + " hierarchies, "
-                     + std::to_string (r.num_boxes_before_duplicates) + " boxes before duplicate removal)";
-            std::lock_guard<std::mutex> lock (err_mutex);
-            seg_s += ss.getResult ().seconds_segmentation;
-            group_s += ss.getResult ().seconds_grouping;
-          }
-          for (std::size_t m = no_compute ? 0 : 1; m < methods.size (); ++m) {
-            const fs::path f = fs::path (methods[m].folder) / (frame.name + ".json");
-            const DetectionsFile d = readDetectionsJSON (f.string ());
-            methods[m].boxes[i] = d.boxes;
-            std::stable_sort (methods[m].boxes[i].begin (), methods[m].boxes[i].end (),
-                              [] (const OrientedBox3D& a, const OrientedBox3D& b) { return a.score > b.score; });
-          }
-          const std::size_t k = ++done;
-          const double el = now () - t0;
-          say ("[" + std::to_string (k) + "/" + std::to_string (nf) + "] " + frame.name + ": " + std::to_string (np)
-               + " proposals" + detail + ", " + fmt (now () - tf, 2) + " s; ETA " + fmt (el / k * (nf - k), 0) + " s");
-        } catch (const std::exception& e) {
-          std::lock_guard<std::mutex> lock (err_mutex);
-          if (first_error.empty ())
-            first_error = e.what ();
-          next = nf;
-        }
+    tools::parallelFor (nf, flags.threads, [&] (std::size_t i) {
+      const double tf = now ();
+      InputFrame in;
+      if (sources[i].from_input) {
+        in = frames->load (sources[i].item);
+        if (in.frame.depth.empty ())
+          throw IOError (in.source, "not an RGB-D frame (3D Selective Search needs depth, colour and camera)");
       }
-    };
-    std::vector<std::thread> pool;
-    for (int t = 1; t < std::min<int> (threads, static_cast<int> (nf)); ++t)
-      pool.emplace_back (worker);
-    worker ();
-    for (auto& t : pool)
-      t.join ();
-    if (!first_error.empty ())
-      throw Exception (first_error);
+#ifdef DSS_HAVE_SYNTHETIC
+      else {
+        in.frame = gen.generate (sources[i].scene);
+        if (!no_compute)
+          in.cloud = frameToCloud (in.frame, PointFrame::UPRIGHT);
+      }
+#endif
+      const RGBDFrame& frame = in.frame;
+      names[i] = frame.name;
+      ground_truth[i] = frame.boxes;
+      std::size_t np = 0;
+      std::string detail;
+      if (!no_compute) {
+        const auto& cloud = in.cloud;
+        SelectiveSearch3D<pcl::PointXYZRGB> ss;
+        ss.setParams (base_params);
+        if (std::isfinite (yaw))
+          ss.setRoomYaw (yaw);
+        ss.setInputCloud (cloud);
+        ss.compute (methods[0].boxes[i]);
+        np = methods[0].boxes[i].size ();
+        writeDetectionsJSON ((fs::path (output) / (frame.name + ".json")).string (), frame.name, methods[0].boxes[i],
+                             "proposals");
+        if (pictures < 0 || static_cast<int> (i) < pictures) {
+          const OrientedBox3DVector shown (methods[0].boxes[i].begin (),
+                                           methods[0].boxes[i].begin ()
+                                               + std::min<std::size_t> (np, static_cast<std::size_t> (top)));
+          RenderOptions ro;
+          ro.draw_labels = false;
+          writeOverlayPNG ((fs::path (output) / (frame.name + "_top.png")).string (), frame, shown, &frame.boxes, ro);
+          writePNG ((fs::path (output) / (frame.name + "_segments.png")).string (),
+                    segmentsPicture (ss.getResult ().strategy_segments[static_cast<std::size_t> (segments_strategy)]));
+        }
+        const SelectiveSearchResult& r = ss.getResult ();
+        detail = " (" + std::to_string (r.num_valid_points) + " points, " + std::to_string (r.num_normals)
+                 + " normals, " + std::to_string (r.num_planes) + " planes, " + std::to_string (r.num_large_planes)
+                 + " large, " + std::to_string (r.segments.num_labels) + " segments, "
+                 + std::to_string (r.hierarchies.size ()) + " hierarchies, "
+                 + std::to_string (r.num_boxes_before_duplicates) + " boxes before duplicate removal)";
+        std::lock_guard<std::mutex> lock (err_mutex);
+        seg_s += ss.getResult ().seconds_segmentation;
+        group_s += ss.getResult ().seconds_grouping;
+      }
+      for (std::size_t m = no_compute ? 0 : 1; m < methods.size (); ++m) {
+        const fs::path f = fs::path (methods[m].folder) / (frame.name + ".json");
+        const DetectionsFile d = readDetectionsJSON (f.string ());
+        methods[m].boxes[i] = d.boxes;
+        std::stable_sort (methods[m].boxes[i].begin (), methods[m].boxes[i].end (),
+                          [] (const OrientedBox3D& a, const OrientedBox3D& b) { return a.score > b.score; });
+      }
+      const std::size_t k = ++done;
+      const double el = now () - t0;
+      say ("[" + std::to_string (k) + "/" + std::to_string (nf) + "] " + frame.name + ": " + std::to_string (np)
+           + " proposals" + detail + ", " + fmt (now () - tf, 2) + " s; ETA " + fmt (el / k * (nf - k), 0) + " s");
+    });
     if (!no_compute)
       say ("3D-SS: " + fmt ((seg_s + group_s) / nf, 2) + " s per frame (segmentation " + fmt (seg_s / nf, 2)
            + " s, grouping " + fmt (group_s / nf, 2) + " s), " + fmt (now () - t0, 1) + " s in all");

@@ -9,15 +9,12 @@
  *   runs the same estimation on N synthetic scenes and reports tilt, yaw (mod 90) and floor height errors
  *   (median, 95th percentile, max) against the generator's ground truth.
  */
+#include <pcl/dss/common/atomic_file.h>
 #include <pcl/dss/common/error.h>
 #include <pcl/dss/common/strings.h>
-#include <pcl/dss/filters/gravity_alignment.h>
-#include <pcl/dss/filters/room_orientation.h>
-#include <pcl/dss/common/atomic_file.h>
+#include <pcl/dss/filters/preprocessing.h>
 #include <pcl/dss/io/depth_image_to_point_cloud.h>
-#include <pcl/dss/io/image.h>
-#include <pcl/dss/io/rgbd_pairs.h>
-#include <pcl/dss/io/sunrgbd.h>
+#include <pcl/dss/io/frame_source.h>
 #include <pcl/dss/io/writers.h>
 #if DSS_HAVE_SYNTHETIC
 #include <pcl/dss/synthetic/scene_generator.h>
@@ -29,6 +26,8 @@
 #include <CLI/CLI.hpp>
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
+
+#include "tool_support.h"
 
 #include <algorithm>
 #include <atomic>
@@ -43,10 +42,6 @@
 #include <string>
 #include <vector>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
 namespace fs = std::filesystem;
 using namespace pcl::dss;
 using Cloud = pcl::PointCloud<pcl::PointXYZRGB>;
@@ -55,20 +50,7 @@ using json = nlohmann::json;
 namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
-bool quiet = false;
-
-void
-say (const std::string& s)
-{
-  if (!quiet)
-    std::cerr << "dss_align: " << s << std::endl;
-}
-
-double
-now ()
-{
-  return std::chrono::duration<double> (std::chrono::steady_clock::now ().time_since_epoch ()).count ();
-}
+using tools::say;
 
 /** CPU time of the calling thread (s): frame timings that do not depend on how loaded the machine is. */
 double
@@ -88,164 +70,40 @@ matrixJSON (const Eigen::Matrix3f& m)
   return rows;
 }
 
-/** One frame to align: a camera-frame cloud, and the frame's own Rtilt where it has one. */
-struct Input
-{
-  std::string name;
-  Cloud::Ptr cloud;
-  bool has_rtilt = false;
-  Eigen::Matrix3f rtilt = Eigen::Matrix3f::Identity ();
-};
-
-/** Intrinsics options of a depth-PNG input. */
-struct IntrinsicsArgs
-{
-  float fx = 0.f, fy = 0.f, cx = 0.f, cy = 0.f;
-  std::string file;
-  std::string depth_format = "mm";
-  std::string color;
-  float pixel_offset = 0.f;
-  float max_depth = 8.f;
-};
-
-bool
-hasExtrinsics (const fs::path& folder)
-{
-  const fs::path e = folder / "extrinsics";
-  if (!fs::is_directory (e))
-    return false;
-  for (const auto& entry : fs::directory_iterator (e))
-    if (entry.is_regular_file () && entry.path ().extension () == ".txt")
-      return true;
-  return false;
-}
-
-Input
-loadInput (const std::string& path, const IntrinsicsArgs& ia)
-{
-  Input in;
-  const fs::path p (path);
-  if (!fs::exists (p))
-    throw IOError (path, "no such file or folder");
-  if (fs::is_directory (p)) {
-    SUNRGBDReadOptions opt;
-    opt.load_boxes = false;
-    opt.max_depth = ia.max_depth;
-    const RGBDFrame f = loadSUNRGBDFrame (path, opt);
-    in.name = f.name;
-    in.cloud = frameToCloud (f, PointFrame::CAMERA);
-    in.has_rtilt = hasExtrinsics (p);
-    in.rtilt = f.camera.Rtilt;
-    return in;
-  }
-  const std::string ext = toLowerAscii (p.extension ().string ());
-  in.name = p.stem ().string ();
-  if (ext == ".pcd") {
-    in.cloud = loadPCD (path);
-    return in;
-  }
-  if (ext != ".png")
-    throw IOError (path, "not a SUN RGB-D frame folder, a depth .png or a .pcd");
-  // depth PNG + intrinsics
-  CameraModel cam;
-  if (!ia.file.empty ()) {
-    if (ia.fx > 0.f || ia.fy > 0.f)
-      throw InvalidInput ("[dss_align] give either --intrinsics or --fx/--fy/--cx/--cy, not both");
-    const Eigen::Matrix3f K = parseSUNRGBDIntrinsics (readFileToString (ia.file), ia.file);
-    cam.fx = K (0, 0), cam.fy = K (1, 1), cam.cx = K (0, 2), cam.cy = K (1, 2);
-  } else {
-    if (!(ia.fx > 0.f) || !(ia.fy > 0.f))
-      throw InvalidInput ("[dss_align] " + path + ": a depth PNG needs --intrinsics FILE or --fx --fy --cx --cy");
-    cam.fx = ia.fx, cam.fy = ia.fy, cam.cx = ia.cx, cam.cy = ia.cy;
-  }
-  cam.pixel_offset = ia.pixel_offset;
-  DepthImage depth;
-  if (ia.depth_format == "sunrgbd")
-    depth = loadSUNRGBDDepthPNG (path, ia.max_depth);
-  else
-    depth = loadDepthPNG (path, ia.depth_format == "tum" ? 5000.f : 1000.f, ia.max_depth);
-  RGBDFrame f;
-  f.name = in.name;
-  cam.width = depth.width;
-  cam.height = depth.height;
-  f.camera = cam;
-  f.depth = std::move (depth.data);
-  if (!ia.color.empty ()) {
-    ColorImage c = loadColorImage (ia.color);
-    f.color_width = c.width;
-    f.color_height = c.height;
-    f.rgb = std::move (c.rgb);
-  }
-  in.cloud = frameToCloud (f, PointFrame::CAMERA);
-  return in;
-}
-
-/** What the estimation found for one cloud. */
-struct AlignOutcome
-{
-  GravityEstimate gravity;
-  bool failed = false;
-  std::string error; ///< why it failed (one line)
-  RoomLayout room;
-  bool room_ok = false;
-  double gravity_ms = 0.0, room_ms = 0.0;
-};
-
 /** Gravity alignment (estimated, or the given Rtilt) then room orientation on the upright result. */
-AlignOutcome
-align (const Cloud::ConstPtr& cloud, const Cloud::Ptr& upright, const Eigen::Matrix3f* given_rtilt, bool allow_fallback,
+PreprocessingResult
+align (const Cloud::ConstPtr& cloud, Cloud& upright, const Eigen::Matrix3f* given_rtilt, bool allow_fallback,
        int threads)
 {
-  AlignOutcome out;
-  GravityAlignment<pcl::PointXYZRGB> ga;
-  ga.setInputCloud (cloud);
-  ga.setAllowFallback (allow_fallback);
-  ga.setNumberOfThreads (threads);
+  Preprocessing<pcl::PointXYZRGB> pre;
+  pre.setInputCloud (cloud);
+  pre.setAllowFallback (allow_fallback);
+  pre.setNumberOfThreads (threads);
   if (given_rtilt)
-    ga.setRtilt (*given_rtilt);
-  const double t0 = now ();
+    pre.setRtilt (*given_rtilt);
   try {
-    ga.filter (*upright);
-  } catch (const InvalidInput& e) {
-    out.gravity = ga.getEstimate ();
-    out.failed = true;
-    out.error = e.what ();
-    return out;
+    pre.compute (upright);
+  } catch (const InvalidInput&) {
+    // the result holds the estimate and the reason
   }
-  out.gravity = ga.getEstimate ();
-  const double t1 = now ();
-  out.gravity_ms = 1e3 * (t1 - t0);
-  RoomOrientation<pcl::PointXYZRGB> ro;
-  RoomLayoutParams rp;
-  rp.threads = threads;
-  ro.setParams (rp);
-  ro.setInputCloud (upright);
-  // an estimated Rtilt: yaw and floor reuse the estimate's sampled points and normals (null with a given Rtilt)
-  ro.setUprightSample (ga.getUprightSample ());
-  try {
-    ro.compute (out.room);
-    out.room_ok = true;
-  } catch (const InvalidInput& e) {
-    out.error = e.what ();
-  }
-  out.room_ms = 1e3 * (now () - t1);
-  return out;
+  return pre.getResult ();
 }
 
 json
-outcomeJSON (const Input& in, const AlignOutcome& o, bool used_given)
+outcomeJSON (const InputFrame& in, const PreprocessingResult& o, bool used_given)
 {
   const GravityEstimate& g = o.gravity;
+  const bool failed = !o.gravity_ok;
   json j;
-  j["frame"] = in.name;
+  j["frame"] = in.frame.name;
   j["status"] = toString (g.status);
   j["ok"]
-      = !o.failed
+      = !failed
         && (g.status == GravityStatus::OK || g.status == GravityStatus::FLOOR || g.status == GravityStatus::MANHATTAN);
-  j["fallback"] = !o.failed && g.status == GravityStatus::FALLBACK;
-  j["failed"] = o.failed;
+  j["fallback"] = !failed && g.status == GravityStatus::FALLBACK;
+  j["failed"] = failed;
   j["rtilt_source"] = used_given ? "dataset" : "estimated";
-  j["message"] = o.failed ? o.error : g.message;
+  j["message"] = failed ? o.error : g.message;
   j["confidence"] = g.confidence;
   std::size_t finite = 0;
   for (const auto& p : *in.cloud)
@@ -272,9 +130,10 @@ outcomeJSON (const Input& in, const AlignOutcome& o, bool used_given)
   } else
     j["room"] = nullptr;
   if (in.has_rtilt) {
-    j["dataset_Rtilt"] = matrixJSON (in.rtilt);
-    j["tilt_angle_to_dataset_deg"] = tiltAngleBetween (g.Rtilt, in.rtilt) / kDeg;
-    j["rotation_angle_to_dataset_deg"] = rotationAngleBetween (g.Rtilt, in.rtilt) / kDeg;
+    const Eigen::Matrix3f& rtilt = in.frame.camera.Rtilt;
+    j["dataset_Rtilt"] = matrixJSON (rtilt);
+    j["tilt_angle_to_dataset_deg"] = tiltAngleBetween (g.Rtilt, rtilt) / kDeg;
+    j["rotation_angle_to_dataset_deg"] = rotationAngleBetween (g.Rtilt, rtilt) / kDeg;
   } else
     j["dataset_Rtilt"] = nullptr;
   j["timing_ms"] = {{"gravity", o.gravity_ms}, {"room", o.room_ms}};
@@ -344,15 +203,10 @@ evalSynthetic (int n, int first, std::uint64_t seed, float image_scale, int thre
   gp.image_scale = image_scale;
   const SyntheticSceneGenerator gen (gp);
   std::vector<SceneResult> res (static_cast<std::size_t> (n));
-  std::atomic<int> done{0};
-  std::mutex io_mutex;
-  const double t0 = now ();
-#ifdef _OPENMP
-  if (threads > 0)
-    omp_set_num_threads (threads);
-#endif
-#pragma omp parallel for schedule(dynamic, 1)
-  for (int k = 0; k < n; ++k) {
+  std::atomic<std::size_t> done{0};
+  std::mutex progress_mutex;
+  tools::Progress bar (static_cast<std::size_t> (n), "scenes");
+  tools::parallelFor (static_cast<std::size_t> (n), threads, [&] (std::size_t k) {
     SyntheticSceneInfo info;
     const RGBDFrame f = gen.generate (static_cast<std::uint64_t> (first + k), &info);
     const Cloud::Ptr cloud = frameToCloud (f, PointFrame::CAMERA);
@@ -372,13 +226,13 @@ evalSynthetic (int n, int first, std::uint64_t seed, float image_scale, int thre
           floor_px += o.visible_points;
       r.true_floor_share = valid ? static_cast<double> (floor_px) / static_cast<double> (valid) : 0.0;
     }
-    const auto upright = pcl::make_shared<Cloud> ();
-    const double ts = now (), tc = threadCpu ();
-    const AlignOutcome o = align (cloud, upright, nullptr, true, 1);
-    r.ms = 1e3 * (now () - ts);
+    Cloud upright;
+    const double ts = tools::now (), tc = threadCpu ();
+    const PreprocessingResult o = align (cloud, upright, nullptr, true, 1);
+    r.ms = 1e3 * (tools::now () - ts);
     r.cpu_ms = 1e3 * (threadCpu () - tc);
     r.status = toString (o.gravity.status);
-    r.failed = o.failed || !o.room_ok;
+    r.failed = !o.gravity_ok || !o.room_ok;
     if (!r.failed) {
       r.tilt_deg = tiltAngleBetween (o.gravity.Rtilt, f.camera.Rtilt) / kDeg;
       r.yaw_valid = o.room.yaw_valid;
@@ -401,16 +255,10 @@ evalSynthetic (int n, int first, std::uint64_t seed, float image_scale, int thre
         r.yaw_true_tilt_deg = 45.0;
       }
     }
-    const int d = ++done;
-    if (!quiet) {
-      std::lock_guard<std::mutex> lock (io_mutex);
-      const double el = now () - t0;
-      const double eta = el / d * (n - d);
-      std::fprintf (stderr, "\rdss_align: scene %d/%d  %.0f s elapsed, ETA %.0f s   ", d, n, el, eta);
-      if (d == n)
-        std::fprintf (stderr, "\n");
-    }
-  }
+    const std::size_t d = ++done;
+    std::lock_guard<std::mutex> lock (progress_mutex);
+    bar.update (d, d == static_cast<std::size_t> (n));
+  });
 
   std::vector<double> tilt, yaw, yaw_tt, floor_cm, ms, cpu_ms;
   int failed = 0, n_floor = 0, n_manhattan = 0, n_fallback = 0, yaw_invalid = 0, floor_pct = 0;
@@ -484,47 +332,47 @@ evalSynthetic (int n, int first, std::uint64_t seed, float image_scale, int thre
 int
 main (int argc, char** argv)
 {
+  tools::setToolName ("dss_align");
   CLI::App app{"dss_align: gravity alignment (Rtilt) and room orientation (yaw, floor height) of an RGB-D frame; "
                "writes the upright cloud (x right, y forward, z up) as PCD and PLY and the estimate as JSON"};
-  std::string input, output, device = "cpu";
-  IntrinsicsArgs ia;
-  int threads = 1, eval_n = 0, eval_first = 0;
-  std::uint64_t seed = 1;
+  tools::CommonFlags flags;
+  tools::CommonFlagHelp help;
+  help.input = "SUN RGB-D frame folder, a 16-bit depth PNG (with --intrinsics or --fx --fy --cx --cy), or a .pcd "
+               "cloud in the camera frame (x right, y down, z forward)";
+  help.output = "output folder (created): <stem>_upright.pcd, <stem>_upright.ply, <stem>_align.json; with "
+                "--eval-synthetic: eval_synthetic.csv and eval_synthetic.md (optional)";
+  help.device = "cpu (gravity alignment runs on the CPU only)";
+  help.threads = "CPU threads (normal estimation of unorganised clouds; scenes in parallel with --eval-synthetic; "
+                 "0 = all)";
+#if DSS_HAVE_SYNTHETIC
+  help.seed = "seed of the synthetic scenes";
+#endif
+  tools::addCommonFlags (app, flags, help);
+  FrameSourceOptions fo;
+  std::string depth_format = "mm";
+  int eval_n = 0, eval_first = 0;
   float image_scale = 1.f;
   bool use_dataset = false, no_fallback = false;
-  app.add_option ("--input", input,
-                  "SUN RGB-D frame folder, a 16-bit depth PNG (with --intrinsics or --fx --fy --cx --cy), or a "
-                  ".pcd cloud in the camera frame (x right, y down, z forward)");
-  app.add_option ("--output", output,
-                  "output folder (created): <stem>_upright.pcd, <stem>_upright.ply, <stem>_align.json; with "
-                  "--eval-synthetic: eval_synthetic.csv and eval_synthetic.md (optional)");
-  app.add_option ("--intrinsics", ia.file, "depth PNG: intrinsics file, 3x3 K row-major (SUN RGB-D intrinsics.txt)");
-  app.add_option ("--fx", ia.fx, "depth PNG: focal length x (pixels)");
-  app.add_option ("--fy", ia.fy, "depth PNG: focal length y (pixels)");
-  app.add_option ("--cx", ia.cx, "depth PNG: principal point x (pixels)");
-  app.add_option ("--cy", ia.cy, "depth PNG: principal point y (pixels)");
-  app.add_option ("--depth-format", ia.depth_format,
+  app.add_option ("--intrinsics", fo.intrinsics_file,
+                  "depth PNG: intrinsics file, 3x3 K row-major (SUN RGB-D intrinsics.txt)");
+  app.add_option ("--fx", fo.fx, "depth PNG: focal length x (pixels)");
+  app.add_option ("--fy", fo.fy, "depth PNG: focal length y (pixels)");
+  app.add_option ("--cx", fo.cx, "depth PNG: principal point x (pixels)");
+  app.add_option ("--cy", fo.cy, "depth PNG: principal point y (pixels)");
+  app.add_option ("--depth-format", depth_format,
                   "depth PNG encoding: mm (value / 1000), tum (value / 5000), sunrgbd (3-bit rotation, mm)")
       ->check (CLI::IsMember ({"mm", "tum", "sunrgbd"}))
       ->capture_default_str ();
-  app.add_option ("--color", ia.color, "depth PNG: colour image for the cloud (optional)");
-  app.add_option ("--pixel-offset", ia.pixel_offset,
+  app.add_option ("--color", fo.color_file, "depth PNG: colour image for the cloud (optional)");
+  app.add_option ("--pixel-offset", fo.pixel_offset,
                   "depth PNG: added to 0-based pixel indices before back-projection (1 = SUN RGB-D toolbox)")
       ->capture_default_str ();
-  app.add_option ("--max-depth", ia.max_depth, "depths beyond this (m) are ignored")->capture_default_str ();
+  app.add_option ("--max-depth", fo.max_depth, "depths beyond this (m) are ignored")->capture_default_str ();
   app.add_flag ("--use-dataset-rtilt", use_dataset,
                 "rotate with the frame's own Rtilt (SUN RGB-D extrinsics) instead of the estimate; the room yaw "
                 "and floor are still estimated");
   app.add_flag ("--no-fallback", no_fallback,
                 "fail (exit 2) instead of writing a level-camera cloud when no gravity cue is found");
-  app.add_option ("--device", device, "cpu (gravity alignment runs on the CPU only)")
-      ->check (CLI::IsMember ({"cpu"}))
-      ->capture_default_str ();
-  app.add_option ("--threads", threads,
-                  "CPU threads (normal estimation of unorganised clouds; scenes in parallel "
-                  "with --eval-synthetic; 0 = all)")
-      ->check (CLI::NonNegativeNumber)
-      ->capture_default_str ();
 #if DSS_HAVE_SYNTHETIC
   app.add_option ("--eval-synthetic", eval_n,
                   "evaluate on N synthetic scenes (SyntheticSceneGenerator) instead of aligning --input")
@@ -532,53 +380,56 @@ main (int argc, char** argv)
   app.add_option ("--eval-first", eval_first, "index of the first synthetic scene evaluated")
       ->check (CLI::NonNegativeNumber)
       ->capture_default_str ();
-  app.add_option ("--seed", seed, "seed of the synthetic scenes")->capture_default_str ();
   app.add_option ("--image-scale", image_scale, "synthetic image scale (1 = the sensors' full resolution)")
       ->check (CLI::Range (0.1f, 1.f))
       ->capture_default_str ();
 #endif
-  app.add_flag ("--quiet", quiet, "no progress on stderr");
   CLI11_PARSE (app, argc, argv);
   // PCL's own console chatter (RANSAC samples "too similar or collinear" ...) is no news to the user: results and
   // failures are reported by the tool itself
-  if (quiet || eval_n > 0)
+  if (flags.quiet || eval_n > 0)
     pcl::console::setVerbosityLevel (pcl::console::L_ALWAYS);
+  const std::string& input = flags.input;
+  const std::string& output = flags.output;
 
   try {
 #if DSS_HAVE_SYNTHETIC
     if (eval_n > 0) {
       if (!input.empty ())
         throw InvalidInput ("[dss_align] --eval-synthetic takes no --input");
-      return evalSynthetic (eval_n, eval_first, seed, image_scale, threads, output);
+      return evalSynthetic (eval_n, eval_first, flags.seed, image_scale, flags.threads, output);
     }
 #endif
-    (void)seed;
     (void)image_scale;
+    (void)eval_first;
     if (input.empty () || output.empty ())
       throw InvalidInput ("[dss_align] --input and --output are required (or --eval-synthetic N)");
-    const double t0 = now ();
+    const double t0 = tools::now ();
     say ("reading " + input);
-    const Input in = loadInput (input, ia);
+    fo.depth_encoding = parseDepthEncoding (depth_format);
+    fo.load_boxes = false;
+    const InputFrame in = loadInputFrame (input, fo);
     if (use_dataset && !in.has_rtilt)
       throw InvalidInput ("[dss_align] --use-dataset-rtilt: " + input + " has no extrinsics (no dataset Rtilt)");
     createFolder (output);
-    const auto upright = pcl::make_shared<Cloud> ();
-    const AlignOutcome o = align (in.cloud, upright, use_dataset ? &in.rtilt : nullptr, !no_fallback, threads);
+    Cloud upright;
+    const PreprocessingResult o
+        = align (in.cloud, upright, use_dataset ? &in.frame.camera.Rtilt : nullptr, !no_fallback, flags.threads);
     const json j = outcomeJSON (in, o, use_dataset);
-    const fs::path stem = fs::path (output) / in.name;
+    const fs::path stem = fs::path (output) / in.frame.name;
     const std::string json_path = stem.string () + "_align.json";
     atomicWriteString (json_path, j.dump (2) + "\n");
-    if (o.failed) {
+    if (!o.gravity_ok) {
       std::cerr << "dss_align: " << input << ": " << o.error << " (status in " << json_path << ")" << std::endl;
       return 2;
     }
-    writeCloudPCD (stem.string () + "_upright.pcd", *upright);
-    writeCloudPLY (stem.string () + "_upright.ply", *upright);
+    writeCloudPCD (stem.string () + "_upright.pcd", upright);
+    writeCloudPLY (stem.string () + "_upright.ply", upright);
     char buf[400];
-    std::snprintf (buf, sizeof (buf), "%s: %s, tilt %.2f deg, room yaw %.2f deg%s, floor %.3f m%s", in.name.c_str (),
-                   toString (o.gravity.status), j["tilt_deg"].get<double> (), o.room_ok ? o.room.yaw / kDeg : 0.0,
-                   o.room_ok && o.room.yaw_valid ? "" : " (invalid)", o.room_ok ? o.room.floor_height : 0.f,
-                   o.room_ok && o.room.floor_from_plane ? "" : " (percentile)");
+    std::snprintf (buf, sizeof (buf), "%s: %s, tilt %.2f deg, room yaw %.2f deg%s, floor %.3f m%s",
+                   in.frame.name.c_str (), toString (o.gravity.status), j["tilt_deg"].get<double> (),
+                   o.room_ok ? o.room.yaw / kDeg : 0.0, o.room_ok && o.room.yaw_valid ? "" : " (invalid)",
+                   o.room_ok ? o.room.floor_height : 0.f, o.room_ok && o.room.floor_from_plane ? "" : " (percentile)");
     std::string line = buf;
     if (in.has_rtilt) {
       std::snprintf (buf, sizeof (buf), ", %.2f deg from the dataset's Rtilt",
@@ -589,7 +440,7 @@ main (int argc, char** argv)
       line += " [FALLBACK: " + o.gravity.message + "]";
     say (line);
     std::snprintf (buf, sizeof (buf), "wrote %s_{upright.pcd,upright.ply,align.json} in %.2f s", stem.c_str (),
-                   now () - t0);
+                   tools::now () - t0);
     say (buf);
     return 0;
   } catch (const std::exception& e) {

@@ -8,5 +8,5 @@ if(TARGET pcl_dss_synthetic AND TARGET pcl_dss_io)
                         PRIVATE nlohmann_json::nlohmann_json)
   dss_target_warnings(dss_synth_dataset)
   dss_add_sample(dss_synth SOURCES dss_synth.cpp
-                 DEPS dss_synth_dataset nlohmann_json::nlohmann_json opencv_core opencv_imgproc Threads::Threads)
+                 DEPS dss_synth_dataset dss_tool_support nlohmann_json::nlohmann_json opencv_core opencv_imgproc)
 endif()

@@ -9,9 +9,10 @@
  * dss_synth --stats --count N [--seed S] [--real DIR]   statistics of N scenes generated in memory
  */
 #include "synth_dataset.h"
+#include "tool_support.h"
 
-#include <pcl/dss/common/error.h>
 #include <pcl/dss/common/atomic_file.h>
+#include <pcl/dss/common/error.h>
 #include <pcl/dss/io/sunrgbd.h>
 #include <pcl/dss/io/writers.h>
 #include <pcl/dss/synthetic/scene_generator.h>
@@ -20,8 +21,6 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
-
-#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
@@ -33,7 +32,6 @@
 #include <mutex>
 #include <set>
 #include <sstream>
-#include <thread>
 
 namespace fs = std::filesystem;
 using namespace pcl::dss;
@@ -41,77 +39,9 @@ using namespace pcl::dss::synth_tool;
 
 namespace {
 
-bool quiet = false;
-
-void
-say (const std::string& s)
-{
-  if (!quiet)
-    std::cerr << "dss_synth: " << s << std::endl;
-}
-
-double
-now ()
-{
-  return std::chrono::duration<double> (std::chrono::steady_clock::now ().time_since_epoch ()).count ();
-}
-
-std::string
-hms (double s)
-{
-  if (!std::isfinite (s) || s < 0)
-    return "--";
-  const long t = std::lround (s);
-  char buf[32];
-  if (t >= 3600)
-    std::snprintf (buf, sizeof (buf), "%ldh%02ldm", t / 3600, (t / 60) % 60);
-  else if (t >= 60)
-    std::snprintf (buf, sizeof (buf), "%ldm%02lds", t / 60, t % 60);
-  else
-    std::snprintf (buf, sizeof (buf), "%lds", t);
-  return buf;
-}
-
-/** A progress bar with rate and ETA on stderr (redrawn in place on a terminal, every 10% otherwise). */
-class Progress
-{
-public:
-  Progress (std::size_t total, std::string what)
-      : total_ (total), what_ (std::move (what)), t0_ (now ()), tty_ (isatty (STDERR_FILENO) != 0)
-  {}
-
-  void
-  update (std::size_t done, bool final = false)
-  {
-    if (quiet || total_ == 0)
-      return;
-    const double t = now ();
-    const int decile = static_cast<int> (10 * done / total_);
-    if (!final && (done >= total_ || (tty_ ? t - last_ < 0.25 : decile == last_decile_)))
-      return;
-    last_ = t;
-    last_decile_ = decile;
-    const double el = t - t0_, rate = el > 0 ? done / el : 0.0;
-    const double eta = rate > 0 ? (total_ - done) / rate : std::numeric_limits<double>::infinity ();
-    const int width = 30, fill = static_cast<int> (width * done / total_);
-    char buf[256];
-    std::snprintf (buf, sizeof (buf), "dss_synth: [%s%s] %zu/%zu %3d%%  %.2f %s/s  elapsed %s  ETA %s",
-                   std::string (fill, '#').c_str (), std::string (width - fill, '.').c_str (), done, total_,
-                   static_cast<int> (100 * done / total_), rate, what_.c_str (), hms (el).c_str (),
-                   final ? "0s" : hms (eta).c_str ());
-    if (tty_)
-      std::cerr << "\r" << buf << (final ? "\n" : "") << std::flush;
-    else
-      std::cerr << buf << "\n";
-  }
-
-private:
-  std::size_t total_;
-  std::string what_;
-  double t0_, last_ = -1e9;
-  int last_decile_ = -1;
-  bool tty_;
-};
+using tools::now;
+using tools::Progress;
+using tools::say;
 
 /** colour with the ground-truth boxes | depth in false colour (missing black), side by side (BGR) */
 cv::Mat
@@ -243,24 +173,29 @@ main (int argc, char** argv)
   CLI::App app{"dss_synth: synthetic indoor RGB-D frames (19 SUN RGB-D classes, amodal 3D boxes, sensor noise) in "
                "the SUN RGB-D folder layout, with a train/test split; --stats reports class counts, sizes against "
                "the RPN anchors, occlusion, truncation and missing depth of generated or real frames"};
-  std::string output, input, sensor = "mixed", real, stats_json, montage;
-  std::uint64_t seed = 1, start = 0;
-  int count = 100, threads = 0, preview = 0, montage_width = 720;
+  tools::setToolName ("dss_synth");
+  tools::CommonFlags flags;
+  flags.threads = 0;
+  tools::CommonFlagHelp help;
+  help.output = "folder to write: one SUN RGB-D frame folder per scene (<output>/synth_<sensor>_<index>/), "
+                "train.txt / test.txt (frame names), dataset.json";
+  help.input = "with --stats: a folder of frames to analyse (generated or real SUN RGB-D)";
+  help.seed = "random seed: scene k is a pure function of (seed, k)";
+  help.threads = "CPU threads (0 = all); the output does not depend on it";
+  help.quiet = "no progress or messages on stderr (statistics still go to stdout)";
+  tools::addCommonFlags (app, flags, help);
+  const std::string &output = flags.output, &input = flags.input;
+  const std::uint64_t& seed = flags.seed;
+  std::string sensor = "mixed", real, stats_json, montage;
+  std::uint64_t start = 0;
+  int count = 100, preview = 0, montage_width = 720;
   double split = 0.5;
   float image_scale = 1.f;
   bool stats = false, jpg = false, instances = false, ideal = false;
-  app.add_option ("--output", output,
-                  "folder to write: one SUN RGB-D frame folder per scene (<output>/synth_<sensor>_<index>/), "
-                  "train.txt / test.txt (frame names), dataset.json");
-  app.add_option ("--input", input, "with --stats: a folder of frames to analyse (generated or real SUN RGB-D)");
   app.add_option ("--count", count, "number of scenes to generate")
       ->check (CLI::Range (1, 100000000))
       ->capture_default_str ();
   app.add_option ("--start", start, "index of the first scene (to generate a dataset in several runs)")
-      ->capture_default_str ();
-  app.add_option ("--seed", seed, "random seed: scene k is a pure function of (seed, k)")->capture_default_str ();
-  app.add_option ("--threads", threads, "worker threads (0 = all cores); the output does not depend on it")
-      ->check (CLI::Range (0, 1024))
       ->capture_default_str ();
   app.add_option ("--sensor", sensor,
                   "depth sensor: kv1 | kv2 | xtion | realsense, or mixed (per scene, about SUN RGB-D's shares: kv2 "
@@ -290,7 +225,6 @@ main (int argc, char** argv)
       ->check (CLI::Range (0.1, 2.0))
       ->capture_default_str ();
   app.add_flag ("--ideal-depth", ideal, "no depth sensor model (exact depth, no holes)");
-  app.add_flag ("--quiet", quiet, "no progress or messages on stderr (statistics still go to stdout)");
   CLI11_PARSE (app, argc, argv);
 
   try {
@@ -361,65 +295,41 @@ main (int argc, char** argv)
                                   "scale, format); write into another folder");
         }
       }
-      const int nthreads = std::max (
-          1, std::min (count, threads > 0 ? threads : static_cast<int> (std::thread::hardware_concurrency ())));
+      const int nthreads = std::min (count, tools::resolveThreads (flags.threads));
       say (std::string (write ? "generating " : "generating in memory ") + std::to_string (count)
            + " scenes from index " + std::to_string (start) + ", seed " + std::to_string (seed) + ", sensor " + sensor
            + ", " + std::to_string (nthreads) + " threads" + (write ? " -> " + output : ""));
       records.resize (count);
       const int n_montage = montage.empty () ? 0 : std::min (count, 4);
       std::vector<cv::Mat> panels (n_montage);
-      std::atomic<int> next{0}, done{0};
-      std::atomic<bool> failed{false};
-      std::exception_ptr error;
-      std::mutex error_mutex;
+      std::atomic<int> done{0};
+      std::mutex bar_mutex;
       const float max_depth = 6.f;
-      auto work = [&] () {
-        for (;;) {
-          const int k = next++;
-          if (k >= count || failed)
-            return;
-          try {
-            const std::uint64_t index = start + static_cast<std::uint64_t> (k);
-            SyntheticSceneInfo info;
-            const RGBDFrame f = gen.generate (index, &info);
-            if (write) {
-              writeSyntheticFrame (f, info, (fs::path (output) / f.name).string (), wo);
-              if (k < preview) {
-                const fs::path pdir = fs::path (output) / "preview";
-                writePNG ((pdir / (f.name + ".png")).string (), previewOf (f, max_depth));
-              }
-            }
-            if (k < n_montage)
-              panels[k] = previewOf (f, max_depth);
-            records[k] = recordOf (f, info);
-          } catch (...) {
-            std::lock_guard<std::mutex> lock (error_mutex);
-            if (!error)
-              error = std::current_exception ();
-            failed = true;
-            return;
-          }
-          ++done;
-        }
-      };
       Progress bar (count, "scenes");
       const double t0 = now ();
-      std::vector<std::thread> pool;
-      for (int t = 0; t < nthreads; ++t)
-        pool.emplace_back (work);
-      while (done < count && !failed) {
-        std::this_thread::sleep_for (std::chrono::milliseconds (100));
-        bar.update (done);
-      }
-      for (auto& th : pool)
-        th.join ();
-      if (error)
-        std::rethrow_exception (error);
+      tools::parallelFor (static_cast<std::size_t> (count), nthreads, [&] (std::size_t job) {
+        const int k = static_cast<int> (job);
+        const std::uint64_t index = start + static_cast<std::uint64_t> (k);
+        SyntheticSceneInfo info;
+        const RGBDFrame f = gen.generate (index, &info);
+        if (write) {
+          writeSyntheticFrame (f, info, (fs::path (output) / f.name).string (), wo);
+          if (k < preview) {
+            const fs::path pdir = fs::path (output) / "preview";
+            writePNG ((pdir / (f.name + ".png")).string (), previewOf (f, max_depth));
+          }
+        }
+        if (k < n_montage)
+          panels[k] = previewOf (f, max_depth);
+        records[k] = recordOf (f, info);
+        const int d = ++done;
+        std::lock_guard<std::mutex> lock (bar_mutex);
+        bar.update (static_cast<std::size_t> (d));
+      });
       bar.update (done, true);
       const double dt = now () - t0;
-      say (std::to_string (count) + " scenes in " + hms (dt) + " (" + std::to_string (dt / count).substr (0, 5)
-           + " s per scene, " + std::to_string (nthreads) + " threads)");
+      say (std::to_string (count) + " scenes in " + tools::formatDuration (dt) + " ("
+           + std::to_string (dt / count).substr (0, 5) + " s per scene, " + std::to_string (nthreads) + " threads)");
 
       if (write) { // ---- split files (merged with those of earlier runs into the same folder) and dataset.json
         std::set<std::string> train, test;

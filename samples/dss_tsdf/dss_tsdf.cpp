@@ -9,12 +9,12 @@
  */
 #include <pcl/dss/common/error.h>
 #include <pcl/dss/features/tsdf_estimation.h>
-#include <pcl/dss/io/sunrgbd.h>
+#include <pcl/dss/io/frame_source.h>
 #include <pcl/dss/io/writers.h>
 
-#include "../common/tsdf_pictures.h"
+#include "tool_support.h"
+#include "tsdf_pictures.h"
 
-#include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 
 #include <CLI/CLI.hpp>
@@ -34,67 +34,33 @@ using Cloud = pcl::PointCloud<pcl::PointXYZRGB>;
 
 namespace {
 
-bool quiet = false;
+using tools::say;
 
-void
-say (const std::string& s)
-{
-  if (!quiet)
-    std::cerr << "dss_tsdf: " << s << std::endl;
-}
-
-double
-now ()
-{
-  return std::chrono::duration<double> (std::chrono::steady_clock::now ().time_since_epoch ()).count ();
-}
-
-/** Load the input: a SUN RGB-D folder (upright cloud + camera + boxes) or an organised PCD (camera frame, intrinsics
- * fitted to the cloud). Returns the cloud in the frame given by \a frame. */
+/** Load the input with the tools' loader: a SUN RGB-D frame folder (upright cloud + camera + boxes) or an
+ * organised PCD (camera frame, intrinsics fitted to the cloud). Returns the cloud in the frame given by \a frame. */
 Cloud::Ptr
 loadInput (const std::string& input, CameraModel& cam, PointFrame& frame, OrientedBox3DVector& boxes)
 {
-  Cloud::Ptr cloud (new Cloud);
-  if (fs::is_directory (input)) {
-    const RGBDFrame f = loadSUNRGBDFrame (input);
-    cam = f.camera;
-    boxes = f.boxes;
-    std::vector<float> xyz (3 * f.depth.size ());
-    depthToPoints (f.depth.data (), cam, PointFrame::UPRIGHT, xyz.data ());
-    cloud->resize (f.depth.size ());
-    cloud->width = cam.width;
-    cloud->height = cam.height;
-    cloud->is_dense = false;
-    for (int v = 0; v < cam.height; ++v)
-      for (int u = 0; u < cam.width; ++u) {
-        const std::size_t i = static_cast<std::size_t> (v) * cam.width + u;
-        auto& p = (*cloud)[i];
-        p.x = xyz[3 * i], p.y = xyz[3 * i + 1], p.z = xyz[3 * i + 2];
-        p.r = p.g = p.b = 160;
-        if (!f.rgb.empty () && f.color_width > 0 && f.color_height > 0) { // register by scaling pixel coordinates
-          const int cu = std::min (f.color_width - 1, u * f.color_width / cam.width);
-          const int cv = std::min (f.color_height - 1, v * f.color_height / cam.height);
-          const std::uint8_t* c = &f.rgb[3 * (static_cast<std::size_t> (cv) * f.color_width + cu)];
-          p.r = c[0], p.g = c[1], p.b = c[2];
-        }
-      }
+  FrameSourceOptions fo;
+  fo.cloud_frame = PointFrame::UPRIGHT;
+  InputFrame in = loadInputFrame (input, fo);
+  if (!in.frame.depth.empty ()) {
+    cam = in.frame.camera;
+    boxes = in.frame.boxes;
     frame = PointFrame::UPRIGHT;
-    return cloud;
+    return in.cloud;
   }
-  if (!fs::exists (input))
-    throw IOError (input, "no such file or folder");
-  if (pcl::io::loadPCDFile (input, *cloud) != 0)
-    throw IOError (input, "cannot read as PCD");
-  if (!cloud->isOrganized ())
+  const Cloud& cloud = *in.cloud;
+  if (!cloud.isOrganized ())
     throw IOError (input, "the PCD cloud is not organised (the TSDF sign needs the depth image)");
-  std::vector<float> xyz (3 * cloud->size ());
-  for (std::size_t i = 0; i < cloud->size (); ++i) {
-    const auto& p = (*cloud)[i];
+  std::vector<float> xyz (3 * cloud.size ());
+  for (std::size_t i = 0; i < cloud.size (); ++i) {
+    const auto& p = cloud[i];
     xyz[3 * i] = p.x, xyz[3 * i + 1] = p.y, xyz[3 * i + 2] = p.z;
   }
-  cam = estimateCameraFromOrganized (xyz.data (), cloud->width, cloud->height);
+  cam = estimateCameraFromOrganized (xyz.data (), cloud.width, cloud.height);
   frame = PointFrame::CAMERA;
-  return cloud;
+  return in.cloud;
 }
 
 } // namespace
@@ -104,40 +70,46 @@ main (int argc, char** argv)
 {
   CLI::App app{"dss_tsdf: the directional TSDF volume of an RGB-D frame (Deep Sliding Shapes), with PLY and PNG "
                "pictures of the voxels near the observed surface"};
-  std::string input, output, encoding = "directional", device = "cpu";
-  int threads = 0;
+  tools::setToolName ("dss_tsdf");
+  tools::CommonFlags flags;
+  flags.threads = 0;
+  tools::CommonFlagHelp help;
+  help.input = "SUN RGB-D frame folder, or an organised .pcd (camera frame)";
+  help.output = "volume file: .tsdf (header + all grids, docs/tsdf.md) or .npy (float32 C x X x Y x Z, first grid); "
+                "<stem>_tsdf.ply and <stem>_tsdf.png are written beside it";
+  help.device = "cpu | cuda";
+  help.devices = {"cpu", "cuda"};
+  tools::addCommonFlags (app, flags, help);
+  app.get_option ("--input")->required ();
+  app.get_option ("--output")->required ();
+  std::string encoding = "directional";
   bool half = false, gt_boxes = false;
   float room_yaw = 0.f, truncation = 2.f;
-  app.add_option ("--input", input, "SUN RGB-D frame folder, or an organised .pcd (camera frame)")->required ();
-  app.add_option ("--output", output,
-                  "volume file: .tsdf (header + all grids, docs/tsdf.md) or .npy (float32 C x X x Y x Z, first "
-                  "grid); <stem>_tsdf.ply and <stem>_tsdf.png are written beside it")
-      ->required ();
   app.add_option ("--encoding", encoding, "directional | projective | single | directional_rgb")
       ->check (CLI::IsMember ({"directional", "projective", "single", "directional_rgb"}))
       ->capture_default_str ();
-  app.add_option ("--device", device, "cpu | cuda")->check (CLI::IsMember ({"cpu", "cuda"}))->capture_default_str ();
-  app.add_option ("--threads", threads, "CPU threads (0 = all)")->check (CLI::NonNegativeNumber);
-  app.add_option ("--room-yaw", room_yaw, "room yaw in radians: the scene grid's x axis direction in the upright frame");
+  app.add_option ("--room-yaw", room_yaw,
+                  "room yaw in radians: the scene grid's x axis direction in the upright frame");
   app.add_option ("--truncation", truncation, "truncation in voxels")->capture_default_str ();
   app.add_flag ("--half", half, "store IEEE half values in the .tsdf file");
   app.add_flag ("--gt-boxes", gt_boxes,
                 "volumes over the frame's annotated boxes (padded x1.25, 30^3) instead of the scene grid");
-  app.add_flag ("--quiet", quiet, "no progress on stderr");
   CLI11_PARSE (app, argc, argv);
+  const std::string &input = flags.input, &output = flags.output, &device = flags.device;
+  const int threads = flags.threads;
 
   try {
     const std::string ext = fs::path (output).extension ().string ();
     if (ext != ".tsdf" && ext != ".npy")
       throw InvalidInput ("[dss_tsdf] --output must end in .tsdf or .npy: " + output);
-    const double t0 = now ();
+    const double t0 = tools::now ();
     say ("reading " + input);
     CameraModel cam;
     PointFrame frame;
     OrientedBox3DVector boxes;
     Cloud::Ptr cloud = loadInput (input, cam, frame, boxes);
-    say ("cloud " + std::to_string (cloud->width) + "x" + std::to_string (cloud->height) + " (" +
-         std::to_string (now () - t0).substr (0, 5) + " s)");
+    say ("cloud " + std::to_string (cloud->width) + "x" + std::to_string (cloud->height) + " ("
+         + tools::fixed (tools::now () - t0, 2) + " s)");
 
     TSDFEstimation<pcl::PointXYZRGB> est;
     est.setInputCloud (cloud);
@@ -155,14 +127,13 @@ main (int argc, char** argv)
       est.setBoxes (boxes);
       say ("computing " + encoding + " TSDF of " + std::to_string (boxes.size ()) + " boxes x 30^3 on " + device);
       est.compute (vol);
-    }
-    else {
+    } else {
       // the scene volume in x slabs, so that progress and an ETA can be shown
       const VoxelGrid full = VoxelGrid::sceneDefault ();
       const int slabs = device == "cpu" ? 8 : 1;
       const int step = (full.dims.x () + slabs - 1) / slabs;
       say ("computing " + encoding + " TSDF, scene grid 208x208x100 @ 2.5 cm on " + device);
-      const double tc = now ();
+      const double tc = tools::now ();
       for (int s = 0, x0 = 0; x0 < full.dims.x (); ++s, x0 += step) {
         VoxelGrid part = full;
         part.dims.x () = std::min (step, full.dims.x () - x0);
@@ -187,14 +158,13 @@ main (int argc, char** argv)
             std::copy_n (pv.data.begin () + src, n, vol.data.begin () + dst);
         }
         const double done = static_cast<double> (x0 + part.dims.x ()) / full.dims.x ();
-        const double el = now () - tc;
-        if (!quiet && slabs > 1)
-          std::fprintf (stderr, "\rdss_tsdf: %3.0f%%  %.1f s elapsed, ETA %.1f s   ", 100.0 * done, el,
-                        el / done - el);
+        const double el = tools::now () - tc;
+        if (!tools::isQuiet () && slabs > 1)
+          std::fprintf (stderr, "\rdss_tsdf: %3.0f%%  %.1f s elapsed, ETA %.1f s   ", 100.0 * done, el, el / done - el);
       }
-      if (!quiet && slabs > 1)
+      if (!tools::isQuiet () && slabs > 1)
         std::fprintf (stderr, "\n");
-      say ("TSDF in " + std::to_string (now () - tc).substr (0, 5) + " s");
+      say ("TSDF in " + tools::fixed (tools::now () - tc, 2) + " s");
     }
 
     if (ext == ".tsdf")
@@ -206,14 +176,12 @@ main (int argc, char** argv)
     if (!near.empty ())
       writeCloudPLY (stem.string () + "_tsdf.ply", near);
     writePNG (stem.string () + "_tsdf.png", samples::renderSplats (near, *cloud, cam));
-    say ("wrote " + output + ", " + stem.string () + "_tsdf.ply (" + std::to_string (near.size ()) +
-         " near-surface voxels), " + stem.string () + "_tsdf.png");
-  }
-  catch (const pcl::dss::Exception& e) {
+    say ("wrote " + output + ", " + stem.string () + "_tsdf.ply (" + std::to_string (near.size ())
+         + " near-surface voxels), " + stem.string () + "_tsdf.png");
+  } catch (const pcl::dss::Exception& e) {
     std::cerr << "dss_tsdf: " << e.what () << std::endl;
     return 1;
-  }
-  catch (const std::exception& e) {
+  } catch (const std::exception& e) {
     std::cerr << "dss_tsdf: " << e.what () << std::endl;
     return 1;
   }
