@@ -8,13 +8,15 @@
  * dss_synth --stats --input DIR [--real DIR]            statistics of a folder of frames
  * dss_synth --stats --count N [--seed S] [--real DIR]   statistics of N scenes generated in memory
  */
-#include "synth_dataset.h"
 #include "tool_support.h"
 
 #include <pcl/dss/common/atomic_file.h>
 #include <pcl/dss/common/error.h>
 #include <pcl/dss/io/sunrgbd.h>
+#include <pcl/dss/io/synthetic_dataset_codec.h>
 #include <pcl/dss/io/writers.h>
+#include <pcl/dss/synthetic/dataset.h>
+#include <pcl/dss/synthetic/dataset_stats.h>
 #include <pcl/dss/synthetic/scene_generator.h>
 
 #include <CLI/CLI.hpp>
@@ -30,12 +32,11 @@
 #include <filesystem>
 #include <iostream>
 #include <mutex>
-#include <set>
 #include <sstream>
 
 namespace fs = std::filesystem;
 using namespace pcl::dss;
-using namespace pcl::dss::synth_tool;
+using namespace pcl::dss::dataset;
 
 namespace {
 
@@ -131,40 +132,6 @@ parseSensor (const std::string& s)
   return M::MIXED;
 }
 
-std::vector<std::string>
-readLines (const fs::path& p)
-{
-  std::vector<std::string> out;
-  std::error_code ec;
-  if (!fs::exists (p, ec))
-    return out;
-  std::istringstream in (readFileToString (p.string ()));
-  std::string line;
-  while (std::getline (in, line))
-    if (!line.empty ())
-      out.push_back (line);
-  return out;
-}
-
-/** dataset.json of an output folder; refuses to mix frames of other parameters into it */
-nlohmann::ordered_json
-datasetDescription (const SyntheticSceneGenerator::Params& p, const std::string& sensor, double split, bool instances,
-                    bool jpg)
-{
-  nlohmann::ordered_json j;
-  j["generator"] = "pcl_dss SyntheticSceneGenerator";
-  j["layout"] = "SUN RGB-D (depth/, image/, intrinsics.txt, extrinsics/, scene.txt, annotation3Dfinal/index.json) "
-                "+ synth_info.json";
-  j["seed"] = p.seed;
-  j["sensor"] = sensor;
-  j["image_scale"] = p.image_scale;
-  j["sensor_effects"] = p.sensor_effects;
-  j["test_share"] = split;
-  j["color"] = jpg ? "jpg" : "png";
-  j["instances"] = instances;
-  return j;
-}
-
 } // namespace
 
 int
@@ -241,10 +208,11 @@ main (int argc, char** argv)
     if ((!real.empty () || !stats_json.empty ()) && !stats)
       throw InvalidInput ("--real and --stats-json need --stats");
 
+    const DatasetCodec codec = sunrgbdDatasetCodec ();
     std::vector<SceneRecord> real_records;
     if (!real.empty ()) {
       for (const std::string& f : listSUNRGBDFrames (real))
-        real_records.push_back (readSceneRecord (f));
+        real_records.push_back (readSceneRecord (f, codec));
       if (real_records.empty ())
         throw IOError (real, "no SUN RGB-D frame folders (intrinsics.txt + depth/) below it");
       say ("read " + std::to_string (real_records.size ()) + " real frames from " + real);
@@ -259,7 +227,7 @@ main (int argc, char** argv)
       say ("reading " + std::to_string (frames.size ()) + " frames from " + input);
       Progress bar (frames.size (), "frames");
       for (std::size_t k = 0; k < frames.size (); ++k) {
-        records.push_back (readSceneRecord (frames[k]));
+        records.push_back (readSceneRecord (frames[k], codec));
         bar.update (k + 1, k + 1 == frames.size ());
       }
       title = input;
@@ -274,26 +242,15 @@ main (int argc, char** argv)
       FrameWriteOptions wo;
       wo.color_png = !jpg;
       wo.instances = instances;
-      const nlohmann::ordered_json desc = datasetDescription (p, sensor, split, instances, jpg);
+      DatasetDescription desc;
+      desc.params = p;
+      desc.sensor = sensor;
+      desc.test_share = split;
+      desc.instances = instances;
+      desc.jpg = jpg;
       if (write) {
         createFolder (output);
-        const fs::path dj = fs::path (output) / "dataset.json";
-        std::error_code ec;
-        if (fs::exists (dj, ec)) {
-          nlohmann::ordered_json old;
-          try {
-            old = nlohmann::ordered_json::parse (readFileToString (dj.string ()));
-          } catch (const nlohmann::json::exception& e) {
-            throw IOError (dj.string (), std::string ("malformed: ") + e.what ());
-          }
-          old.erase ("frames");
-          old.erase ("train");
-          old.erase ("test");
-          if (old != desc)
-            throw InvalidInput (dj.string ()
-                                + " describes frames of other parameters (seed, sensor, split, "
-                                  "scale, format); write into another folder");
-        }
+        checkDatasetDescription (output, desc);
       }
       const int nthreads = std::min (count, tools::resolveThreads (flags.threads));
       say (std::string (write ? "generating " : "generating in memory ") + std::to_string (count)
@@ -313,7 +270,7 @@ main (int argc, char** argv)
         SyntheticSceneInfo info;
         const RGBDFrame f = gen.generate (index, &info);
         if (write) {
-          writeSyntheticFrame (f, info, (fs::path (output) / f.name).string (), wo);
+          writeSyntheticFrame (f, info, (fs::path (output) / f.name).string (), codec, wo);
           if (k < preview) {
             const fs::path pdir = fs::path (output) / "preview";
             writePNG ((pdir / (f.name + ".png")).string (), previewOf (f, max_depth));
@@ -332,28 +289,9 @@ main (int argc, char** argv)
            + std::to_string (dt / count).substr (0, 5) + " s per scene, " + std::to_string (nthreads) + " threads)");
 
       if (write) { // ---- split files (merged with those of earlier runs into the same folder) and dataset.json
-        std::set<std::string> train, test;
-        for (const std::string& s : readLines (fs::path (output) / "train.txt"))
-          train.insert (s);
-        for (const std::string& s : readLines (fs::path (output) / "test.txt"))
-          test.insert (s);
-        for (int k = 0; k < count; ++k) {
-          const std::uint64_t index = start + static_cast<std::uint64_t> (k);
-          (gen.isTestScene (index, split) ? test : train).insert (gen.frameName (index));
-        }
-        std::string tr, te;
-        for (const auto& s : train)
-          tr += s + "\n";
-        for (const auto& s : test)
-          te += s + "\n";
-        atomicWriteString ((fs::path (output) / "train.txt").string (), tr);
-        atomicWriteString ((fs::path (output) / "test.txt").string (), te);
-        nlohmann::ordered_json d = desc;
-        d["frames"] = train.size () + test.size ();
-        d["train"] = train.size ();
-        d["test"] = test.size ();
-        atomicWriteString ((fs::path (output) / "dataset.json").string (), d.dump (1) + "\n");
-        say ("split: " + std::to_string (train.size ()) + " train, " + std::to_string (test.size ())
+        const auto counts = updateSplitFiles (output, gen, start, static_cast<std::size_t> (count), split);
+        writeDatasetDescription (output, desc, counts.first, counts.second);
+        say ("split: " + std::to_string (counts.first) + " train, " + std::to_string (counts.second)
              + " test frames listed in train.txt / test.txt");
       }
       if (n_montage > 0) {

@@ -1,17 +1,20 @@
 /*
- * pcl_dss: tests of dss_synth (samples/dss_synth): the written dataset, its determinism, and the statistics.
+ * pcl_dss: tests of dss_synth (samples/dss_synth) and the dataset code it runs (<pcl/dss/synthetic/dataset.h>,
+ * dataset_stats.h): the written dataset, its determinism, and the statistics.
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include "synth_dataset.h"
-
 #include <pcl/dss/common/anchors.h>
+#include <pcl/dss/common/atomic_file.h>
 #include <pcl/dss/common/camera.h>
 #include <pcl/dss/common/classes.h>
 #include <pcl/dss/common/error.h>
 #include <pcl/dss/common/iou.h>
-#include <pcl/dss/common/atomic_file.h>
+#include <pcl/dss/io/frame_source.h>
 #include <pcl/dss/io/image.h>
 #include <pcl/dss/io/sunrgbd.h>
+#include <pcl/dss/io/synthetic_dataset_codec.h>
+#include <pcl/dss/synthetic/dataset.h>
+#include <pcl/dss/synthetic/dataset_stats.h>
 #include <pcl/dss/synthetic/scene_generator.h>
 
 #include <gtest/gtest.h>
@@ -25,11 +28,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <random>
 
 namespace fs = std::filesystem;
 using namespace pcl::dss;
-using namespace pcl::dss::synth_tool;
+using namespace pcl::dss::dataset;
 
 namespace {
 
@@ -195,7 +199,7 @@ TEST (DssSynth, StatisticsOfTheFolderEqualThoseInMemory)
     SyntheticSceneInfo info;
     const RGBDFrame g = gen.generate (k, &info);
     mem.push_back (recordOf (g, info));
-    disk.push_back (readSceneRecord ((a / g.name).string ()));
+    disk.push_back (readSceneRecord ((a / g.name).string (), sunrgbdDatasetCodec ()));
   }
   const DatasetStats sm = computeStats (mem), sd = computeStats (disk);
   EXPECT_EQ (sm.frames, 4);
@@ -227,7 +231,7 @@ TEST (DssSynth, StatisticsOfTheFolderEqualThoseInMemory)
   const fs::path info = a / gen.frameName (0) / kInfoFile;
   atomicWriteString (info.string (), "{\"objects\": [1, 2");
   try {
-    readSceneRecord ((a / gen.frameName (0)).string ());
+    readSceneRecord ((a / gen.frameName (0)).string (), sunrgbdDatasetCodec ());
     ADD_FAILURE () << "no exception";
   } catch (const IOError& e) {
     EXPECT_NE (std::string (e.what ()).find (kInfoFile), std::string::npos) << e.what ();
@@ -262,7 +266,7 @@ TEST (DssSynth, RealFramesAndBadInput)
   // the real frames (../shared/data): not synthetic, missing depth as their README says (b3do 32%)
   const fs::path b3do = pcl::dss::test::dataDir () / "sunrgbd" / "b3do_img_0063";
   if (fs::is_directory (b3do)) {
-    const SceneRecord r = readSceneRecord (b3do.string ());
+    const SceneRecord r = readSceneRecord (b3do.string (), sunrgbdDatasetCodec ());
     EXPECT_FALSE (r.synthetic);
     EXPECT_NEAR (r.missing_depth, 0.32f, 0.02f);
     for (const ObjectRecord& o : r.objects) {
@@ -283,4 +287,47 @@ TEST (DssSynth, RealFramesAndBadInput)
   for (const char* opt : {"--output", "--count", "--seed", "--threads", "--sensor", "--split", "--stats", "--quiet",
                           "--input", "--real", "--preview", "--montage"})
     EXPECT_NE (log.find (opt), std::string::npos) << opt;
+}
+
+TEST (DssSynth, TheToolsLoaderReadsTheDatasetBySplit)
+{
+  const fs::path a = pcl::dss::test::tempDir ("dss_synth_fs");
+  ASSERT_EQ (runSynth (genArgs (a, 5, 9, 1)), 0);
+  const SyntheticSceneGenerator gen (paramsOf (9));
+  FrameSource all (a.string ());
+  EXPECT_EQ (all.getKind (), InputKind::DATASET);
+  ASSERT_EQ (all.size (), 5u);
+  std::size_t n_test = 0;
+  for (const char* split : {"train", "test"}) {
+    FrameSourceOptions o;
+    o.split = split;
+    o.make_cloud = false;
+    std::unique_ptr<FrameSource> src;
+    try {
+      src = std::make_unique<FrameSource> (a.string (), o);
+    } catch (const IOError&) { // an empty split (possible with 5 scenes) lists no frames
+      continue;
+    }
+    for (std::size_t i = 0; i < src->size (); ++i) {
+      const InputFrame in = src->load (i);
+      std::uint64_t k = 0;
+      while (k < 5 && gen.frameName (k) != in.frame.name)
+        ++k;
+      ASSERT_LT (k, 5u) << in.frame.name;
+      EXPECT_EQ (gen.isTestScene (k), std::string (split) == "test") << in.frame.name;
+      const RGBDFrame g = gen.generate (k);
+      ASSERT_EQ (in.frame.boxes.size (), g.boxes.size ());
+      for (std::size_t b = 0; b < g.boxes.size (); ++b) {
+        EXPECT_EQ (in.frame.boxes[b].label, g.boxes[b].label);
+        EXPECT_LT ((in.frame.boxes[b].centroid - g.boxes[b].centroid).norm (), 1e-3f);
+      }
+      EXPECT_TRUE (in.has_ground_truth);
+      n_test += std::string (split) == "test";
+    }
+  }
+  std::size_t expect_test = 0;
+  for (std::uint64_t k = 0; k < 5; ++k)
+    expect_test += gen.isTestScene (k);
+  EXPECT_EQ (n_test, expect_test);
+  fs::remove_all (a);
 }

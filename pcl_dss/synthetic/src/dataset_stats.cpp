@@ -1,65 +1,28 @@
 /*
- * pcl_dss: dss_synth's dataset layer (see synth_dataset.h).
+ * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include "synth_dataset.h"
+#include "dataset_json.h"
 
 #include <pcl/dss/common/anchors.h>
 #include <pcl/dss/common/classes.h>
-#include <pcl/dss/common/error.h>
-#include <pcl/dss/common/atomic_file.h>
-#include <pcl/dss/io/sunrgbd.h>
-#include <pcl/dss/io/writers.h>
-
-#include <nlohmann/json.hpp>
-#include <opencv2/core.hpp>
+#include <pcl/dss/synthetic/dataset_stats.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <map>
 #include <sstream>
 
-namespace fs = std::filesystem;
-
 namespace pcl {
 namespace dss {
-namespace synth_tool {
+namespace dataset {
 
 namespace {
 
-using ojson = nlohmann::ordered_json;
-
-/** \a v rounded to 6 significant digits (short, stable JSON numbers) */
-double
-r6 (double v)
-{
-  if (!std::isfinite (v))
-    return 0.0;
-  char buf[32];
-  std::snprintf (buf, sizeof (buf), "%.6g", v);
-  return std::strtod (buf, nullptr);
-}
-
-const char*
-kindName (SyntheticObjectInfo::Kind k)
-{
-  switch (k) {
-  case SyntheticObjectInfo::STRUCTURE:
-    return "structure";
-  case SyntheticObjectInfo::OBJECT:
-    return "object";
-  default:
-    return "clutter";
-  }
-}
-
-ojson
-vec3 (const Eigen::Vector3f& v)
-{
-  return ojson::array ({r6 (v.x ()), r6 (v.y ()), r6 (v.z ())});
-}
+using detail::ojson;
+using detail::r6;
+using detail::vec3;
 
 DatasetStats::Summary
 summarise (std::vector<double> v)
@@ -121,171 +84,6 @@ summaryStr (const DatasetStats::Summary& s, bool percent)
 }
 
 } // namespace
-
-// ---------------------------------------------------------------------------------------------------------------
-std::string
-formatSceneInfoJSON (const RGBDFrame& frame, const SyntheticSceneInfo& info)
-{
-  ojson j;
-  j["frame"] = frame.name;
-  j["generator"] = "pcl_dss SyntheticSceneGenerator";
-  j["scene_index"] = info.scene_index;
-  j["sensor"] = sensorName (info.sensor);
-  j["scene_type"] = info.scene_type;
-  j["room_size"] = vec3 (info.room_size);
-  j["room_yaw"] = r6 (info.room_yaw);
-  j["camera_height"] = r6 (info.camera_height);
-  j["camera_pitch"] = r6 (info.camera_pitch);
-  j["camera_roll"] = r6 (info.camera_roll);
-  j["missing_depth"] = r6 (info.missing_depth);
-  j["boxes"] = frame.boxes.size ();
-  ojson objs = ojson::array ();
-  for (const SyntheticObjectInfo& o : info.objects) {
-    ojson e;
-    e["instance_id"] = o.instance_id;
-    e["kind"] = kindName (o.kind);
-    e["name"] = o.name;
-    e["label"] = o.label;
-    e["box_index"] = o.box_index;
-    e["parent"] = o.parent;
-    e["centroid"] = vec3 (o.box.centroid);
-    e["yaw"] = r6 (o.box.yaw ());
-    e["size"] = vec3 (o.box.size ());
-    e["visible_pixels"] = o.visible_pixels;
-    e["visible_points"] = o.visible_points;
-    e["unoccluded_pixels"] = o.unoccluded_pixels;
-    e["occlusion"] = r6 (o.occlusion);
-    e["truncation"] = r6 (o.truncation);
-    e["occluded"] = o.occluded;
-    e["truncated"] = o.truncated;
-    objs.push_back (std::move (e));
-  }
-  j["objects"] = std::move (objs);
-  return j.dump (1) + "\n";
-}
-
-void
-writeSyntheticFrame (const RGBDFrame& frame, const SyntheticSceneInfo& info, const std::string& folder,
-                     const FrameWriteOptions& options)
-{
-  const std::string info_text = formatSceneInfoJSON (frame, info);
-  if (options.instances && info.instance_ids.size () != frame.depth.size ())
-    throw InvalidInput ("[dss_synth] " + folder + ": instance image and depth differ in size");
-  atomicWriteFolder (folder, [&] (const std::string& tmp) {
-    SUNRGBDWriteOptions wo;
-    wo.color_png = options.color_png;
-    saveSUNRGBDFrame (frame, tmp, wo); // replaces the (empty) temporary folder atomically
-    atomicWriteString ((fs::path (tmp) / kInfoFile).string (), info_text);
-    if (options.instances) {
-      const fs::path dir = fs::path (tmp) / "instances";
-      createFolder (dir.string ());
-      const cv::Mat ids (frame.camera.height, frame.camera.width, CV_16UC1,
-                         const_cast<std::uint16_t*> (info.instance_ids.data ()));
-      writePNG ((dir / (frame.name + ".png")).string (), ids);
-    }
-  });
-}
-
-// ---------------------------------------------------------------------------------------------------------------
-float
-missingShare (const std::vector<float>& depth)
-{
-  if (depth.empty ())
-    return 1.f;
-  std::size_t missing = 0;
-  for (float z : depth)
-    missing += !(z > 0.f);
-  return static_cast<float> (static_cast<double> (missing) / depth.size ());
-}
-
-SceneRecord
-recordOf (const RGBDFrame& frame, const SyntheticSceneInfo& info)
-{
-  SceneRecord r;
-  r.name = frame.name;
-  r.scene_type = frame.scene_type;
-  r.sensor = sensorName (info.sensor);
-  r.synthetic = true;
-  r.missing_depth = missingShare (frame.depth);
-  r.objects.resize (frame.boxes.size ());
-  for (std::size_t b = 0; b < frame.boxes.size (); ++b) {
-    r.objects[b].label = frame.boxes[b].label;
-    r.objects[b].size = frame.boxes[b].size ();
-  }
-  for (const SyntheticObjectInfo& o : info.objects)
-    if (o.box_index >= 0 && o.box_index < static_cast<int> (r.objects.size ())) {
-      ObjectRecord& ob = r.objects[o.box_index];
-      ob.visible_points = o.visible_points;
-      ob.occlusion = o.occlusion;
-      ob.truncation = o.truncation;
-      ob.occluded = o.occluded;
-      ob.truncated = o.truncated;
-    }
-  return r;
-}
-
-SceneRecord
-readSceneRecord (const std::string& folder)
-{
-  SUNRGBDReadOptions ro;
-  ro.load_color = false;
-  const RGBDFrame f = loadSUNRGBDFrame (folder, ro);
-  SceneRecord r;
-  r.name = f.name;
-  r.scene_type = f.scene_type;
-  r.missing_depth = missingShare (f.depth);
-  const fs::path info_path = fs::path (folder) / kInfoFile;
-  std::error_code ec;
-  r.synthetic = fs::is_regular_file (info_path, ec);
-  if (!r.synthetic) {
-    r.sensor = "real";
-    for (const OrientedBox3D& b : f.boxes)
-      if (b.label >= 1 && b.label <= kNumClasses) {
-        ObjectRecord o;
-        o.label = b.label;
-        o.size = b.size ();
-        r.objects.push_back (o);
-      }
-    return r;
-  }
-  r.objects.resize (f.boxes.size ());
-  for (std::size_t b = 0; b < f.boxes.size (); ++b) {
-    r.objects[b].label = f.boxes[b].label;
-    r.objects[b].size = f.boxes[b].size ();
-  }
-  const std::string text = readFileToString (info_path.string ());
-  try {
-    const nlohmann::json j = nlohmann::json::parse (text);
-    r.sensor = j.at ("sensor").get<std::string> ();
-    const auto& objs = j.at ("objects");
-    if (!objs.is_array ())
-      throw IOError (info_path.string (), "\"objects\" is not an array");
-    int in_gt = 0;
-    for (const auto& o : objs) {
-      const int bi = o.at ("box_index").get<int> ();
-      if (bi < 0)
-        continue;
-      if (bi >= static_cast<int> (r.objects.size ()))
-        throw IOError (info_path.string (), "box_index " + std::to_string (bi) + " but the annotation has "
-                                                + std::to_string (r.objects.size ()) + " boxes");
-      ++in_gt;
-      ObjectRecord& ob = r.objects[bi];
-      if (o.at ("label").get<int> () != ob.label)
-        throw IOError (info_path.string (), "label of box " + std::to_string (bi) + " disagrees with the annotation");
-      ob.visible_points = o.at ("visible_points").get<int> ();
-      ob.occlusion = o.at ("occlusion").get<float> ();
-      ob.truncation = o.at ("truncation").get<float> ();
-      ob.occluded = o.at ("occluded").get<bool> ();
-      ob.truncated = o.at ("truncated").get<bool> ();
-    }
-    if (in_gt != static_cast<int> (r.objects.size ()))
-      throw IOError (info_path.string (), std::to_string (in_gt) + " objects with a box_index, the annotation has "
-                                              + std::to_string (r.objects.size ()) + " boxes");
-  } catch (const nlohmann::json::exception& e) {
-    throw IOError (info_path.string (), std::string ("malformed side information: ") + e.what ());
-  }
-  return r;
-}
 
 // ---------------------------------------------------------------------------------------------------------------
 float
@@ -502,6 +300,6 @@ statsJSON (const DatasetStats& s, const std::vector<SceneRecord>& real)
   return j.dump (1) + "\n";
 }
 
-} // namespace synth_tool
+} // namespace dataset
 } // namespace dss
 } // namespace pcl
