@@ -14,20 +14,22 @@
  * near-surface voxels proposals.json/.png    3D-SS proposals (when the segmentation module is built)
  *   summary.json           every number printed, per stage, with timings
  */
+#include <pcl/dss/common/atomic_file.h>
 #include <pcl/dss/common/error.h>
 #include <pcl/dss/common/evaluation.h>
 #include <pcl/dss/common/iou.h>
 #include <pcl/dss/features/tsdf_estimation.h>
 #include <pcl/dss/filters/gravity_alignment.h>
 #include <pcl/dss/filters/manhattan.h>
-#include <pcl/dss/filters/room_orientation.h>
-#include <pcl/dss/common/atomic_file.h>
+#include <pcl/dss/filters/preprocessing.h>
 #include <pcl/dss/io/depth_image_to_point_cloud.h>
+#include <pcl/dss/io/frame_source.h>
 #include <pcl/dss/io/sunrgbd.h>
 #include <pcl/dss/io/writers.h>
 #include <pcl/dss/synthetic/scene_generator.h>
 
-#include "../common/tsdf_pictures.h"
+#include "tool_support.h"
+#include "tsdf_pictures.h"
 #ifdef DSS_DEMO_WITH_SEGMENTATION
 #include <pcl/dss/segmentation/selective_search_3d.h>
 #endif
@@ -53,12 +55,15 @@ using Cloud = pcl::PointCloud<pcl::PointXYZRGB>;
 
 namespace {
 
-bool quiet = false;
+using tools::now;
 
-double
-now ()
+/** The loader's options for the demo's frame: the cloud is made below, as its own stage. */
+FrameSourceOptions
+cloudless ()
 {
-  return std::chrono::duration<double> (std::chrono::steady_clock::now ().time_since_epoch ()).count ();
+  FrameSourceOptions o;
+  o.make_cloud = false;
+  return o;
 }
 
 /** One line per stage: name, time, what it found. */
@@ -66,7 +71,7 @@ void
 report (nlohmann::json& summary, const std::string& stage, double seconds, const std::string& text)
 {
   summary["stages"].push_back ({{"stage", stage}, {"seconds", seconds}, {"result", text}});
-  if (!quiet)
+  if (!tools::isQuiet ())
     std::fprintf (stderr, "dss_demo: %-22s %8.3f s  %s\n", stage.c_str (), seconds, text.c_str ());
 }
 
@@ -89,23 +94,29 @@ main (int argc, char** argv)
                ", 3D Selective Search proposals and their recall"
 #endif
                "; results, pictures (PNG, PLY) and summary.json under --output"};
-  std::string input, output = "dss_demo_out", device = "cpu";
-  std::uint64_t seed = 1, scene = 0;
-  int threads = 0;
+  tools::setToolName ("dss_demo");
+  tools::CommonFlags flags;
+  flags.output = "dss_demo_out";
+  flags.threads = 0;
+  tools::CommonFlagHelp help;
+  help.input = "SUN RGB-D frame folder (default: a synthetic frame made from --seed/--scene)";
+  help.output = "output folder (created)";
+  help.seed = "synthetic scenes: generator seed";
+  help.device = "TSDF on cpu | cuda";
+  help.devices = {"cpu", "cuda"};
+  help.quiet = "print only errors";
+  tools::addCommonFlags (app, flags, help);
+  app.get_option ("--output")->capture_default_str ();
+  std::uint64_t scene = 0;
   bool estimate_tilt = false;
-  app.add_option ("--input", input, "SUN RGB-D frame folder (default: a synthetic frame made from --seed/--scene)");
-  app.add_option ("--output", output, "output folder (created)")->capture_default_str ();
-  app.add_option ("--seed", seed, "synthetic scenes: generator seed")->capture_default_str ();
   app.add_option ("--scene", scene, "synthetic scenes: scene index")->capture_default_str ();
-  app.add_option ("--device", device, "TSDF on cpu | cuda")
-      ->check (CLI::IsMember ({"cpu", "cuda"}))
-      ->capture_default_str ();
-  app.add_option ("--threads", threads, "CPU threads (0 = all)")->check (CLI::NonNegativeNumber);
   app.add_flag ("--estimate-tilt", estimate_tilt,
                 "use the estimated Rtilt downstream even where the frame has its own (default: the frame's, as "
                 "Deep Sliding Shapes does; the estimate is always computed and compared)");
-  app.add_flag ("--quiet", quiet, "print only errors");
   CLI11_PARSE (app, argc, argv);
+  const std::string &input = flags.input, &output = flags.output, &device = flags.device;
+  const std::uint64_t seed = flags.seed;
+  const int threads = flags.threads;
 
   nlohmann::json summary;
   summary["stages"] = nlohmann::json::array ();
@@ -117,7 +128,9 @@ main (int argc, char** argv)
     // ----------------------------------------------------------------
     RGBDFrame frame;
     if (!input.empty ()) {
-      frame = loadSUNRGBDFrame (input);
+      frame = loadInputFrame (input, cloudless ()).frame;
+      if (frame.depth.empty ())
+        throw IOError (input, "not an RGB-D frame (the demo needs depth and a camera)");
       createFolder (output);
     } else {
       createFolder (output);
@@ -139,7 +152,7 @@ main (int argc, char** argv)
       report (summary, "synthesize", now () - t,
               synth.name + ", " + info.scene_type + ", " + std::to_string (synth.boxes.size ()) + " labelled objects");
       t = now ();
-      frame = loadSUNRGBDFrame (frame_dir); // the demo reads what it wrote, as it would a real frame
+      frame = loadInputFrame (frame_dir, cloudless ()).frame; // the demo reads what it wrote, as a real frame
     }
     summary["frame"] = frame.name;
     report (summary, "read SUN RGB-D frame", now () - t,
@@ -158,14 +171,31 @@ main (int argc, char** argv)
             std::to_string (valid) + " valid points ("
                 + fmt ("%.1f", 100.0 * (1.0 - double (valid) / camera_cloud->size ())) + "% missing depth)");
 
-    // ---- gravity
+    // ---- gravity, room yaw and floor (the preprocessing stage); the gravity estimate is always made and compared
+    // with the frame's own Rtilt, which is used downstream unless asked (or the estimate failed)
     // -------------------------------------------------------------------------------------------------
     t = now ();
-    GravityAlignment<pcl::PointXYZRGB> align;
-    align.setInputCloud (camera_cloud);
-    Cloud estimated_upright;
-    align.filter (estimated_upright);
-    const GravityEstimate& g = align.getEstimate ();
+    Preprocessing<pcl::PointXYZRGB> pre;
+    pre.setInputCloud (camera_cloud);
+    pre.setNumberOfThreads (threads);
+    const Cloud::Ptr upright (new Cloud);
+    GravityEstimate g;
+    bool estimated_downstream = false;
+    if (estimate_tilt) {
+      try {
+        pre.compute (*upright);
+        estimated_downstream = true;
+      } catch (const InvalidInput&) {
+        // FAILED: the frame's own tilt below
+      }
+      g = pre.getResult ().gravity;
+    } else {
+      GravityAlignment<pcl::PointXYZRGB> align;
+      align.setInputCloud (camera_cloud);
+      align.setNumberOfThreads (threads);
+      align.estimate ();
+      g = align.getEstimate ();
+    }
     const float tilt_err = tiltAngleBetween (g.Rtilt, frame.camera.Rtilt) * 180.f / float (M_PI);
     summary["gravity"] = {{"status", toString (g.status)},
                           {"confidence", g.confidence},
@@ -173,20 +203,15 @@ main (int argc, char** argv)
                           {"message", g.message}};
     report (summary, "gravity", now () - t,
             std::string (toString (g.status)) + ", " + fmt ("%.2f deg", tilt_err) + " from the frame's Rtilt");
-    // the frame's camera keeps its own tilt unless asked (or the estimate failed)
-    if (estimate_tilt && g.status != GravityStatus::FAILED)
-      cam_frame.camera.Rtilt = g.Rtilt;
-    Cloud::Ptr upright = frameToCloud (cam_frame, PointFrame::UPRIGHT);
-
-    // ---- room yaw and floor
-    // --------------------------------------------------------------------------------------
     t = now ();
-    RoomOrientation<pcl::PointXYZRGB> room;
-    room.setInputCloud (upright);
-    if (estimate_tilt && g.status != GravityStatus::FAILED) // the estimate's frame: reuse its sample and normals
-      room.setUprightSample (align.getUprightSample ());
-    RoomLayout layout;
-    room.compute (layout);
+    if (!estimated_downstream) {
+      pre.setRtilt (frame.camera.Rtilt);
+      pre.compute (*upright);
+    }
+    if (!pre.getResult ().room_ok)
+      throw InvalidInput ("[dss_demo] " + frame.name + ": " + pre.getResult ().error);
+    cam_frame.camera.Rtilt = pre.getResult ().Rtilt ();
+    const RoomLayout& layout = pre.getResult ().room;
     summary["room"] = {{"yaw_deg", layout.yaw * 180.0 / M_PI},
                        {"yaw_valid", layout.yaw_valid},
                        {"floor_height", layout.floor_height},
@@ -269,7 +294,7 @@ main (int argc, char** argv)
 
     const std::string text = summary.dump (2) + "\n";
     atomicWriteString ((out / "summary.json").string (), text);
-    if (!quiet)
+    if (!tools::isQuiet ())
       std::fprintf (stderr,
                     "dss_demo: wrote %s/{summary.json, cloud_upright.pcd/.ply, gt_boxes.ply, gt_overlay.png, "
                     "birdseye.png, tsdf.npy, tsdf.png%s}\n",
