@@ -7,6 +7,7 @@
  * alignment + room orientation under 30 ms per frame on the 2-core development machine.
  */
 #include <pcl/dss/filters/gravity_alignment.h>
+#include <pcl/dss/filters/preprocessing.h>
 #include <pcl/dss/filters/room_orientation.h>
 
 #include "../../test/filters/room_scene.h"
@@ -98,26 +99,21 @@ BM_RoomOrientation_640x480 (benchmark::State& state)
 }
 BENCHMARK (BM_RoomOrientation_640x480)->Unit (benchmark::kMillisecond);
 
-/** The whole per-frame job of dss_align: estimate + rotate, then yaw and floor on the result (from the estimate's
- * sample and normals, as dss_align does). Target < 30 ms. */
+/** The whole per-frame job of dss_align, the preprocessing stage: estimate + rotate, then yaw and floor on the
+ * result (from the estimate's sample and normals). Target < 30 ms. */
 void
 BM_AlignFrame_640x480 (benchmark::State& state)
 {
   const FilterFrame& f = frame640 ();
-  pcl::dss::GravityAlignment<pcl::PointXYZRGB> ga;
-  pcl::dss::RoomOrientation<pcl::PointXYZRGB> ro;
-  auto up = pcl::make_shared<Cloud> ();
-  pcl::dss::RoomLayout L;
+  pcl::dss::Preprocessing<pcl::PointXYZRGB> pre;
+  Cloud up;
   for (auto _ : state) {
-    ga.setInputCloud (f.camera_cloud);
-    ga.filter (*up);
-    ro.setInputCloud (up);
-    ro.setUprightSample (ga.getUprightSample ());
-    ro.compute (L);
+    pre.setInputCloud (f.camera_cloud);
+    pre.compute (up);
     benchmark::ClobberMemory ();
   }
-  if (!ga.getUprightSample ())
-    state.SkipWithError ("no upright sample");
+  if (!pre.getUprightSample () || !pre.getResult ().room_ok)
+    state.SkipWithError ("no upright sample or no room layout");
 }
 BENCHMARK (BM_AlignFrame_640x480)->Unit (benchmark::kMillisecond);
 

@@ -2,8 +2,7 @@
  * pcl_dss: benchmarks of pcl_dss_segmentation (3D Selective Search per frame, and its grouping stage alone).
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include <pcl/dss/io/depth_image_to_point_cloud.h>
-#include <pcl/dss/io/sunrgbd.h>
+#include <pcl/dss/io/frame_source.h>
 #include <pcl/dss/segmentation/selective_search_3d.h>
 
 #include <benchmark/benchmark.h>
@@ -20,7 +19,9 @@ realFrame (const std::string& name)
   const std::filesystem::path f = std::filesystem::path (DSS_SOURCE_DIR) / ".." / "shared" / "data" / "sunrgbd" / name;
   if (!std::filesystem::exists (f))
     return nullptr;
-  return pcl::dss::frameToCloud (pcl::dss::loadSUNRGBDFrame (f.string ()), pcl::dss::PointFrame::UPRIGHT);
+  pcl::dss::FrameSourceOptions o;
+  o.cloud_frame = pcl::dss::PointFrame::UPRIGHT;
+  return pcl::dss::loadInputFrame (f.string (), o).cloud;
 }
 
 /** Whole 3D Selective Search on a real frame (room yaw and floor estimated, as dss_3dss does). */
