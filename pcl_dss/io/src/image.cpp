@@ -3,8 +3,8 @@
  * SPDX-License-Identifier: BSD-3-Clause
  */
 #include "image_codec.h"
-#include <pcl/dss/common/error.h>
 #include <pcl/dss/common/atomic_file.h>
+#include <pcl/dss/common/error.h>
 #include <pcl/dss/io/image.h>
 
 #include <opencv2/imgcodecs.hpp>
@@ -101,16 +101,7 @@ pnmSize (const std::string& b, long long& w, long long& h)
   std::size_t pos = 2;
   long long v[2] = {0, 0};
   for (long long& x : v) {
-    for (;;) {
-      while (pos < b.size () && std::isspace (byteAt (b, pos)))
-        ++pos;
-      if (pos < b.size () && b[pos] == '#') {
-        while (pos < b.size () && b[pos] != '\n' && b[pos] != '\r')
-          ++pos;
-        continue;
-      }
-      break;
-    }
+    detail::skipPNMSpace (b, pos);
     if (pos >= b.size () || !std::isdigit (byteAt (b, pos)))
       return false;
     while (pos < b.size () && std::isdigit (byteAt (b, pos))) {

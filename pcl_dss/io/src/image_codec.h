@@ -6,6 +6,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <cctype>
 #include <string>
 
 namespace pcl {
@@ -22,6 +23,22 @@ oneLine (std::string text)
   while (!text.empty () && text.back () == ' ')
     text.pop_back ();
   return text;
+}
+
+/** \brief Move \a pos past whitespace and '#' comments (to the end of their line) in a PNM / PGM header. */
+inline void
+skipPNMSpace (const std::string& b, std::size_t& pos)
+{
+  for (;;) {
+    while (pos < b.size () && std::isspace (static_cast<unsigned char> (b[pos])))
+      ++pos;
+    if (pos < b.size () && b[pos] == '#') {
+      while (pos < b.size () && b[pos] != '\n' && b[pos] != '\r')
+        ++pos;
+      continue;
+    }
+    return;
+  }
 }
 
 /** \brief Decode an image held in memory; throws IOError naming \a source (empty, truncated PNG/JPEG, garbage). */

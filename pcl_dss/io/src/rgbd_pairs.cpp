@@ -2,8 +2,8 @@
  * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include <pcl/dss/common/error.h>
 #include <pcl/dss/common/atomic_file.h>
+#include <pcl/dss/common/error.h>
 #include <pcl/dss/io/rgbd_pairs.h>
 
 #include "image_codec.h"
@@ -41,16 +41,7 @@ namespace {
 long
 pgmField (const std::string& b, std::size_t& pos, const std::string& source, const char* what)
 {
-  for (;;) {
-    while (pos < b.size () && std::isspace (static_cast<unsigned char> (b[pos])))
-      ++pos;
-    if (pos < b.size () && b[pos] == '#') {
-      while (pos < b.size () && b[pos] != '\n' && b[pos] != '\r')
-        ++pos;
-      continue;
-    }
-    break;
-  }
+  detail::skipPNMSpace (b, pos);
   if (pos >= b.size ())
     throw IOError (source, std::string ("truncated PGM header (no ") + what + ")");
   if (!std::isdigit (static_cast<unsigned char> (b[pos])))
