@@ -15,3 +15,7 @@ grep -q '\"stages\"' '${_out}/summary.json' && echo demo-outputs-present")
   dss_add_bad_input_test(NAME dss_demo.bad_input_leaves_no_output TOOL dss_demo INPUT ${CMAKE_CURRENT_LIST_FILE}
                          EXPECT "CMakeLists\\.txt: ")
 endif()
+# dss_tool_support: thread count, thread pool and the common flags
+if(TARGET dss_tool_support)
+  dss_add_gtest(test_tool_support SOURCES test_tool_support.cpp DEPS dss_tool_support)
+endif()
