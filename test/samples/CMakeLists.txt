@@ -19,3 +19,33 @@ endif()
 if(TARGET dss_tool_support)
   dss_add_gtest(test_tool_support SOURCES test_tool_support.cpp DEPS dss_tool_support)
 endif()
+# The tools read --input through FrameSource: its kinds and errors reach the user as one line, before any output.
+if(DEFINED ENV{DSS_TEST_DATA_DIR})
+  set(_data $ENV{DSS_TEST_DATA_DIR})
+else()
+  set(_data ${PROJECT_SOURCE_DIR}/../shared/data)
+endif()
+if(TARGET dss_align)
+  dss_add_bad_input_test(NAME dss_align.bad_input_leaves_no_output TOOL dss_align INPUT ${CMAKE_CURRENT_LIST_FILE}
+                         EXPECT "CMakeLists\\.txt: not a SUN RGB-D frame folder")
+  if(EXISTS ${_data}/sunrgbd)
+    dss_add_bad_input_test(NAME dss_align.folder_of_frames_is_not_one_frame TOOL dss_align INPUT ${_data}/sunrgbd
+                           EXPECT "holds 2 frames")
+  endif()
+endif()
+if(TARGET dss_tsdf AND EXISTS ${_data}/rgbd_pairs/TUM_depth.png)
+  add_test(NAME dss_tsdf.depth_png_needs_intrinsics
+           COMMAND dss_tsdf --input ${_data}/rgbd_pairs/TUM_depth.png --output ${CMAKE_CURRENT_BINARY_DIR}/never.npy)
+  set_tests_properties(dss_tsdf.depth_png_needs_intrinsics PROPERTIES PASS_REGULAR_EXPRESSION
+                       "TUM_depth\\.png: a depth PNG needs intrinsics")
+endif()
+if(TARGET dss_3dss AND EXISTS ${_data}/sunrgbd)
+  # a folder of frames, every CPU thread: both real frames, one line each
+  add_test(NAME dss_3dss.folder_of_frames_all_threads
+           COMMAND dss_3dss --input ${_data}/sunrgbd --output ${CMAKE_CURRENT_BINARY_DIR}/dss_3dss_folder --threads 0
+                   --pictures 0)
+  set_tests_properties(dss_3dss.folder_of_frames_all_threads PROPERTIES PASS_REGULAR_EXPRESSION
+                       "2 frame\\(s\\).*\\[2/2\\]")
+  add_test(NAME dss_3dss.no_cuda_device COMMAND dss_3dss --input ${_data}/sunrgbd --output never --device cuda)
+  set_tests_properties(dss_3dss.no_cuda_device PROPERTIES PASS_REGULAR_EXPRESSION "--device: cuda not in \\{cpu\\}")
+endif()
