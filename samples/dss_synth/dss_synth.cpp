@@ -12,7 +12,7 @@
 
 #include <pcl/dss/common/atomic_file.h>
 #include <pcl/dss/common/error.h>
-#include <pcl/dss/io/sunrgbd.h>
+#include <pcl/dss/io/frame_source.h>
 #include <pcl/dss/io/synthetic_dataset_codec.h>
 #include <pcl/dss/io/writers.h>
 #include <pcl/dss/synthetic/dataset.h>
@@ -132,6 +132,20 @@ parseSensor (const std::string& s)
   return M::MIXED;
 }
 
+/** The frame folders of --input or --real, as the tools' loader finds them: one frame folder, a dataset (its
+ * train.txt / test.txt) or a folder of frames. \throws IOError naming the path (missing, no frames). */
+std::vector<std::string>
+frameFolders (const std::string& path)
+{
+  FrameSourceOptions o;
+  o.make_cloud = false;
+  const FrameSource src (path, o);
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < src.size (); ++i)
+    out.push_back (src.getItemPath (i));
+  return out;
+}
+
 } // namespace
 
 int
@@ -211,19 +225,15 @@ main (int argc, char** argv)
     const DatasetCodec codec = sunrgbdDatasetCodec ();
     std::vector<SceneRecord> real_records;
     if (!real.empty ()) {
-      for (const std::string& f : listSUNRGBDFrames (real))
+      for (const std::string& f : frameFolders (real))
         real_records.push_back (readSceneRecord (f, codec));
-      if (real_records.empty ())
-        throw IOError (real, "no SUN RGB-D frame folders (intrinsics.txt + depth/) below it");
       say ("read " + std::to_string (real_records.size ()) + " real frames from " + real);
     }
 
     std::vector<SceneRecord> records;
     std::string title;
     if (!input.empty ()) { // ---- statistics of a folder
-      const std::vector<std::string> frames = listSUNRGBDFrames (input);
-      if (frames.empty ())
-        throw IOError (input, "no SUN RGB-D frame folders (intrinsics.txt + depth/) below it");
+      const std::vector<std::string> frames = frameFolders (input);
       say ("reading " + std::to_string (frames.size ()) + " frames from " + input);
       Progress bar (frames.size (), "frames");
       for (std::size_t k = 0; k < frames.size (); ++k) {
