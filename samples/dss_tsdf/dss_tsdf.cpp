@@ -134,6 +134,7 @@ main (int argc, char** argv)
       const int step = (full.dims.x () + slabs - 1) / slabs;
       say ("computing " + encoding + " TSDF, scene grid 208x208x100 @ 2.5 cm on " + device);
       const double tc = tools::now ();
+      tools::Progress bar (static_cast<std::size_t> (slabs), "slabs");
       for (int s = 0, x0 = 0; x0 < full.dims.x (); ++s, x0 += step) {
         VoxelGrid part = full;
         part.dims.x () = std::min (step, full.dims.x () - x0);
@@ -157,13 +158,9 @@ main (int argc, char** argv)
           else
             std::copy_n (pv.data.begin () + src, n, vol.data.begin () + dst);
         }
-        const double done = static_cast<double> (x0 + part.dims.x ()) / full.dims.x ();
-        const double el = tools::now () - tc;
-        if (!tools::isQuiet () && slabs > 1)
-          std::fprintf (stderr, "\rdss_tsdf: %3.0f%%  %.1f s elapsed, ETA %.1f s   ", 100.0 * done, el, el / done - el);
+        if (slabs > 1)
+          bar.update (static_cast<std::size_t> (s + 1), s + 1 == slabs);
       }
-      if (!tools::isQuiet () && slabs > 1)
-        std::fprintf (stderr, "\n");
       say ("TSDF in " + tools::fixed (tools::now () - tc, 2) + " s");
     }
 
