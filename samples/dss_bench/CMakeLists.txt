@@ -1,5 +1,6 @@
-# dss_bench: google-benchmark suite. Each module adds bench_<module>.cpp here; it is compiled in when the target
-# pcl_dss_<module> exists in this build (bench_features_cuda.cpp needs pcl_dss_features_cuda, and so on).
+# dss_bench: google-benchmark suite. Each module adds bench_<module>.cpp (or bench_<module>_<topic>.cpp) here; it is
+# compiled in when the target pcl_dss_<module> exists in this build (bench_features_cuda.cpp needs
+# pcl_dss_features_cuda, bench_common_rpn.cpp pcl_dss_common, and so on).
 if(NOT DSS_BUILD_BENCHMARKS)
   return()
 endif()
@@ -10,6 +11,9 @@ set(_deps)
 foreach(_f ${_benches})
   get_filename_component(_n ${_f} NAME_WE)
   string(REGEX REPLACE "^bench_" "" _m ${_n})
+  if(NOT TARGET pcl_dss_${_m})
+    string(REGEX REPLACE "_[^_]*$" "" _m ${_m}) # bench_<module>_<topic>.cpp
+  endif()
   if(TARGET pcl_dss_${_m})
     list(APPEND _srcs ${_f})
     list(APPEND _deps pcl_dss_${_m})
