@@ -12,11 +12,52 @@
 #include <cmath>
 #include <random>
 #include <set>
+#include <thread>
 
 using namespace pcl::dss;
 
 namespace {
 const SensorType kAll[] = {SensorType::KINECT_V1, SensorType::KINECT_V2, SensorType::XTION, SensorType::REALSENSE};
+
+/** Ideal input over the given per-pixel arrays. */
+IdealDepthInput
+inputOf (int W, int H, const std::vector<float>& depth, const std::vector<float>& cosi, const std::vector<float>& ir,
+         const std::vector<std::uint8_t>& shadow)
+{
+  IdealDepthInput in;
+  in.width = W;
+  in.height = H;
+  in.depth = depth.data ();
+  in.cos_incidence = cosi.data ();
+  in.ir_absorption = ir.data ();
+  in.shadow = shadow.data ();
+  return in;
+}
+
+/** Ideal input of one flat surface at depth \a z, facing the camera. */
+struct FlatWall
+{
+  std::vector<float> depth, cosi;
+  IdealDepthInput in;
+  FlatWall (int W, int H, float z) : depth (static_cast<std::size_t> (W) * H, z), cosi (depth.size (), 1.f)
+  {
+    in.width = W;
+    in.height = H;
+    in.depth = depth.data ();
+    in.cos_incidence = cosi.data ();
+  }
+};
+
+/** Share of missing pixels in the rectangle [u0, u1) x [v0, v1). */
+double
+missingShare (const std::vector<float>& out, int W, int u0, int u1, int v0, int v1)
+{
+  long miss = 0, n = 0;
+  for (int v = v0; v < v1; ++v)
+    for (int u = u0; u < u1; ++u, ++n)
+      miss += out[static_cast<std::size_t> (v) * W + u] == 0.f;
+  return n ? static_cast<double> (miss) / n : 0.0;
+}
 
 } // namespace
 
@@ -164,17 +205,8 @@ TEST (SensorModel, MissingWhereSensorsSeeNothing)
       else if (u >= 220)
         depth[i] = 3.5f;
     }
-  IdealDepthInput in;
-  in.width = W;
-  in.height = H;
-  in.depth = depth.data ();
-  in.cos_incidence = cosi.data ();
-  in.ir_absorption = ir.data ();
-  in.shadow = shadow.data ();
-  DepthSensorModel no_random = m;
-  no_random.dropout_rate = 0.f;
-  no_random.far_dropout = 0.f;
-  no_random.dropout_blobs = 0;
+  IdealDepthInput in = inputOf (W, H, depth, cosi, ir, shadow);
+  const DepthSensorModel no_random = m.withoutRandomHoles ();
   std::vector<float> out;
   simulateDepthSensor (no_random, in, 7, out);
   auto column_missing = [&] (int u0, int u1) {
@@ -228,4 +260,253 @@ TEST (SensorModel, ScaledModelAndBadInput)
   in.width = 0;
   in.height = 4;
   EXPECT_THROW (simulateDepthSensor (m, in, 1, out), InvalidInput);
+}
+
+TEST (SensorModel, DeterministicAndThreadIndependent)
+{
+  // a busy input: steps in depth, slanted and absorbing patches, shadows, several surfaces
+  const int W = 320, H = 240;
+  std::vector<float> depth (W * H), cosi (W * H), ir (W * H, 0.f);
+  std::vector<std::uint8_t> shadow (W * H, 0);
+  std::vector<std::int32_t> surface (W * H);
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const int i = v * W + u, cell = (u / 40) + 8 * (v / 40);
+      depth[i] = 1.f + 0.4f * (cell % 9);
+      cosi[i] = 0.05f + 0.95f * ((cell * 7) % 10) / 9.f;
+      ir[i] = (cell % 5 == 0) ? 0.6f : 0.f;
+      shadow[i] = (cell % 11 == 3);
+      surface[i] = cell;
+    }
+  IdealDepthInput in = inputOf (W, H, depth, cosi, ir, shadow);
+  in.surface = surface.data ();
+  const int n = 6;
+  for (SensorType t : kAll) {
+    const DepthSensorModel m = DepthSensorModel::preset (t);
+    std::vector<std::vector<float>> seq (n), par (n);
+    for (int k = 0; k < n; ++k)
+      simulateDepthSensor (m, in, 1000 + k, seq[k]);
+    std::vector<std::thread> pool;
+    for (int th = 0; th < 3; ++th)
+      pool.emplace_back ([&, th] {
+        for (int k = n - 1 - th; k >= 0; k -= 3)
+          simulateDepthSensor (m, in, 1000 + k, par[k]);
+      });
+    for (auto& th : pool)
+      th.join ();
+    for (int k = 0; k < n; ++k) {
+      EXPECT_EQ (seq[k], par[k]) << sensorName (t) << " seed " << 1000 + k;
+      if (k > 0) {
+        EXPECT_NE (seq[k], seq[k - 1]) << sensorName (t);
+      }
+    }
+  }
+}
+
+TEST (SensorModel, HoleShareOnAFlatWallFollowsTheModel)
+{
+  // a frontal wall at half the range: the blob share there is the frame's hole rate times the patch factor of
+  // mean 1, so over many frames the interior loses about the mean hole rate (a little less: the factor is
+  // clipped at 1) and the far-range loss (1/16 of far_dropout); with the border bands the whole frame loses
+  // between 10 % and 40 %
+  for (SensorType t : kAll) {
+    const DepthSensorModel m = DepthSensorModel::preset (t);
+    const int W = m.intrinsics.width, H = m.intrinsics.height;
+    FlatWall wall (W, H, 0.5f * m.max_range);
+    double interior = 0.0, all = 0.0, lo = 1.0, hi = 0.0;
+    const int frames = 24;
+    std::vector<float> out;
+    for (int k = 0; k < frames; ++k) {
+      simulateDepthSensor (m, wall.in, 77 + k, out);
+      const double in_share = missingShare (out, W, W / 8, W - W / 8, H / 8, H - H / 8);
+      interior += in_share / frames;
+      all += missingShare (out, W, 0, W, 0, H) / frames;
+      lo = std::min (lo, in_share);
+      hi = std::max (hi, in_share);
+    }
+    const double rate = 1.0 - (1.0 - 0.5 * (m.hole_rate_min + m.hole_rate_max)) * (1.0 - m.far_dropout / 16.0);
+    EXPECT_GT (interior, 0.75 * rate) << sensorName (t);
+    EXPECT_LT (interior, 1.25 * rate) << sensorName (t); // the patches make frames differ a lot
+    EXPECT_GT (all, interior) << sensorName (t);         // the border bands add to it
+    EXPECT_GT (all, 0.10) << sensorName (t);
+    EXPECT_LT (all, 0.40) << sensorName (t);
+    EXPECT_GT (hi - lo, 0.5 * (m.hole_rate_max - m.hole_rate_min)) << sensorName (t); // frames differ
+    // without the random losses a frontal wall keeps every pixel
+    simulateDepthSensor (m.withoutRandomHoles (), wall.in, 77, out);
+    EXPECT_EQ (missingShare (out, W, 0, W, 0, H), 0.0) << sensorName (t);
+  }
+}
+
+TEST (SensorModel, BorderBandsOfEachSensor)
+{
+  // the bands alone (no blobs): each side with a hard band loses its outer columns / rows completely, in every
+  // row / column, and no more than its widest ragged band plus its ramp; a ramp alone loses about its amplitude
+  // at the border; sides without a band keep their pixels
+  for (SensorType t : kAll) {
+    DepthSensorModel m = DepthSensorModel::preset (t);
+    m.hole_rate_min = m.hole_rate_max = 0.f;
+    m.far_dropout = 0.f;
+    const int W = m.intrinsics.width, H = m.intrinsics.height;
+    FlatWall wall (W, H, 2.f);
+    const BorderBand bands[4] = {m.border_left, m.border_right, m.border_top, m.border_bottom};
+    int with_band = 0;
+    for (std::uint64_t seed : {3u, 4u, 5u}) {
+      std::vector<float> out;
+      simulateDepthSensor (m, wall.in, seed, out);
+      for (int s = 0; s < 4; ++s) {
+        const BorderBand& b = bands[s];
+        const int extent = s < 2 ? W : H;
+        const int full = static_cast<int> ((1.f - m.border_raggedness) * b.hard_min * extent);
+        const int reach
+            = static_cast<int> (std::ceil ((1.f + m.border_raggedness) * b.hard_max * extent + b.soft * extent));
+        // the k-th line from side s, in its middle half (away from the other sides' bands)
+        auto line = [&] (int k) {
+          switch (s) {
+          case 0:
+            return missingShare (out, W, k, k + 1, H / 4, H - H / 4);
+          case 1:
+            return missingShare (out, W, W - 1 - k, W - k, H / 4, H - H / 4);
+          case 2:
+            return missingShare (out, W, W / 4, W - W / 4, k, k + 1);
+          default:
+            return missingShare (out, W, W / 4, W - W / 4, H - 1 - k, H - k);
+          }
+        };
+        for (int k = 0; k < full; ++k)
+          ASSERT_EQ (line (k), 1.0) << sensorName (t) << " side " << s << " line " << k;
+        EXPECT_EQ (line (reach + 1), 0.0) << sensorName (t) << " side " << s;
+        if (b.hard_max == 0.f && (b.soft == 0.f || b.soft_amp == 0.f)) {
+          EXPECT_EQ (line (0), 0.0) << sensorName (t) << " side " << s;
+        }
+        if (b.hard_max > 0.f || b.soft_amp > 0.f) {
+          EXPECT_GT (line (0), b.hard_min > 0.f ? 0.99 : 0.5 * b.soft_amp) << sensorName (t) << " side " << s;
+          with_band += line (0) > 0.2;
+        }
+      }
+    }
+    EXPECT_GT (with_band, 0) << sensorName (t) << ": every sensor has a registration or matching band";
+  }
+  // Kinect v1: the right band (registration), Kinect v2: ragged loss towards the right border
+  const DepthSensorModel kv1 = DepthSensorModel::preset (SensorType::KINECT_V1),
+                         kv2 = DepthSensorModel::preset (SensorType::KINECT_V2);
+  EXPECT_GT (kv1.border_right.hard_min, 0.02f);
+  EXPECT_GT (kv2.border_right.soft * kv2.border_right.soft_amp, 0.03f);
+}
+
+TEST (SensorModel, HolesAreSpatiallyCorrelated)
+{
+  // salt noise of share p has rows of missing runs of mean length 1 / (1 - p) and a missing pixel's neighbour
+  // below is missing with probability p; the blobs are much longer and their neighbours much likelier lost
+  for (SensorType t : kAll) {
+    DepthSensorModel m = DepthSensorModel::preset (t).withoutRandomHoles ();
+    m.hole_rate_min = m.hole_rate_max = 0.2f;
+    const int W = 640, H = 480;
+    FlatWall wall (W, H, 0.5f * m.max_range);
+    std::vector<float> out;
+    simulateDepthSensor (m, wall.in, 11, out);
+    long runs = 0, run_px = 0, miss = 0, both = 0;
+    for (int v = 0; v < H; ++v) {
+      int run = 0;
+      for (int u = 0; u < W; ++u) {
+        const bool lost = out[v * W + u] == 0.f;
+        if (lost) {
+          ++run;
+          ++miss;
+          if (v + 1 < H)
+            both += out[(v + 1) * W + u] == 0.f;
+        }
+        if ((!lost || u + 1 == W) && run > 0) {
+          ++runs;
+          run_px += run;
+          run = 0;
+        }
+      }
+    }
+    const double p = static_cast<double> (miss) / (W * H);
+    ASSERT_GT (p, 0.05) << sensorName (t);
+    ASSERT_GT (runs, 0);
+    const double mean_run = static_cast<double> (run_px) / runs, salt_run = 1.0 / (1.0 - p);
+    EXPECT_GT (mean_run, 2.5 * salt_run) << sensorName (t) << " share " << p;
+    EXPECT_GT (static_cast<double> (both) / miss, 0.5) << sensorName (t) << " share " << p;
+    EXPECT_GT (static_cast<double> (both) / miss, 2.0 * p) << sensorName (t);
+  }
+}
+
+TEST (SensorModel, LossGrowsWithRangeIncidenceAndAbsorption)
+{
+  // blobs, far loss, grazing and IR absorption all raise the share lost on a wall
+  const DepthSensorModel m = DepthSensorModel::preset (SensorType::KINECT_V1);
+  const int W = 400, H = 300;
+  auto share = [&] (float z, float c, float ir_value) {
+    FlatWall wall (W, H, z);
+    std::fill (wall.cosi.begin (), wall.cosi.end (), c);
+    std::vector<float> ir (wall.depth.size (), ir_value);
+    wall.in.ir_absorption = ir.data ();
+    double s = 0.0;
+    std::vector<float> out;
+    for (int k = 0; k < 8; ++k) {
+      simulateDepthSensor (m, wall.in, 500 + k, out);
+      s += missingShare (out, W, W / 8, W - W / 8, H / 8, H - H / 8) / 8;
+    }
+    return s;
+  };
+  const double base = share (1.5f, 1.f, 0.f);
+  EXPECT_GT (share (0.95f * m.max_range, 1.f, 0.f), base + 0.1);
+  EXPECT_GT (share (1.5f, 0.25f, 0.f), base + 0.15);
+  const double absorbing = share (1.5f, 1.f, 0.5f);
+  EXPECT_GT (absorbing, base + 0.3);
+  EXPECT_NEAR (absorbing, 1.0 - 0.5 * (1.0 - base), 0.05); // independent causes multiply the kept share
+}
+
+TEST (SensorModel, NoiseMatchesTheFormulaAndPublishedModels)
+{
+  // a flat wall whose true depth sweeps several quantisation steps (so the phase of the steps averages out):
+  // the residual measured - true has mean ~0 and the deviation of DepthSensorModel::depthSigma, which is close to
+  // the published axial noise: Kinect v1 (Nguyen, Izadi, Lovell 2012) 1.2 mm + 1.9 mm (z - 0.4)^2 / m^2 within
+  // 20 %; Kinect v2 (time of flight; Fankhauser et al. 2015) about 1.5 mm at 1 m and 4 mm at 4 m
+  struct Case
+  {
+    SensorType t;
+    float z;
+    double published; // m
+    double tolerance; // relative
+  } cases[] = {{SensorType::KINECT_V1, 1.f, 0.0012 + 0.0019 * 0.36, 0.2},
+               {SensorType::KINECT_V1, 2.f, 0.0012 + 0.0019 * 2.56, 0.2},
+               {SensorType::KINECT_V1, 3.f, 0.0012 + 0.0019 * 6.76, 0.2},
+               {SensorType::KINECT_V1, 4.f, 0.0012 + 0.0019 * 12.96, 0.2},
+               {SensorType::KINECT_V2, 1.f, 0.0015, 0.3},
+               {SensorType::KINECT_V2, 4.f, 0.0043, 0.3}};
+  for (const Case& c : cases) {
+    const DepthSensorModel m = DepthSensorModel::preset (c.t).withoutRandomHoles ();
+    const int W = 400, H = 400;
+    const float fb = m.intrinsics.fx * m.baseline;
+    // three quantisation steps of depth at c.z (ToF: 1 cm), spread over the rows; edges stay below threshold
+    const float sweep = m.disparity_based ? 3.f * c.z * c.z * m.disparity_step / fb : 0.01f;
+    FlatWall wall (W, H, c.z);
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u)
+        wall.depth[v * W + u] = c.z + sweep * (v + u / static_cast<float> (W)) / H;
+    std::vector<float> out;
+    simulateDepthSensor (m, wall.in, 99, out);
+    double sum = 0.0, sum2 = 0.0;
+    long n = 0;
+    for (std::size_t i = 0; i < out.size (); ++i)
+      if (out[i] > 0.f) {
+        const double r = static_cast<double> (out[i]) - wall.depth[i];
+        sum += r;
+        sum2 += r * r;
+        ++n;
+      }
+    ASSERT_GT (n, W * H / 2);
+    const double mean = sum / n, sd = std::sqrt (std::max (0.0, sum2 / n - mean * mean));
+    const double formula = m.depthSigma (c.z + 0.5f * sweep);
+    EXPECT_NEAR (sd, formula, 0.06 * formula) << sensorName (c.t) << " z " << c.z;
+    EXPECT_LT (std::abs (mean), 0.1 * formula + 1e-4) << sensorName (c.t) << " z " << c.z;
+    EXPECT_NEAR (sd, c.published, c.tolerance * c.published) << sensorName (c.t) << " z " << c.z;
+  }
+  // the formula itself: quadratic in z for disparity sensors, a + b z^2 for time of flight
+  const DepthSensorModel kv1 = DepthSensorModel::preset (SensorType::KINECT_V1);
+  EXPECT_NEAR (kv1.depthSigma (4.f) / kv1.depthSigma (1.f), 16.f, 1e-3f);
+  const DepthSensorModel kv2 = DepthSensorModel::preset (SensorType::KINECT_V2);
+  EXPECT_NEAR (kv2.depthSigma (2.f) - kv2.depthSigma (0.f + 1e-6f), 0.98872f * 4.f * kv2.tof_noise_quad, 1e-6f);
 }
