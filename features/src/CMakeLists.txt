@@ -24,10 +24,8 @@ endif()
 if(DSS_WITH_PCL)
   dss_add_library(features
     SOURCES tsdf_estimation.cpp
-    PUBLIC_DEPS pcl_dss::features_core ${PCL_LIBRARIES})
+    PUBLIC_DEPS pcl_dss::features_core ${PCL_COMMON_LIBRARIES})
   target_include_directories(pcl_dss_features PUBLIC $<BUILD_INTERFACE:${_dss_features_inc}>)
-  target_include_directories(pcl_dss_features SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
-  target_compile_definitions(pcl_dss_features PUBLIC ${PCL_DEFINITIONS})
   if(TARGET pcl_dss_features_cuda)
     target_link_libraries(pcl_dss_features PRIVATE pcl_dss::features_cuda)
     target_compile_definitions(pcl_dss_features PRIVATE DSS_FEATURES_WITH_CUDA=1)

@@ -4,5 +4,3 @@ dss_add_library(io
           src/writers.cpp
   PUBLIC_DEPS pcl_dss_common ${PCL_COMMON_LIBRARIES} ${PCL_IO_LIBRARIES} opencv_core
   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
-target_include_directories(pcl_dss_io SYSTEM PUBLIC ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
-target_compile_definitions(pcl_dss_io PUBLIC ${PCL_DEFINITIONS})
