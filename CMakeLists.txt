@@ -100,16 +100,13 @@ if(DSS_BUILD_TESTS)
 endif()
 
 # ---------------------------------------------------------------------------------------------------------------
-# Install and export a CMake package: find_package(pcl_dss) then link pcl_dss::common, pcl_dss::io, ...
-include(CMakePackageConfigHelpers)
-set(DSS_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/pcl_dss)
-configure_package_config_file(cmake/pcl_dssConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/pcl_dssConfig.cmake
-                              INSTALL_DESTINATION ${DSS_INSTALL_CMAKEDIR})
-write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/pcl_dssConfigVersion.cmake
-                                 COMPATIBILITY SameMinorVersion)
-install(EXPORT pcl_dssTargets NAMESPACE pcl_dss:: DESTINATION ${DSS_INSTALL_CMAKEDIR})
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/pcl_dssConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/pcl_dssConfigVersion.cmake
-              cmake/FindCUDNN.cmake DESTINATION ${DSS_INSTALL_CMAKEDIR})
+# Every library follows the dependency rules of cmake/DssDependencyRules.cmake (a forbidden link stops here), and the
+# installed CMake package loads components one by one: find_package(pcl_dss COMPONENTS common io) then link
+# pcl_dss::common, pcl_dss::io (cmake/DssPackage.cmake).
+include(DssDependencyRules)
+dss_enforce_link_rules()
+include(DssPackage)
+dss_install_package(${CMAKE_INSTALL_LIBDIR}/cmake/pcl_dss)
 install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/pcl_dss/models)
 
 message(STATUS "pcl_dss: CUDA=${DSS_WITH_CUDA} PCL=${DSS_WITH_PCL} OpenCV=${DSS_WITH_OPENCV} oneDNN=${DSS_WITH_ONEDNN} "

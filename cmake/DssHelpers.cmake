@@ -28,22 +28,52 @@ function(dss_target_warnings tgt)
   endif()
 endfunction()
 
-# dss_add_library(<name> SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
-# makes target pcl_dss_<name> (alias pcl_dss::<name>), public include dir ./include, installed and exported.
+# dss_export_library(<target> [COMPONENT <component>]): installs <target> and exports it as pcl_dss::<name> (<name>:
+# the target's name without "pcl_dss_") in the package component <component> (default: <name>). Each component has
+# its own export file, pcl_dss_<component>Targets.cmake, which find_package(pcl_dss COMPONENTS <component>) loads
+# after the components and third-party packages its targets link (cmake/DssPackage.cmake reads them from the link
+# graph). The dependency rules (cmake/DssDependencyRules.cmake) check every target registered here.
+function(dss_export_library tgt)
+  cmake_parse_arguments(A "" "COMPONENT" "" ${ARGN})
+  string(REGEX REPLACE "^pcl_dss_" "" _name ${tgt})
+  if(NOT A_COMPONENT)
+    set(A_COMPONENT ${_name})
+  endif()
+  if(NOT A_COMPONENT MATCHES "^[a-z][a-z0-9_]*$")
+    message(FATAL_ERROR "[dss_export_library] ${CMAKE_CURRENT_LIST_FILE}: component name '${A_COMPONENT}' of "
+                        "${tgt} must be lower case letters, digits and '_'")
+  endif()
+  get_property(_components GLOBAL PROPERTY DSS_COMPONENTS)
+  if(NOT A_COMPONENT IN_LIST _components)
+    set_property(GLOBAL APPEND PROPERTY DSS_COMPONENTS ${A_COMPONENT})
+  endif()
+  set_property(GLOBAL APPEND PROPERTY DSS_COMPONENT_TARGETS_${A_COMPONENT} ${tgt})
+  set_property(GLOBAL APPEND PROPERTY DSS_LIBRARIES ${tgt})
+  set_target_properties(${tgt} PROPERTIES EXPORT_NAME ${_name} DSS_COMPONENT ${A_COMPONENT})
+  install(TARGETS ${tgt} EXPORT pcl_dss_${A_COMPONENT}Targets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endfunction()
+
+# dss_add_library(<name> SOURCES ... [COMPONENT <component>] [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
+# makes target pcl_dss_<name> (alias pcl_dss::<name>), public include dir ./include, installed and exported as the
+# package component <component> (default <name>; see dss_export_library). A new library is this one call plus its
+# row in cmake/DssDependencyRules.cmake (what it may link); docs/architecture.md says where things go.
 function(dss_add_library name)
-  cmake_parse_arguments(A "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  cmake_parse_arguments(A "" "COMPONENT" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  if(NOT A_COMPONENT)
+    set(A_COMPONENT ${name})
+  endif()
   set(tgt pcl_dss_${name})
   add_library(${tgt} ${A_SOURCES})
   add_library(pcl_dss::${name} ALIAS ${tgt})
-  set_target_properties(${tgt} PROPERTIES EXPORT_NAME ${name} CUDA_SEPARABLE_COMPILATION OFF)
+  set_target_properties(${tgt} PROPERTIES CUDA_SEPARABLE_COMPILATION OFF)
   target_include_directories(${tgt} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(${tgt} PUBLIC ${A_PUBLIC_DEPS} PRIVATE ${A_PRIVATE_DEPS})
   target_compile_features(${tgt} PUBLIC cxx_std_17)
   dss_target_warnings(${tgt})
-  install(TARGETS ${tgt} EXPORT pcl_dssTargets
-          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-          RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  dss_export_library(${tgt} COMPONENT ${A_COMPONENT})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/include)
     install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   endif()

@@ -11,7 +11,6 @@ set_source_files_properties(${CMAKE_CURRENT_LIST_DIR}/kernels.cu PROPERTIES COMP
 # pcl_dss_nets_cuda: what links the GPU backend (the benchmark glob keys bench_nets_cuda.cpp on this target).
 add_library(pcl_dss_nets_cuda INTERFACE)
 add_library(pcl_dss::nets_cuda ALIAS pcl_dss_nets_cuda)
-set_target_properties(pcl_dss_nets_cuda PROPERTIES EXPORT_NAME nets_cuda)
 target_link_libraries(pcl_dss_nets_cuda INTERFACE pcl_dss_nets CUDA::cudart)
 target_compile_definitions(pcl_dss_nets_cuda INTERFACE DSS_NETS_WITH_CUDA)
-install(TARGETS pcl_dss_nets_cuda EXPORT pcl_dssTargets)
+dss_export_library(pcl_dss_nets_cuda)

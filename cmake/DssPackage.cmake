@@ -1,0 +1,143 @@
+# The installed CMake package, by components: find_package(pcl_dss COMPONENTS common io ...) loads the export files
+# of the named components and of the components they link, after finding only the third-party packages those link.
+#
+# dss_install_package(<install dir>), called once after every library is declared, installs
+#   pcl_dss_<component>Targets.cmake  one export file per component (dss_export_library puts each target in one);
+#   pcl_dssComponents.cmake           per component: the components it links (pcl_dss_<c>_DEPENDS), the third-party
+#                                     packages it needs (pcl_dss_<c>_PACKAGES) and their components
+#                                     (pcl_dss_<c>_PCL_COMPONENTS, pcl_dss_<c>_OpenCV_COMPONENTS), and
+#                                     pcl_dss_COMPONENTS in dependency order;
+#   pcl_dssConfig.cmake, pcl_dssConfigVersion.cmake, FindCUDNN.cmake.
+# Both lists come from the targets' INTERFACE_LINK_LIBRARIES, i.e. from what the export files name (the libraries
+# are static, so their private links are exported too, as $<LINK_ONLY:...>).
+include(CMakePackageConfigHelpers)
+include(DssDependencyRules)
+
+# kind (dss_link_item_kind) -> package name that the config's find_dependency() calls know (pcl_dssConfig.cmake.in)
+set(_dss_package_of_Eigen Eigen3)
+set(_dss_package_of_JSON nlohmann_json)
+set(_dss_package_of_CUDA CUDAToolkit)
+set(_dss_package_of_cuDNN CUDNN)
+set(_dss_package_of_oneDNN dnnl)
+set(_dss_package_of_OpenMP OpenMP)
+set(_dss_package_of_Threads Threads)
+set(_dss_package_of_PCL PCL)
+set(_dss_package_of_OpenCV OpenCV)
+
+# _dss_component_needs(<component>): sets _deps (components) and _pkgs, _pcl, _cv (packages, PCL / OpenCV
+# components) in the caller for the targets of <component>.
+function(_dss_component_needs comp)
+  get_property(_targets GLOBAL PROPERTY DSS_COMPONENT_TARGETS_${comp})
+  set(_deps "")
+  set(_pkgs "")
+  set(_pcl "")
+  set(_cv "")
+  foreach(_t ${_targets})
+    get_target_property(_items ${_t} INTERFACE_LINK_LIBRARIES)
+    if(NOT _items)
+      continue()
+    endif()
+    foreach(_item ${_items})
+      dss_link_item_kind("${_item}" _kind)
+      if(_kind STREQUAL "")
+        continue()
+      endif()
+      set(_sub "")
+      if(_kind MATCHES "^([^:]+):(.*)$")
+        set(_family "${CMAKE_MATCH_1}")
+        set(_sub "${CMAKE_MATCH_2}")
+      else()
+        set(_family "${_kind}")
+      endif()
+      if(_family STREQUAL "lib")
+        if(NOT TARGET pcl_dss_${_sub})
+          message(FATAL_ERROR "[dss_install_package] ${_t} links ${_item}, which is not a pcl_dss library")
+        endif()
+        get_target_property(_c pcl_dss_${_sub} DSS_COMPONENT)
+        if(NOT _c)
+          message(FATAL_ERROR "[dss_install_package] ${_t} links pcl_dss_${_sub}, which is not exported "
+                              "(declare it with dss_add_library or dss_export_library)")
+        endif()
+        if(NOT _c STREQUAL comp)
+          list(APPEND _deps ${_c})
+        endif()
+      elseif(DEFINED _dss_package_of_${_family})
+        list(APPEND _pkgs ${_dss_package_of_${_family}})
+        if(_family STREQUAL "PCL")
+          list(APPEND _pcl ${_sub})
+        elseif(_family STREQUAL "OpenCV")
+          list(APPEND _cv ${_sub})
+        endif()
+      else()
+        message(FATAL_ERROR "[dss_install_package] ${_t} links ${_item}: the package cannot tell a consumer how to "
+                            "find it (add its kind to cmake/DssPackage.cmake and pcl_dssConfig.cmake.in)")
+      endif()
+    endforeach()
+  endforeach()
+  foreach(_v _deps _pkgs _pcl _cv)
+    if(${_v})
+      list(REMOVE_DUPLICATES ${_v})
+    endif()
+    set(${_v} ${${_v}} PARENT_SCOPE)
+  endforeach()
+endfunction()
+
+# _dss_order_components(<out> <components>...): dependencies first (each component's links in _dss_deps_<c>); a
+# cycle stops the configure.
+function(_dss_order_components out)
+  set(_order "")
+  set(_left ${ARGN})
+  while(_left)
+    set(_progress FALSE)
+    foreach(_c ${_left})
+      set(_ready TRUE)
+      foreach(_d ${_dss_deps_${_c}})
+        if(NOT _d IN_LIST _order)
+          set(_ready FALSE)
+        endif()
+      endforeach()
+      if(_ready)
+        list(APPEND _order ${_c})
+        list(REMOVE_ITEM _left ${_c})
+        set(_progress TRUE)
+      endif()
+    endforeach()
+    if(NOT _progress)
+      message(FATAL_ERROR "[dss_install_package] the components ${_left} link each other in a cycle")
+    endif()
+  endwhile()
+  set(${out} ${_order} PARENT_SCOPE)
+endfunction()
+
+function(dss_install_package destination)
+  get_property(_components GLOBAL PROPERTY DSS_COMPONENTS)
+  set(_text "# written by dss_install_package() (cmake/DssPackage.cmake): what each component of pcl_dss needs\n")
+  foreach(_c ${_components})
+    _dss_component_needs(${_c})
+    set(_dss_deps_${_c} ${_deps})
+    foreach(_v DEPENDS PACKAGES PCL_COMPONENTS OpenCV_COMPONENTS)
+      if(_v STREQUAL "DEPENDS")
+        set(_val ${_deps})
+      elseif(_v STREQUAL "PACKAGES")
+        set(_val ${_pkgs})
+      elseif(_v STREQUAL "PCL_COMPONENTS")
+        set(_val ${_pcl})
+      else()
+        set(_val ${_cv})
+      endif()
+      string(APPEND _text "set(pcl_dss_${_c}_${_v} \"${_val}\")\n")
+    endforeach()
+    install(EXPORT pcl_dss_${_c}Targets NAMESPACE pcl_dss:: FILE pcl_dss_${_c}Targets.cmake
+            DESTINATION ${destination})
+  endforeach()
+  _dss_order_components(_ordered ${_components})
+  string(APPEND _text "set(pcl_dss_COMPONENTS \"${_ordered}\")\n")
+  file(WRITE ${PROJECT_BINARY_DIR}/pcl_dssComponents.cmake "${_text}")
+
+  configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/pcl_dssConfig.cmake.in
+                                ${PROJECT_BINARY_DIR}/pcl_dssConfig.cmake INSTALL_DESTINATION ${destination})
+  write_basic_package_version_file(${PROJECT_BINARY_DIR}/pcl_dssConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+  install(FILES ${PROJECT_BINARY_DIR}/pcl_dssConfig.cmake ${PROJECT_BINARY_DIR}/pcl_dssConfigVersion.cmake
+                ${PROJECT_BINARY_DIR}/pcl_dssComponents.cmake ${PROJECT_SOURCE_DIR}/cmake/FindCUDNN.cmake
+          DESTINATION ${destination})
+endfunction()

@@ -1,0 +1,30 @@
+# A user's project that asks for some components only: find_package(pcl_dss COMPONENTS ${DSS_WANT}).
+# DSS_LOADED / DSS_NOT_LOADED: pcl_dss targets that must / must not exist afterwards (the components asked for and
+# what they link are loaded, nothing else); comma-separated. The app links pcl_dss::common and runs the full consumer's
+# main.cpp.
+cmake_minimum_required(VERSION 3.22)
+project(downstream_components LANGUAGES CXX)
+string(REPLACE "," ";" DSS_LOADED "${DSS_LOADED}")
+string(REPLACE "," ";" DSS_NOT_LOADED "${DSS_NOT_LOADED}")
+find_package(pcl_dss REQUIRED COMPONENTS ${DSS_WANT})
+foreach(_c ${DSS_LOADED})
+  if(NOT TARGET pcl_dss::${_c})
+    message(FATAL_ERROR "downstream: COMPONENTS ${DSS_WANT} did not load pcl_dss::${_c}")
+  endif()
+endforeach()
+foreach(_c ${DSS_NOT_LOADED})
+  if(TARGET pcl_dss::${_c})
+    message(FATAL_ERROR "downstream: COMPONENTS ${DSS_WANT} loaded pcl_dss::${_c} too")
+  endif()
+endforeach()
+# nothing but Eigen (and OpenMP) may have been looked for when only common is wanted
+if(DSS_WANT STREQUAL "common")
+  foreach(_p PCL OpenCV dnnl CUDAToolkit CUDNN nlohmann_json)
+    if(DEFINED ${_p}_DIR OR ${_p}_FOUND)
+      message(FATAL_ERROR "downstream: COMPONENTS common looked for ${_p}")
+    endif()
+  endforeach()
+endif()
+message(STATUS "downstream: COMPONENTS ${DSS_WANT} loaded ${DSS_LOADED}")
+add_executable(components_app ${CMAKE_CURRENT_SOURCE_DIR}/../project/main.cpp)
+target_link_libraries(components_app PRIVATE pcl_dss::common)
