@@ -4,7 +4,8 @@
 #  3. a common-only consumer (components/) configures, builds and runs where PCL, OpenCV, oneDNN, CUDA, cuDNN and
 #     nlohmann_json cannot be found (CMAKE_DISABLE_FIND_PACKAGE_<X>: a REQUIRED find of any of them is an error), and
 #     the same environment rejects a consumer of io (so it really hides them);
-#  4. asking for features or nets loads what they link and nothing else.
+#  4. asking for features or nets loads what they link and nothing else; asking for a component that does not exist
+#     fails, naming it.
 # (lists given to components/ are comma-separated: run() would split a ';' list into separate arguments)
 file(REMOVE_RECURSE ${WORK_DIR})
 file(MAKE_DIRECTORY ${WORK_DIR})
@@ -69,3 +70,9 @@ endif()
 run(${configure} -S ${components} -B ${WORK_DIR}/nets -DDSS_WANT=nets "-DDSS_LOADED=nets,common"
     "-DDSS_NOT_LOADED=io,filters,features,segmentation")
 message(STATUS "downstream: COMPONENTS features / nets loaded their dependencies only")
+execute_process(COMMAND ${configure} -S ${components} -B ${WORK_DIR}/nosuch -DDSS_WANT=nosuch
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(rc EQUAL 0 OR NOT "${out}${err}" MATCHES "pcl_dss has no component 'nosuch'")
+  message(FATAL_ERROR "downstream: COMPONENTS nosuch did not fail naming the component (${rc}):\n${out}\n${err}")
+endif()
+message(STATUS "downstream: COMPONENTS nosuch fails naming the component")
