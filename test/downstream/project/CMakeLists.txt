@@ -8,3 +8,8 @@ if(WITH_PCL AND TARGET pcl_dss::io)
   target_link_libraries(downstream_app PRIVATE pcl_dss::io)
   target_compile_definitions(downstream_app PRIVATE WITH_IO)
 endif()
+# a PCL stage: links PCL's components through the exported pcl_dss::filters alone
+if(WITH_PCL AND TARGET pcl_dss::filters)
+  target_link_libraries(downstream_app PRIVATE pcl_dss::filters)
+  target_compile_definitions(downstream_app PRIVATE WITH_FILTERS)
+endif()
