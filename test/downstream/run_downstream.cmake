@@ -3,9 +3,9 @@
 #  2. the full consumer (SOURCE_DIR, find_package(pcl_dss) with no components) configures, builds and runs;
 #  3. a common-only consumer (components/) configures, builds and runs where PCL, OpenCV, oneDNN, CUDA, cuDNN and
 #     nlohmann_json cannot be found (CMAKE_DISABLE_FIND_PACKAGE_<X>: a REQUIRED find of any of them is an error), and
-#     the same environment rejects a consumer of io (so it really hides them);
-#  4. asking for features or nets loads what they link and nothing else; asking for a component that does not exist
-#     fails, naming it.
+#     the same environment rejects a consumer of io (so it really hides them) and leaves out an optional io;
+#  4. asking for features, nets or an optional segmentation loads what they link and nothing else; asking for a
+#     component that does not exist fails, naming it.
 # (lists given to components/ are comma-separated: run() would split a ';' list into separate arguments)
 file(REMOVE_RECURSE ${WORK_DIR})
 file(MAKE_DIRECTORY ${WORK_DIR})
@@ -60,16 +60,21 @@ if(WITH_PCL)
                         "${out}\n${err}")
   endif()
   message(STATUS "downstream: the same environment rejects a consumer of io, as it should")
+  run(${configure} ${hidden} -S ${components} -B ${WORK_DIR}/io_optional -DDSS_WANT=common -DDSS_OPTIONAL=io
+      -DDSS_LOADED=common -DDSS_NOT_LOADED=io)
+  message(STATUS "downstream: and leaves out io when it is an optional component")
 endif()
 
 # 4. components bring what they link, nothing more
 if(WITH_PCL)
   run(${configure} -S ${components} -B ${WORK_DIR}/features -DDSS_WANT=features
       "-DDSS_LOADED=features,features_core,common" "-DDSS_NOT_LOADED=synthetic,filters,segmentation,nets")
+  run(${configure} -S ${components} -B ${WORK_DIR}/segmentation_optional -DDSS_WANT=common
+      -DDSS_OPTIONAL=segmentation "-DDSS_LOADED=common,io,filters,segmentation" "-DDSS_NOT_LOADED=nets")
 endif()
 run(${configure} -S ${components} -B ${WORK_DIR}/nets -DDSS_WANT=nets "-DDSS_LOADED=nets,common"
     "-DDSS_NOT_LOADED=io,filters,features,segmentation")
-message(STATUS "downstream: COMPONENTS features / nets loaded their dependencies only")
+message(STATUS "downstream: COMPONENTS features / nets / optional segmentation loaded their dependencies only")
 execute_process(COMMAND ${configure} -S ${components} -B ${WORK_DIR}/nosuch -DDSS_WANT=nosuch
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(rc EQUAL 0 OR NOT "${out}${err}" MATCHES "pcl_dss has no component 'nosuch'")

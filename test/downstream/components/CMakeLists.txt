@@ -1,4 +1,5 @@
-# A user's project that asks for some components only: find_package(pcl_dss COMPONENTS ${DSS_WANT}).
+# A user's project that asks for some components only: find_package(pcl_dss COMPONENTS ${DSS_WANT}
+# OPTIONAL_COMPONENTS ${DSS_OPTIONAL}).
 # DSS_LOADED / DSS_NOT_LOADED: pcl_dss targets that must / must not exist afterwards (the components asked for and
 # what they link are loaded, nothing else); comma-separated. The app links pcl_dss::common and runs the full consumer's
 # main.cpp.
@@ -6,7 +7,7 @@ cmake_minimum_required(VERSION 3.22)
 project(downstream_components LANGUAGES CXX)
 string(REPLACE "," ";" DSS_LOADED "${DSS_LOADED}")
 string(REPLACE "," ";" DSS_NOT_LOADED "${DSS_NOT_LOADED}")
-find_package(pcl_dss REQUIRED COMPONENTS ${DSS_WANT})
+find_package(pcl_dss REQUIRED COMPONENTS ${DSS_WANT} OPTIONAL_COMPONENTS ${DSS_OPTIONAL})
 foreach(_c ${DSS_LOADED})
   if(NOT TARGET pcl_dss::${_c})
     message(FATAL_ERROR "downstream: COMPONENTS ${DSS_WANT} did not load pcl_dss::${_c}")
@@ -18,13 +19,18 @@ foreach(_c ${DSS_NOT_LOADED})
   endif()
 endforeach()
 # nothing but Eigen (and OpenMP) may have been looked for when only common is wanted
-if(DSS_WANT STREQUAL "common")
+if(DSS_WANT STREQUAL "common" AND NOT DSS_OPTIONAL)
   foreach(_p PCL OpenCV dnnl CUDAToolkit CUDNN nlohmann_json)
     if(DEFINED ${_p}_DIR OR ${_p}_FOUND)
       message(FATAL_ERROR "downstream: COMPONENTS common looked for ${_p}")
     endif()
   endforeach()
 endif()
+foreach(_c ${DSS_OPTIONAL})
+  if((TARGET pcl_dss::${_c} AND NOT pcl_dss_${_c}_FOUND) OR (NOT TARGET pcl_dss::${_c} AND pcl_dss_${_c}_FOUND))
+    message(FATAL_ERROR "downstream: pcl_dss_${_c}_FOUND is '${pcl_dss_${_c}_FOUND}' but the target does not agree")
+  endif()
+endforeach()
 message(STATUS "downstream: COMPONENTS ${DSS_WANT} loaded ${DSS_LOADED}")
 add_executable(components_app ${CMAKE_CURRENT_SOURCE_DIR}/../project/main.cpp)
 target_link_libraries(components_app PRIVATE pcl_dss::common)
