@@ -25,7 +25,7 @@ set(DSS_LINK_ALWAYS_ALLOWED OpenMP Threads) # compiler and system runtime
 # PCL's lower layers that its filters / segmentation / features components are built on
 set(_dss_pcl_base PCL:common PCL:search PCL:kdtree PCL:octree)
 set(DSS_MAY_LINK_common Eigen)
-set(DSS_MAY_LINK_synthetic common Eigen)
+set(DSS_MAY_LINK_synthetic common Eigen JSON) # JSON: the dataset index (header-only)
 set(DSS_MAY_LINK_io common synthetic Eigen PCL:common PCL:io OpenCV JSON)
 set(DSS_MAY_LINK_gpu common CUDA cuDNN)
 set(DSS_MAY_LINK_filters common io Eigen ${_dss_pcl_base} PCL:filters PCL:sample_consensus PCL:segmentation
