@@ -11,9 +11,15 @@ namespace pcl {
 namespace dss {
 
 Backend::Ptr
-makeCUDABackend (DType, int)
+makeCUDABackend (DType, std::shared_ptr<gpu::Context>)
 {
   DSS_THROW (InvalidInput, "pcl::dss::makeCUDABackend", "pcl_dss_nets was built without CUDA");
+}
+
+std::shared_ptr<gpu::Context>
+cudaBackendContext (const Backend&)
+{
+  return nullptr;
 }
 
 bool
@@ -21,20 +27,6 @@ cudaBackendBuilt ()
 {
   return false;
 }
-
-CudaMemoryStats
-cudaMemoryStats ()
-{
-  return {};
-}
-
-void
-resetCudaPeakMemory ()
-{}
-
-void
-releaseCudaWorkspaces ()
-{}
 
 } // namespace dss
 } // namespace pcl

@@ -5,15 +5,18 @@
  * BM_NetsCudaRpnForward/<dtype>: the paper's RPN (models/rpn_paper.json) on a 3 x 208 x 208 x 100 volume,
  * test phase. BM_NetsCudaRpnTrainStep/<dtype>: the same net with the two-level softmax + smooth-L1 losses,
  * one forward + backward. BM_NetsCudaConv3d/<layer>/<dtype>/<pad>: the RPN's convolutions alone, for the
- * per-layer breakdown. $DSS_CUDA_CONV_LAYOUT and $DSS_CUDNN_AUTOTUNE (see nets/src/cuda) select the
- * convolution path; labels name them. models/ is read from $DSS_SOURCE_DIR, else from the source folder the
- * benchmark was configured in. Times come from CUDA events around each pass (after two warm-up passes); the
- * counters report the median over the iterations ("ms_median"), the achieved TFLOP/s at the median, and GPU
- * memory: the backend allocator's high-water mark ("alloc_peak_GiB") and the device's used memory from
+ * per-layer breakdown. Each benchmark runs on a gpu::Context of its own made with ContextOptions::fromEnvironment,
+ * so $DSS_CUDA_CONV_LAYOUT, $DSS_CUDNN_AUTOTUNE, $DSS_CUDA_CONV_FOLD and $DSS_CUDA_CONV_PAD (pcl/dss/gpu/options.h)
+ * select the convolution path; labels name layout and autotuning. models/ is read from $DSS_SOURCE_DIR, else from the
+ * source folder the benchmark was configured in. Times come from CUDA events around each pass (after two warm-up
+ * passes); the counters report the median over the iterations ("ms_median"), the achieved TFLOP/s at the median, and
+ * GPU memory: pcl_dss_gpu's allocator high-water mark ("alloc_peak_GiB") and the device's used memory from
  * cudaMemGetInfo ("dev_used_GiB", everything the process holds, cuDNN / cuBLAS included). Without a GPU every
  * benchmark skips with a message. SPDX-License-Identifier: BSD-3-Clause
  */
 #include <pcl/dss/common/error.h>
+#include <pcl/dss/gpu/context.h>
+#include <pcl/dss/gpu/memory.h>
 #include <pcl/dss/nets/cuda_backend.h>
 #include <pcl/dss/nets/net.h>
 
@@ -70,18 +73,14 @@ rpnTrainSpec (std::int64_t d = 208, std::int64_t h = 208, std::int64_t w = 100)
   for (int lvl = 1; lvl <= 2; ++lvl) {
     const std::int64_t A = lvl == 1 ? 4 : 15;
     const std::string l = "_l" + std::to_string (lvl);
-    L.push_back ({{"name", "label" + l},
-                  {"type", "Input"},
-                  {"tops", {"label" + l}},
-                  {"params", {{"shape", {1, A * S}}}}});
+    L.push_back (
+        {{"name", "label" + l}, {"type", "Input"}, {"tops", {"label" + l}}, {"params", {{"shape", {1, A * S}}}}});
     L.push_back ({{"name", "target" + l},
                   {"type", "Input"},
                   {"tops", {"target" + l}},
                   {"params", {{"shape", {1, 6 * A, gd, gh, gw}}}}});
-    L.push_back ({{"name", "bw" + l},
-                  {"type", "Input"},
-                  {"tops", {"bw" + l}},
-                  {"params", {{"shape", {1, 6 * A, gd, gh, gw}}}}});
+    L.push_back (
+        {{"name", "bw" + l}, {"type", "Input"}, {"tops", {"bw" + l}}, {"params", {{"shape", {1, 6 * A, gd, gh, gw}}}}});
     L.push_back ({{"name", "score_flat" + l},
                   {"type", "Reshape"},
                   {"bottoms", {"score" + l}},
@@ -134,8 +133,8 @@ fillLabels (Net& net, const std::string& blob, unsigned seed)
 /** Time \a pass with CUDA events; counters as described at the top. */
 template <typename F>
 void
-timePasses (benchmark::State& state, const char* what, Net& net, double flops, std::size_t free_before,
-            F&& pass)
+timePasses (benchmark::State& state, const char* what, Net& net, cudaStream_t stream, double flops,
+            std::size_t free_before, F&& pass)
 {
   cudaEvent_t a, b;
   cudaEventCreate (&a);
@@ -145,9 +144,9 @@ timePasses (benchmark::State& state, const char* what, Net& net, double flops, s
   net.backend ().synchronize ();
   std::vector<double> ms;
   for (auto _ : state) {
-    cudaEventRecord (a, nullptr);
+    cudaEventRecord (a, stream);
     pass ();
-    cudaEventRecord (b, nullptr);
+    cudaEventRecord (b, stream);
     cudaEventSynchronize (b);
     float t = 0.f;
     cudaEventElapsedTime (&t, a, b);
@@ -159,30 +158,40 @@ timePasses (benchmark::State& state, const char* what, Net& net, double flops, s
   cudaEventDestroy (a);
   cudaEventDestroy (b);
   const double med = median (ms);
-  const auto st = cudaMemoryStats ();
+  const auto st = gpu::memoryStats ();
   state.counters["ms_median"] = med;
   state.counters["ms_min"] = ms.empty () ? 0.0 : *std::min_element (ms.begin (), ms.end ());
   state.counters["TFLOPs"] = flops * 1e-12;
   state.counters["TFLOP/s"] = med > 0 ? flops / (med * 1e-3) * 1e-12 : 0.0;
   state.counters["alloc_peak_GiB"] = static_cast<double> (st.peak) / (1024.0 * 1024.0 * 1024.0);
   state.counters["dev_used_GiB"]
-      = static_cast<double> (free_before > free_after ? free_before - free_after : 0)
-        / (1024.0 * 1024.0 * 1024.0);
+      = static_cast<double> (free_before > free_after ? free_before - free_after : 0) / (1024.0 * 1024.0 * 1024.0);
   state.counters["net_MiB"] = static_cast<double> (net.memory ().total ()) / (1024.0 * 1024.0);
-  std::fprintf (stderr,
-                "[%s] %s median %.3f ms, %.2f TFLOP/s, allocator peak %.3f GiB, device used %.3f GiB; %s\n",
+  std::fprintf (stderr, "[%s] %s median %.3f ms, %.2f TFLOP/s, allocator peak %.3f GiB, device used %.3f GiB; %s\n",
                 what, net.backend ().name ().c_str (), med, state.counters["TFLOP/s"].value,
                 state.counters["alloc_peak_GiB"].value, state.counters["dev_used_GiB"].value,
                 net.memory ().toString ().c_str ());
 }
 
-/** The backend's convolution layout and autotuning as set in the environment, for labels. */
+/** The convolution layout and autotuning of \a o, for labels. */
 std::string
-convMode ()
+convMode (const gpu::ContextOptions& o)
 {
-  const char* l = std::getenv ("DSS_CUDA_CONV_LAYOUT");
-  const char* a = std::getenv ("DSS_CUDNN_AUTOTUNE");
-  return std::string (l && *l ? l : "default-layout") + (a && *a ? std::string (" autotune ") + a : "");
+  const gpu::ConvTuning& c = o.conv;
+  const char* l = c.layout == gpu::ConvLayout::CHANNELS_LAST
+                      ? "ndhwc"
+                      : (c.layout == gpu::ConvLayout::CHANNELS_FIRST ? "ncdhw" : "default-layout");
+  return std::string (l) + (c.autotune_candidates > 1 ? " autotune " + std::to_string (c.autotune_candidates) : "");
+}
+
+/** A fresh context from the environment (its own plans and workspaces) with the allocator's peak restarted. */
+gpu::Context::Ptr
+freshContext (const gpu::ContextOptions& o)
+{
+  cudaDeviceSynchronize ();
+  auto ctx = gpu::Context::create (o);
+  gpu::resetPeakMemory (o.device);
+  return ctx;
 }
 
 DType
@@ -198,15 +207,14 @@ BM_NetsCudaRpnForward (benchmark::State& state)
     return;
   try {
     const DType st = dtypeArg (state.range (0));
-    state.SetLabel (std::string (toString (st)) + " " + convMode ());
-    cudaDeviceSynchronize ();
-    releaseCudaWorkspaces ();
-    resetCudaPeakMemory ();
+    const gpu::ContextOptions opt = gpu::ContextOptions::fromEnvironment ();
+    state.SetLabel (std::string (toString (st)) + " " + convMode (opt));
+    auto ctx = freshContext (opt);
     std::size_t free_before = 0, total = 0;
     cudaMemGetInfo (&free_before, &total);
-    Net net (loadSpec ("rpn_paper.json"), makeCUDABackend (st), Phase::Test, 1);
+    Net net (loadSpec ("rpn_paper.json"), makeCUDABackend (st, ctx), Phase::Test, 1);
     fillRandom (net, "data", 11, -1.f, 1.f);
-    timePasses (state, ("RpnForward " + convMode ()).c_str (), net, net.flops (), free_before,
+    timePasses (state, ("RpnForward " + convMode (opt)).c_str (), net, ctx->stream (), net.flops (), free_before,
                 [&] { net.forward (); });
   } catch (const Exception& e) {
     state.SkipWithError (e.what ());
@@ -227,13 +235,12 @@ BM_NetsCudaRpnTrainStep (benchmark::State& state)
     return;
   try {
     const DType st = dtypeArg (state.range (0));
-    state.SetLabel (std::string (toString (st)) + " " + convMode ());
-    cudaDeviceSynchronize ();
-    releaseCudaWorkspaces ();
-    resetCudaPeakMemory ();
+    const gpu::ContextOptions opt = gpu::ContextOptions::fromEnvironment ();
+    state.SetLabel (std::string (toString (st)) + " " + convMode (opt));
+    auto ctx = freshContext (opt);
     std::size_t free_before = 0, total = 0;
     cudaMemGetInfo (&free_before, &total);
-    Net net (rpnTrainSpec (), makeCUDABackend (st), Phase::Train, 1);
+    Net net (rpnTrainSpec (), makeCUDABackend (st, ctx), Phase::Train, 1);
     fillRandom (net, "data", 11, -1.f, 1.f);
     for (int lvl = 1; lvl <= 2; ++lvl) {
       const std::string l = "_l" + std::to_string (lvl);
@@ -242,24 +249,20 @@ BM_NetsCudaRpnTrainStep (benchmark::State& state)
       fillRandom (net, "bw" + l, 40 + lvl, 0.f, 1.f);
     }
     // forward + backward: about 3x the forward FLOPs
-    timePasses (state, ("RpnTrainStep " + convMode ()).c_str (), net, 3.0 * net.flops (), free_before, [&] {
-      net.zeroParamDiffs ();
-      net.forward ();
-      net.backward ();
-    });
+    timePasses (state, ("RpnTrainStep " + convMode (opt)).c_str (), net, ctx->stream (), 3.0 * net.flops (),
+                free_before, [&] {
+                  net.zeroParamDiffs ();
+                  net.forward ();
+                  net.backward ();
+                });
   } catch (const Exception& e) {
     state.SkipWithError (e.what ());
   }
 }
-BENCHMARK (BM_NetsCudaRpnTrainStep)
-    ->Arg (2)
-    ->Arg (1)
-    ->UseManualTime ()
-    ->Unit (benchmark::kMillisecond)
-    ->Iterations (5);
+BENCHMARK (BM_NetsCudaRpnTrainStep)->Arg (2)->Arg (1)->UseManualTime ()->Unit (benchmark::kMillisecond)->Iterations (5);
 
 /** One RPN convolution alone: range(0) = 0 conv1, 1 conv2, 2 conv3, 3 bbox_l2 head; range(1) = storage dtype
- * (0 fp32, 1 fp16, 2 bf16); range(2) = input-channel padding multiple ($DSS_CUDA_CONV_PAD, 1 = none). */
+ * (0 fp32, 1 fp16, 2 bf16); range(2) = input-channel padding multiple (ConvTuning::channel_alignment, 1 = none). */
 void
 BM_NetsCudaConv3d (benchmark::State& state)
 {
@@ -277,34 +280,29 @@ BM_NetsCudaConv3d (benchmark::State& state)
   const L& l = ls[state.range (0)];
   const DType st = dtypeArg (state.range (1));
   const std::string pad = std::to_string (state.range (2));
-  setenv ("DSS_CUDA_CONV_PAD", pad.c_str (), 1);
   try {
-    state.SetLabel (std::string (l.name) + " " + toString (st) + " pad" + pad + " " + convMode ());
-    nlohmann::json spec
-        = {{"name", l.name},
-           {"layers",
-            {{{"name", "data"},
-              {"type", "Input"},
-              {"tops", {"data"}},
-              {"params", {{"shape", {1, l.c, l.d, l.h, l.w}}}}},
-             {{"name", "conv"},
-              {"type", "Conv"},
-              {"bottoms", {"data"}},
-              {"tops", {"conv"}},
-              {"params", {{"num_output", l.k}, {"kernel", l.ks}, {"pad", l.pad}, {"relu", true}}}}}}};
-    cudaDeviceSynchronize ();
-    releaseCudaWorkspaces ();
-    resetCudaPeakMemory ();
+    gpu::ContextOptions opt = gpu::ContextOptions::fromEnvironment ();
+    opt.conv.channel_alignment = static_cast<int> (state.range (2));
+    state.SetLabel (std::string (l.name) + " " + toString (st) + " pad" + pad + " " + convMode (opt));
+    nlohmann::json spec = {
+        {"name", l.name},
+        {"layers",
+         {{{"name", "data"}, {"type", "Input"}, {"tops", {"data"}}, {"params", {{"shape", {1, l.c, l.d, l.h, l.w}}}}},
+          {{"name", "conv"},
+           {"type", "Conv"},
+           {"bottoms", {"data"}},
+           {"tops", {"conv"}},
+           {"params", {{"num_output", l.k}, {"kernel", l.ks}, {"pad", l.pad}, {"relu", true}}}}}}};
+    auto ctx = freshContext (opt);
     std::size_t free_before = 0, total = 0;
     cudaMemGetInfo (&free_before, &total);
-    Net net (spec, makeCUDABackend (st), Phase::Test, 1);
+    Net net (spec, makeCUDABackend (st, ctx), Phase::Test, 1);
     fillRandom (net, "data", 5, -1.f, 1.f);
-    const std::string what = std::string (l.name) + " " + toString (st) + " pad" + pad + " " + convMode ();
-    timePasses (state, what.c_str (), net, net.flops (), free_before, [&] { net.forward (); });
+    const std::string what = std::string (l.name) + " " + toString (st) + " pad" + pad + " " + convMode (opt);
+    timePasses (state, what.c_str (), net, ctx->stream (), net.flops (), free_before, [&] { net.forward (); });
   } catch (const Exception& e) {
     state.SkipWithError (e.what ());
   }
-  unsetenv ("DSS_CUDA_CONV_PAD");
 }
 BENCHMARK (BM_NetsCudaConv3d)
     ->ArgsProduct ({{0}, {1, 2}, {1, 8, 16}})

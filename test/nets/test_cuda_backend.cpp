@@ -5,6 +5,7 @@
  * SPDX-License-Identifier: BSD-3-Clause
  */
 #include <pcl/dss/common/error.h>
+#include <pcl/dss/gpu/context.h>
 #include <pcl/dss/nets/backend.h>
 #include <pcl/dss/nets/cuda_backend.h>
 #include <pcl/dss/nets/net.h>
@@ -59,10 +60,7 @@ quantize (const Vecf& v, DType t)
 {
   if (t == DType::Float32)
     return v;
-  return Tensor::fromVector ({static_cast<std::int64_t> (v.size ())}, v)
-      .cast (t)
-      .cast (DType::Float32)
-      .toVector ();
+  return Tensor::fromVector ({static_cast<std::int64_t> (v.size ())}, v).cast (t).cast (DType::Float32).toVector ();
 }
 
 Vecf
@@ -191,8 +189,7 @@ protected:
         t.push_back (&x);
       l->reshape (b, t);
       for (auto& p : l->params ())
-        params.push_back (
-            quantize (randn (rng_, static_cast<std::size_t> (p.blob->data.numel ()), 0.3f), st));
+        params.push_back (quantize (randn (rng_, static_cast<std::size_t> (p.blob->data.numel ()), 0.3f), st));
       top_shapes_.clear ();
       for (auto* x : t)
         top_shapes_.push_back (x->data.shape ());
@@ -256,11 +253,7 @@ TEST_P (CudaLayers, Conv3dStride2Kernel5NoRelu)
 TEST_P (CudaLayers, Conv3dNoBiasAnisotropic)
 {
   check ({spec ("c", "Conv", 1, 1,
-                {{"num_output", 5},
-                 {"kernel", {2, 3, 1}},
-                 {"pad", {1, 0, 0}},
-                 {"stride", {1, 2, 1}},
-                 {"bias", false}}),
+                {{"num_output", 5}, {"kernel", {2, 3, 1}}, {"pad", {1, 0, 0}}, {"stride", {1, 2, 1}}, {"bias", false}}),
           {{2, 3, 6, 7, 5}},
           {},
           {}});
@@ -284,19 +277,19 @@ TEST_P (CudaLayers, Conv2dRelu)
 
 TEST_P (CudaLayers, Conv2dFirstLayerNoBottomGrad)
 {
-  Case c{spec ("c", "Conv", 1, 1, {{"num_output", 4}, {"kernel", {5, 5}}, {"stride", 2}}),
-         {{1, 2, 13, 11}},
-         {},
-         {false}};
+  Case c{
+      spec ("c", "Conv", 1, 1, {{"num_output", 4}, {"kernel", {5, 5}}, {"stride", 2}}), {{1, 2, 13, 11}}, {}, {false}};
   check (c);
 }
 
 TEST_P (CudaLayers, ConvBothLayouts)
 {
   // the NCDHW path and the channels-last path (transposes, channel padding of C and K) each against the CPU
-  for (const char* layout : {"ncdhw", "ndhwc"}) {
-    SCOPED_TRACE (layout);
-    setenv ("DSS_CUDA_CONV_LAYOUT", layout, 1);
+  for (gpu::ConvLayout layout : {gpu::ConvLayout::CHANNELS_FIRST, gpu::ConvLayout::CHANNELS_LAST}) {
+    SCOPED_TRACE (layout == gpu::ConvLayout::CHANNELS_LAST ? "ndhwc" : "ncdhw");
+    gpu::ContextOptions o;
+    o.conv.layout = layout;
+    gpu_ = makeCUDABackend (GetParam (), gpu::Context::create (o));
     check ({spec ("c", "Conv", 1, 1, {{"num_output", 10}, {"kernel", {3, 2, 3}}, {"pad", 1}, {"relu", true}}),
             {{2, 5, 7, 6, 5}},
             {},
@@ -306,32 +299,25 @@ TEST_P (CudaLayers, ConvBothLayouts)
             {},
             {}});
   }
-  unsetenv ("DSS_CUDA_CONV_LAYOUT");
 }
 
 TEST_P (CudaLayers, ConvTapFolding)
 {
   // few input channels on the channels-last path: the last one or two kernel axes folded into the channels
-  setenv ("DSS_CUDA_CONV_LAYOUT", "ndhwc", 1);
-  for (const char* level : {"1", "2"}) {
-    SCOPED_TRACE (std::string ("fold level ") + level);
-    setenv ("DSS_CUDA_CONV_FOLD", level, 1);
-    check ({spec ("c", "Conv", 1, 1,
-                  {{"num_output", 7},
-                   {"kernel", {3, 4, 5}},
-                   {"pad", {1, 2, 2}},
-                   {"stride", {2, 1, 1}},
-                   {"relu", true}}),
-            {{2, 3, 7, 9, 8}},
-            {},
-            {}});
-    check ({spec ("c", "Conv", 1, 1, {{"num_output", 16}, {"kernel", 5}, {"pad", 2}}),
-            {{1, 1, 6, 7, 9}},
-            {},
-            {}});
+  for (int level : {1, 2}) {
+    SCOPED_TRACE ("fold level " + std::to_string (level));
+    gpu::ContextOptions o;
+    o.conv.layout = gpu::ConvLayout::CHANNELS_LAST;
+    o.conv.fold_level = level;
+    gpu_ = makeCUDABackend (GetParam (), gpu::Context::create (o));
+    check (
+        {spec ("c", "Conv", 1, 1,
+               {{"num_output", 7}, {"kernel", {3, 4, 5}}, {"pad", {1, 2, 2}}, {"stride", {2, 1, 1}}, {"relu", true}}),
+         {{2, 3, 7, 9, 8}},
+         {},
+         {}});
+    check ({spec ("c", "Conv", 1, 1, {{"num_output", 16}, {"kernel", 5}, {"pad", 2}}), {{1, 1, 6, 7, 9}}, {}, {}});
   }
-  unsetenv ("DSS_CUDA_CONV_FOLD");
-  unsetenv ("DSS_CUDA_CONV_LAYOUT");
 }
 
 TEST_P (CudaLayers, Pool3dKernel2Stride2)
@@ -347,8 +333,7 @@ TEST_P (CudaLayers, Pool3dOverlappingPadded)
 
 TEST_P (CudaLayers, Pool2dKernel3Stride2Pad1)
 {
-  check (
-      {spec ("p", "Pool", 1, 1, {{"kernel", {3, 3}}, {"stride", 2}, {"pad", 1}}), {{2, 3, 11, 9}}, {}, {}});
+  check ({spec ("p", "Pool", 1, 1, {{"kernel", {3, 3}}, {"stride", 2}, {"pad", 1}}), {{2, 3, 11, 9}}, {}, {}});
 }
 
 TEST_P (CudaLayers, ReLU)
@@ -373,10 +358,8 @@ TEST_P (CudaLayers, InnerProductNoBias)
 
 TEST_P (CudaLayers, ConcatChannels)
 {
-  check ({spec ("c", "Concat", 3, 1, {{"axis", 1}}),
-          {{2, 3, 4, 5}, {2, 1, 4, 5}, {2, 6, 4, 5}},
-          {},
-          {true, false, true}});
+  check (
+      {spec ("c", "Concat", 3, 1, {{"axis", 1}}), {{2, 3, 4, 5}, {2, 1, 4, 5}, {2, 6, 4, 5}}, {}, {true, false, true}});
 }
 
 TEST_P (CudaLayers, ConcatInnerAxis)
@@ -409,8 +392,8 @@ TEST_P (CudaLayers, ROIPooling)
     if (r == 0)
       x2 = x1, y2 = y1; // a single cell
     // whole pixels: fp16 / bf16 storage keeps them exact
-    rois.insert (rois.end (), {static_cast<float> (r % 2), std::round (x1), std::round (y1), std::round (x2),
-                               std::round (y2)});
+    rois.insert (rois.end (),
+                 {static_cast<float> (r % 2), std::round (x1), std::round (y1), std::round (x2), std::round (y2)});
   }
   check ({spec ("roi", "ROIPooling", 2, 1, {{"pooled_h", 3}, {"pooled_w", 4}, {"spatial_scale", 0.25}}),
           {{2, 3, 12, 16}, {R, 5}},
@@ -467,11 +450,8 @@ TEST_P (CudaLayers, SmoothL1LossWeighted)
             {true, true, false}});
 }
 
-INSTANTIATE_TEST_SUITE_P (Storage, CudaLayers,
-                          ::testing::Values (DType::Float32, DType::Float16, DType::BFloat16),
-                          [] (const ::testing::TestParamInfo<DType>& i) {
-                            return std::string (toString (i.param));
-                          });
+INSTANTIATE_TEST_SUITE_P (Storage, CudaLayers, ::testing::Values (DType::Float32, DType::Float16, DType::BFloat16),
+                          [] (const ::testing::TestParamInfo<DType>& i) { return std::string (toString (i.param)); });
 
 // ---------------------------------------------------------------------------------------------------------------
 class CudaBackendMisc : public ::testing::Test
@@ -491,14 +471,16 @@ TEST_F (CudaBackendMisc, DescribesItself)
   EXPECT_EQ (be->storage (), DType::BFloat16);
   EXPECT_NE (be->name ().find ("bfloat16"), std::string::npos);
   const auto types = be->layerTypes ();
-  for (const char* t : {"Conv", "Pool", "ReLU", "InnerProduct", "Dropout", "Concat", "ROIPooling",
-                        "SoftmaxWithLoss", "SmoothL1Loss"})
+  for (const char* t :
+       {"Conv", "Pool", "ReLU", "InnerProduct", "Dropout", "Concat", "ROIPooling", "SoftmaxWithLoss", "SmoothL1Loss"})
     EXPECT_NE (std::find (types.begin (), types.end (), t), types.end ()) << t;
   LayerSpec s;
   s.name = "x";
   s.type = "Bogus";
   EXPECT_THROW (be->createLayer (s), InvalidInput);
-  EXPECT_THROW (makeCUDABackend (DType::Float32, 1000), InvalidInput);
+  gpu::ContextOptions no_device;
+  no_device.device = 1000;
+  EXPECT_THROW (makeCUDABackend (DType::Float32, gpu::Context::create (no_device)), InvalidInput);
 }
 
 TEST_F (CudaBackendMisc, DropoutTrainMaskIsConsistent)
@@ -561,48 +543,44 @@ TEST_F (CudaBackendMisc, DropoutTrainMaskIsConsistent)
 TEST_F (CudaBackendMisc, BadLabelsWeightsAndBoxesThrow)
 {
   auto be = makeCUDABackend (DType::Float32);
-  auto run
-      = [&] (const std::string& type, std::vector<Shape> shapes, std::vector<Vecf> values, nlohmann::json p) {
-          LayerSpec s;
-          s.name = "l";
-          s.type = type;
-          s.params = std::move (p);
-          for (std::size_t i = 0; i < shapes.size (); ++i)
-            s.bottoms.push_back ("b" + std::to_string (i));
-          s.tops = {"t"};
-          auto layer = be->createLayer (s);
-          std::vector<Blob> bl (shapes.size ());
-          std::vector<Blob*> bottom;
-          for (std::size_t i = 0; i < shapes.size (); ++i) {
-            bl[i].data = Tensor::fromVector (shapes[i], values[i]).to (Device::CUDA);
-            bottom.push_back (&bl[i]);
-          }
-          Blob t;
-          std::vector<Blob*> top{&t};
-          layer->reshape (bottom, top);
-          layer->forward (bottom, top);
-        };
+  auto run = [&] (const std::string& type, std::vector<Shape> shapes, std::vector<Vecf> values, nlohmann::json p) {
+    LayerSpec s;
+    s.name = "l";
+    s.type = type;
+    s.params = std::move (p);
+    for (std::size_t i = 0; i < shapes.size (); ++i)
+      s.bottoms.push_back ("b" + std::to_string (i));
+    s.tops = {"t"};
+    auto layer = be->createLayer (s);
+    std::vector<Blob> bl (shapes.size ());
+    std::vector<Blob*> bottom;
+    for (std::size_t i = 0; i < shapes.size (); ++i) {
+      bl[i].data = Tensor::fromVector (shapes[i], values[i]).to (Device::CUDA);
+      bottom.push_back (&bl[i]);
+    }
+    Blob t;
+    std::vector<Blob*> top{&t};
+    layer->reshape (bottom, top);
+    layer->forward (bottom, top);
+  };
   const Vecf scores (12, 0.5f);
-  EXPECT_NO_THROW (
-      run ("SoftmaxWithLoss", {{4, 3}, {4}}, {scores, {0, 1, 2, -1}}, nlohmann::json::object ()));
+  EXPECT_NO_THROW (run ("SoftmaxWithLoss", {{4, 3}, {4}}, {scores, {0, 1, 2, -1}}, nlohmann::json::object ()));
   EXPECT_THROW (run ("SoftmaxWithLoss", {{4, 3}, {4}}, {scores, {0, 3, 2, 1}}, nlohmann::json::object ()),
                 InvalidInput);
   EXPECT_THROW (run ("SoftmaxWithLoss", {{4, 3}, {4}}, {scores, {0, 1.5f, 2, 1}}, nlohmann::json::object ()),
                 InvalidInput);
-  EXPECT_THROW (run ("SoftmaxWithLoss", {{4, 3}, {4}, {4}}, {scores, {0, 1, 2, 1}, {1, 1, -1, 1}},
-                     nlohmann::json::object ()),
-                InvalidInput);
-  EXPECT_THROW (run ("SmoothL1Loss", {{4}, {4}, {4}}, {{1, 2, 3, 4}, {0, 0, 0, 0}, {1, NAN, 1, 1}},
-                     nlohmann::json::object ()),
-                InvalidInput);
+  EXPECT_THROW (
+      run ("SoftmaxWithLoss", {{4, 3}, {4}, {4}}, {scores, {0, 1, 2, 1}, {1, 1, -1, 1}}, nlohmann::json::object ()),
+      InvalidInput);
+  EXPECT_THROW (
+      run ("SmoothL1Loss", {{4}, {4}, {4}}, {{1, 2, 3, 4}, {0, 0, 0, 0}, {1, NAN, 1, 1}}, nlohmann::json::object ()),
+      InvalidInput);
   const Vecf feat (2 * 1 * 4 * 4, 1.f);
-  EXPECT_NO_THROW (
-      run ("ROIPooling", {{2, 1, 4, 4}, {1, 5}}, {feat, {1, 0, 0, 3, 3}}, {{"spatial_scale", 1.0}}));
+  EXPECT_NO_THROW (run ("ROIPooling", {{2, 1, 4, 4}, {1, 5}}, {feat, {1, 0, 0, 3, 3}}, {{"spatial_scale", 1.0}}));
   EXPECT_THROW (run ("ROIPooling", {{2, 1, 4, 4}, {1, 5}}, {feat, {2, 0, 0, 3, 3}}, {{"spatial_scale", 1.0}}),
                 InvalidInput);
-  EXPECT_THROW (
-      run ("ROIPooling", {{2, 1, 4, 4}, {1, 5}}, {feat, {0, NAN, 0, 3, 3}}, {{"spatial_scale", 1.0}}),
-      InvalidInput);
+  EXPECT_THROW (run ("ROIPooling", {{2, 1, 4, 4}, {1, 5}}, {feat, {0, NAN, 0, 3, 3}}, {{"spatial_scale", 1.0}}),
+                InvalidInput);
   // a conv whose input is not on the GPU is refused with a message, not a crash
   auto host_input_conv = [&] {
     LayerSpec s;

@@ -8,11 +8,11 @@
 #include "cuda_ops.h"
 
 #include <pcl/dss/common/error.h>
+#include <pcl/dss/gpu/context.h>
 
 #include <cublasLt.h>
 #include <cuda_runtime_api.h>
 
-#include <mutex>
 #include <string>
 
 namespace pcl {
@@ -29,26 +29,6 @@ check (cublasStatus_t s, const char* what)
 {
   if (s != CUBLAS_STATUS_SUCCESS)
     DSS_THROW (Exception, kWhere, std::string (what) + ": cuBLAS status " + std::to_string (static_cast<int> (s)));
-}
-
-struct LtState
-{
-  cublasLtHandle_t handle = nullptr;
-  std::mutex mutex;
-  ~LtState ()
-  {
-    if (handle)
-      cublasLtDestroy (handle);
-  }
-};
-
-LtState&
-lt ()
-{
-  static LtState s;
-  if (!s.handle)
-    check (cublasLtCreate (&s.handle), "cublasLtCreate");
-  return s;
 }
 
 cudaDataType_t
@@ -80,7 +60,8 @@ struct Layout
   }
   Layout (const Layout&) = delete;
   Layout&
-  operator= (const Layout&) = delete;
+  operator= (const Layout&)
+      = delete;
 };
 
 struct MatmulDesc
@@ -94,7 +75,8 @@ struct MatmulDesc
   }
   MatmulDesc (const MatmulDesc&) = delete;
   MatmulDesc&
-  operator= (const MatmulDesc&) = delete;
+  operator= (const MatmulDesc&)
+      = delete;
 };
 
 struct Preference
@@ -108,14 +90,15 @@ struct Preference
   }
   Preference (const Preference&) = delete;
   Preference&
-  operator= (const Preference&) = delete;
+  operator= (const Preference&)
+      = delete;
 };
 
 } // namespace
 
 void
-gemm (ElemType t, bool trans_a, bool trans_b, std::int64_t m, std::int64_t n, std::int64_t k, float alpha,
-      const void* a, const void* b, float beta, void* c, const void* bias, bool relu)
+gemm (gpu::Context& ctx, ElemType t, bool trans_a, bool trans_b, std::int64_t m, std::int64_t n, std::int64_t k,
+      float alpha, const void* a, const void* b, float beta, void* c, const void* bias, bool relu)
 {
   if (m < 0 || n < 0 || k < 0)
     DSS_THROW (InvalidInput, kWhere, "negative matrix size");
@@ -124,13 +107,12 @@ gemm (ElemType t, bool trans_a, bool trans_b, std::int64_t m, std::int64_t n, st
   if ((bias || relu) && beta != 0.f)
     DSS_THROW (InvalidInput, kWhere, "bias / relu epilogue needs beta = 0");
   if (k == 0) { // empty product: C = beta C
-    axpby (t, m * n, 0.f, c, beta, c);
+    axpby (ctx.stream (), t, m * n, 0.f, c, beta, c);
     if (bias)
-      biasForward (t, m, n, 1, bias, c, relu);
+      biasForward (ctx.stream (), t, m, n, 1, bias, c, relu);
     return;
   }
-  LtState& st = lt ();
-  std::lock_guard<std::mutex> lock (st.mutex);
+  cublasLtHandle_t handle = ctx.cublasLt ();
   const cudaDataType_t dt = cudaType (t);
   // Row-major C[m,n] = op(A) op(B) is column-major C^T[n,m] = op(B)^T op(A)^T: cuBLAS's "A" is our B.
   const cublasOperation_t op_b = trans_b ? CUBLAS_OP_T : CUBLAS_OP_N;
@@ -142,8 +124,8 @@ gemm (ElemType t, bool trans_a, bool trans_b, std::int64_t m, std::int64_t n, st
   check (cublasLtMatmulDescSetAttribute (desc.d, CUBLASLT_MATMUL_DESC_TRANSA, &op_b, sizeof (op_b)), "transa");
   check (cublasLtMatmulDescSetAttribute (desc.d, CUBLASLT_MATMUL_DESC_TRANSB, &op_a, sizeof (op_a)), "transb");
   if (bias || relu) {
-    const cublasLtEpilogue_t epi = bias ? (relu ? CUBLASLT_EPILOGUE_RELU_BIAS : CUBLASLT_EPILOGUE_BIAS)
-                                        : CUBLASLT_EPILOGUE_RELU;
+    const cublasLtEpilogue_t epi
+        = bias ? (relu ? CUBLASLT_EPILOGUE_RELU_BIAS : CUBLASLT_EPILOGUE_BIAS) : CUBLASLT_EPILOGUE_RELU;
     check (cublasLtMatmulDescSetAttribute (desc.d, CUBLASLT_MATMUL_DESC_EPILOGUE, &epi, sizeof (epi)), "epilogue");
     if (bias)
       check (cublasLtMatmulDescSetAttribute (desc.d, CUBLASLT_MATMUL_DESC_BIAS_POINTER, &bias, sizeof (bias)),
@@ -151,19 +133,20 @@ gemm (ElemType t, bool trans_a, bool trans_b, std::int64_t m, std::int64_t n, st
   }
   Preference pref;
   const std::size_t max_ws = kMaxWorkspace;
-  check (cublasLtMatmulPreferenceSetAttribute (pref.p, CUBLASLT_MATMUL_PREF_MAX_WORKSPACE_BYTES, &max_ws,
-                                               sizeof (max_ws)),
-         "workspace preference");
+  check (
+      cublasLtMatmulPreferenceSetAttribute (pref.p, CUBLASLT_MATMUL_PREF_MAX_WORKSPACE_BYTES, &max_ws, sizeof (max_ws)),
+      "workspace preference");
   cublasLtMatmulHeuristicResult_t result{};
   int found = 0;
-  check (cublasLtMatmulAlgoGetHeuristic (st.handle, desc.d, lb.l, la.l, lc.l, lc.l, pref.p, 1, &result, &found),
+  check (cublasLtMatmulAlgoGetHeuristic (handle, desc.d, lb.l, la.l, lc.l, lc.l, pref.p, 1, &result, &found),
          "matmul heuristic");
   if (found < 1)
     DSS_THROW (Exception, kWhere,
-               "no cuBLASLt algorithm for m=" + std::to_string (m) + " n=" + std::to_string (n) + " k=" + std::to_string (k));
-  void* ws = result.workspaceSize > 0 ? workspace (result.workspaceSize, 1) : nullptr;
-  check (cublasLtMatmul (st.handle, desc.d, &alpha, b, lb.l, a, la.l, &beta, c, lc.l, c, lc.l, &result.algo, ws,
-                         result.workspaceSize, nullptr),
+               "no cuBLASLt algorithm for m=" + std::to_string (m) + " n=" + std::to_string (n)
+                   + " k=" + std::to_string (k));
+  void* ws = result.workspaceSize > 0 ? ctx.workspace (result.workspaceSize, kSlotLibrary) : nullptr;
+  check (cublasLtMatmul (handle, desc.d, &alpha, b, lb.l, a, la.l, &beta, c, lc.l, c, lc.l, &result.algo, ws,
+                         result.workspaceSize, ctx.stream ()),
          "cublasLtMatmul");
 }
 

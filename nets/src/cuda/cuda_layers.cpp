@@ -13,12 +13,14 @@
 #include "param_utils.h"
 
 #include <pcl/dss/common/error.h>
+#include <pcl/dss/gpu/context.h>
+#include <pcl/dss/gpu/device.h>
+#include <pcl/dss/gpu/memory.h>
 #include <pcl/dss/nets/cuda_backend.h>
 
 #include <cuda_runtime_api.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <sstream>
@@ -87,57 +89,58 @@ paramToDevice (Blob& b)
     b.diff = b.diff.to (Device::CUDA).cast (DType::Float32);
 }
 
-/** A growing device buffer owned by one layer (argmax indices, casted weights). */
-class DeviceBuffer
+/** At least \a bytes in \a buf (content lost when it grows), its pointer. */
+void*
+grow (gpu::DeviceBuffer& buf, std::size_t bytes)
 {
-public:
-  DeviceBuffer () = default;
-  ~DeviceBuffer () { deviceFree (ptr_); }
-  DeviceBuffer (const DeviceBuffer&) = delete;
-  DeviceBuffer&
-  operator= (const DeviceBuffer&)
-      = delete;
-  void*
-  get (std::size_t bytes)
+  buf.reserve (bytes, "a layer buffer");
+  return buf.data ();
+}
+
+/** What every CUDA layer holds besides its description: the storage dtype and its backend's context (kept alive by
+ * the layer), whose stream every launch, copy and library call of the layer takes. */
+class CudaLayerState
+{
+protected:
+  CudaLayerState (DType storage, gpu::Context::Ptr ctx) : storage_ (storage), ctx_ (std::move (ctx)) {}
+  cudaStream_t
+  stream () const
   {
-    if (bytes > bytes_) {
-      deviceFree (ptr_);
-      ptr_ = nullptr;
-      bytes_ = 0;
-      ptr_ = deviceMalloc (bytes);
-      bytes_ = bytes;
-    }
-    return ptr_;
+    return ctx_->stream ();
   }
-  std::size_t
-  bytes () const
+  gpu::Context&
+  ctx () const
   {
-    return bytes_;
+    return *ctx_;
+  }
+  const gpu::ConvTuning&
+  tuning () const
+  {
+    return ctx_->options ().conv;
   }
 
-private:
-  void* ptr_ = nullptr;
-  std::size_t bytes_ = 0;
+  DType storage_;
+  gpu::Context::Ptr ctx_;
 };
 
 /** The float32 master parameter as the storage dtype (itself for float32). */
 const void*
-paramAs (const Tensor& p, DType storage, DeviceBuffer& buf)
+paramAs (cudaStream_t stream, const Tensor& p, DType storage, gpu::DeviceBuffer& buf)
 {
   if (p.empty ())
     return nullptr;
   if (storage == DType::Float32)
     return p.raw ();
-  void* d = buf.get (static_cast<std::size_t> (p.numel ()) * dtypeSize (storage));
-  cast (ElemType::F32, p.raw (), elem (storage), d, p.numel ());
+  void* d = grow (buf, static_cast<std::size_t> (p.numel ()) * dtypeSize (storage));
+  cast (stream, ElemType::F32, p.raw (), elem (storage), d, p.numel ());
   return d;
 }
 
 /** Accumulate a parameter gradient computed in the storage dtype (scratch slot 3) into the float32 diff. */
 void
-accumulateParamGrad (DType storage, const void* grad, Tensor& diff)
+accumulateParamGrad (cudaStream_t stream, DType storage, const void* grad, Tensor& diff)
 {
-  castAccumulate (elem (storage), grad, ElemType::F32, diff.raw (), diff.numel (), 1.f);
+  castAccumulate (stream, elem (storage), grad, ElemType::F32, diff.raw (), diff.numel (), 1.f);
 }
 
 /** The loss_weight a Net put into a loss top's diff (1 when there is none). */
@@ -150,10 +153,10 @@ lossWeight (const Blob& top)
 }
 
 void
-writeLoss (Blob* top, float value)
+writeLoss (cudaStream_t stream, Blob* top, float value)
 {
   top->data.resize ({1}, DType::Float32, Device::CUDA);
-  copyToDevice (top->data.raw (), &value, sizeof (float));
+  copyToDevice (stream, top->data.raw (), &value, sizeof (float));
 }
 
 // ------------------------------------------------------------------------------------------------ Conv
@@ -163,58 +166,47 @@ roundUp (std::int64_t v, std::int64_t m)
   return (v + m - 1) / m * m;
 }
 
-/** Channel alignment for 16-bit convolutions: cuDNN's tensor-core engines want C and K multiples of 8, so the
- * RPN's 3-channel TSDF input (and the 30 / 90-channel heads on the channels-last path) are zero-padded to the
- * next multiple (weights likewise; the padded channels contribute nothing and their gradients are dropped).
- * $DSS_CUDA_CONV_PAD overrides the multiple (0 or 1: off) for measurements. */
+/** Channel alignment for 16-bit convolutions (ConvTuning::channel_alignment): cuDNN's tensor-core engines want C
+ * and K multiples of 8, so the RPN's 3-channel TSDF input (and the 30 / 90-channel heads on the channels-last path)
+ * are zero-padded to the next multiple (weights likewise; the padded channels contribute nothing and their
+ * gradients are dropped). */
 std::int64_t
-channelAlignment (DType storage)
+channelAlignment (DType storage, const gpu::ConvTuning& tuning)
 {
   if (storage == DType::Float32)
     return 1;
-  const char* e = std::getenv ("DSS_CUDA_CONV_PAD");
-  if (!e || !*e)
-    return 8;
-  const long v = std::strtol (e, nullptr, 10);
-  return v >= 1 && v <= 64 ? v : 1;
+  return std::max (1, tuning.channel_alignment);
 }
 
 /** Whether convolutions run channels last (NDHWC, with transposes in and out: cuDNN's tensor-core engines and
- * its fused bias + ReLU want that layout) or on the NCDHW blobs directly. $DSS_CUDA_CONV_LAYOUT = ndhwc |
- * ncdhw; default: channels last for fp16 / bf16, NCDHW for fp32 (whose exact, non-tensor-core engines take
- * NCDHW). */
+ * its fused bias + ReLU want that layout) or on the NCDHW blobs directly (ConvTuning::layout; AUTO: channels
+ * last for fp16 / bf16, NCDHW for fp32, whose exact, non-tensor-core engines take NCDHW). */
 bool
-channelsLast (DType storage)
+channelsLast (DType storage, const gpu::ConvTuning& tuning)
 {
-  const char* e = std::getenv ("DSS_CUDA_CONV_LAYOUT");
-  if (e && std::string (e) == "ndhwc")
+  if (tuning.layout == gpu::ConvLayout::CHANNELS_LAST)
     return true;
-  if (e && std::string (e) == "ncdhw")
+  if (tuning.layout == gpu::ConvLayout::CHANNELS_FIRST)
     return false;
   return storage != DType::Float32;
 }
 
 /** Tap folding for convolutions with few input channels on the channels-last path (the RPN's conv1: 3
  * channels, kernel 5^3): the last two kernel axes move into the channels (see FoldShape), so cuDNN sees 3 *
- * 25 -> 80 channels and a 5 x 1 x 1 kernel instead of 3 -> 8 channels and 5^3. $DSS_CUDA_CONV_FOLD: 0 off, 1
- * fold the last axis only, 2 (default) the last two. */
+ * 25 -> 80 channels and a 5 x 1 x 1 kernel instead of 3 -> 8 channels and 5^3. ConvTuning::fold_level: 0 off,
+ * 1 the last axis only, 2 the last two. */
 int
-foldLevel ()
+foldLevel (const gpu::ConvTuning& tuning)
 {
-  const char* e = std::getenv ("DSS_CUDA_CONV_FOLD");
-  if (!e || !*e)
-    return 2;
-  const long v = std::strtol (e, nullptr, 10);
-  return v >= 0 && v <= 2 ? static_cast<int> (v) : 2;
+  return tuning.fold_level >= 0 && tuning.fold_level <= 2 ? tuning.fold_level : 2;
 }
 
-/** Shared scratch slots of the channels-last path (see cuda_ops.h: 0..3 are taken). */
-constexpr int kSlotIn = 4, kSlotOut = 5;
-
-class CudaConv : public cpu::ConvBase
+class CudaConv : public cpu::ConvBase, CudaLayerState
 {
 public:
-  CudaConv (const LayerSpec& s, DType storage) : ConvBase (s), storage_ (storage) {}
+  CudaConv (const LayerSpec& s, DType storage, gpu::Context::Ptr ctx)
+      : ConvBase (s), CudaLayerState (storage, std::move (ctx))
+  {}
   void
   reshape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
   {
@@ -223,8 +215,8 @@ public:
     paramToDevice (weight_);
     paramToDevice (bias_blob_);
     const int off = 3 - spatial_;
-    const std::int64_t align = channelAlignment (storage_);
-    cl_ = channelsLast (storage_);
+    const std::int64_t align = channelAlignment (storage_, tuning ());
+    cl_ = channelsLast (storage_, tuning ());
     cpad_ = roundUp (c_, align);
     kpad_ = cl_ ? roundUp (num_output_, align) : num_output_;
     shape_.nd = spatial_;
@@ -244,7 +236,7 @@ public:
     ksz_ = k_[0] * k_[1] * k_[2];
     spx_ = sp_in_;
     wk_ = ksz_;
-    const int level = foldLevel ();
+    const int level = foldLevel (tuning ());
     fold_ = cl_ && spatial_ == 3 && level > 0 && c_ < 8 && s_[1] == 1 && s_[2] == 1
             && c_ * k_[2] * (level == 2 ? k_[1] : 1) <= 256;
     if (fold_) {
@@ -278,82 +270,81 @@ public:
       // in the train phase the channels-last input stays for the backward pass (own buffer), else a shared
       // slot
       const std::size_t xb = static_cast<std::size_t> (n_ * spx_ * cpad_) * es;
-      void* xcl = phase_ == Phase::Train ? xcl_.get (xb) : workspace (xb, kSlotIn);
+      void* xcl = phase_ == Phase::Train ? grow (xcl_, xb) : ctx ().workspace (xb, kSlotConvIn);
       if (fold_)
-        unfoldTaps (t, fx_, x, xcl);
+        unfoldTaps (stream (), t, fx_, x, xcl);
       else
-        toChannelsLast (t, n_, c_, sp_in_, cpad_, x, xcl);
-      void* ycl = workspace (static_cast<std::size_t> (n_ * sp_out_ * kpad_) * es, kSlotOut);
-      convForward (t, shape_, xcl, weights (), b, relu_, ycl);
-      fromChannelsLast (t, n_, num_output_, sp_out_, kpad_, ycl, y);
+        toChannelsLast (stream (), t, n_, c_, sp_in_, cpad_, x, xcl);
+      void* ycl = ctx ().workspace (static_cast<std::size_t> (n_ * sp_out_ * kpad_) * es, kSlotConvOut);
+      convForward (ctx (), t, shape_, xcl, weights (), b, relu_, ycl);
+      fromChannelsLast (stream (), t, n_, num_output_, sp_out_, kpad_, ycl, y);
       return;
     }
     if (padded ())
       x = pad (x, c_, sp_in_, n_, xpad_);
-    convForward (t, shape_, x, weights (), b, relu_, y);
+    convForward (ctx (), t, shape_, x, weights (), b, relu_, y);
   }
   void
-  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd,
-            const std::vector<Blob*>& bottom) override
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
   {
     const std::string w = where ("CudaConv::backward");
     const ElemType t = elem (storage_);
     void* dy = mptr (top[0]->diff, storage_, w);
     const std::int64_t ny = top[0]->data.numel ();
     if (relu_) // mask the top diff in place by the fused ReLU (the top diff has no other reader)
-      reluBackward (t, ny, cptr (top[0]->data, storage_, w), dy, dy, 0.f);
+      reluBackward (stream (), t, ny, cptr (top[0]->data, storage_, w), dy, dy, 0.f);
     if (bias_)
-      biasBackward (t, n_, num_output_, sp_out_, dy, static_cast<float*> (bias_blob_.diff.raw ()), 1.f);
+      biasBackward (ctx (), t, n_, num_output_, sp_out_, dy, static_cast<float*> (bias_blob_.diff.raw ()), 1.f);
     const std::size_t es = dtypeSize (storage_);
     if (cl_) {
       if (phase_ != Phase::Train || xcl_.bytes () == 0)
         throw InvalidInput (w + "backward without a forward in the train phase");
-      void* dycl = workspace (static_cast<std::size_t> (n_ * sp_out_ * kpad_) * es, kSlotOut);
-      toChannelsLast (t, n_, num_output_, sp_out_, kpad_, dy, dycl);
-      void* g = workspace (static_cast<std::size_t> (kpad_ * wk_ * cpad_) * es, 3);
-      convBackwardFilter (t, shape_, xcl_.get (0), dycl, g, 0.f);
+      void* dycl = ctx ().workspace (static_cast<std::size_t> (n_ * sp_out_ * kpad_) * es, kSlotConvOut);
+      toChannelsLast (stream (), t, n_, num_output_, sp_out_, kpad_, dy, dycl);
+      void* g = ctx ().workspace (static_cast<std::size_t> (kpad_ * wk_ * cpad_) * es, kSlotParamGrad);
+      convBackwardFilter (ctx (), t, shape_, xcl_.data (), dycl, g, 0.f);
       // [kpad, k..., cpad] -> [K, C, k...]
-      void* compact = wgrad_.get (static_cast<std::size_t> (weight_.data.numel ()) * es);
+      void* compact = grow (wgrad_, static_cast<std::size_t> (weight_.data.numel ()) * es);
       if (fold_)
-        foldTapsBack (t, fw_, g, compact, 0.f);
+        foldTapsBack (stream (), t, fw_, g, compact, 0.f);
       else
-        fromChannelsLast (t, num_output_, c_, ksz_, cpad_, g, compact);
-      accumulateParamGrad (storage_, compact, weight_.diff);
+        fromChannelsLast (stream (), t, num_output_, c_, ksz_, cpad_, g, compact);
+      accumulateParamGrad (stream (), storage_, compact, weight_.diff);
       if (pd[0]) {
-        void* dxcl = workspace (static_cast<std::size_t> (n_ * spx_ * cpad_) * es, kSlotIn);
-        convBackwardData (t, shape_, dycl, weights (), dxcl, 0.f);
+        void* dxcl = ctx ().workspace (static_cast<std::size_t> (n_ * spx_ * cpad_) * es, kSlotConvIn);
+        convBackwardData (ctx (), t, shape_, dycl, weights (), dxcl, 0.f);
         void* dx = mptr (bottom[0]->diff, storage_, w);
         if (fold_)
-          foldTapsBack (t, fx_, dxcl, dx, 0.f);
+          foldTapsBack (stream (), t, fx_, dxcl, dx, 0.f);
         else
-          fromChannelsLast (t, n_, c_, sp_in_, cpad_, dxcl, dx);
+          fromChannelsLast (stream (), t, n_, c_, sp_in_, cpad_, dxcl, dx);
       }
       return;
     }
     // padded: the forward's padded copy of x is still in xpad_
-    const void* x = padded () ? xpad_.get (0) : cptr (bottom[0]->data, storage_, w);
+    const void* x = padded () ? xpad_.data () : cptr (bottom[0]->data, storage_, w);
     if (storage_ == DType::Float32 && !padded ())
-      convBackwardFilter (t, shape_, x, dy, weight_.diff.raw (), 1.f);
+      convBackwardFilter (ctx (), t, shape_, x, dy, weight_.diff.raw (), 1.f);
     else {
-      void* g = workspace (static_cast<std::size_t> (num_output_ * cpad_ * ksz_) * es, 3);
-      convBackwardFilter (t, shape_, x, dy, g, 0.f);
+      void* g = ctx ().workspace (static_cast<std::size_t> (num_output_ * cpad_ * ksz_) * es, kSlotParamGrad);
+      convBackwardFilter (ctx (), t, shape_, x, dy, g, 0.f);
       if (padded ()) { // keep the real input channels: [K, cpad, k] -> [K, C, k]
-        void* compact = wgrad_.get (static_cast<std::size_t> (weight_.data.numel ()) * es);
-        copy2D (compact, static_cast<std::size_t> (c_ * ksz_) * es, g,
+        void* compact = grow (wgrad_, static_cast<std::size_t> (weight_.data.numel ()) * es);
+        copy2D (stream (), compact, static_cast<std::size_t> (c_ * ksz_) * es, g,
                 static_cast<std::size_t> (cpad_ * ksz_) * es, static_cast<std::size_t> (c_ * ksz_) * es,
                 static_cast<std::size_t> (num_output_));
         g = compact;
       }
-      accumulateParamGrad (storage_, g, weight_.diff);
+      accumulateParamGrad (stream (), storage_, g, weight_.diff);
     }
     if (pd[0]) {
       void* dx = mptr (bottom[0]->diff, storage_, w);
       if (!padded ())
-        convBackwardData (t, shape_, dy, weights (), dx, 0.f);
+        convBackwardData (ctx (), t, shape_, dy, weights (), dx, 0.f);
       else {
-        void* dxp = dxpad_.get (static_cast<std::size_t> (n_ * cpad_ * sp_in_) * es);
-        convBackwardData (t, shape_, dy, weights (), dxp, 0.f);
-        copy2D (dx, static_cast<std::size_t> (c_ * sp_in_) * es, dxp,
+        void* dxp = grow (dxpad_, static_cast<std::size_t> (n_ * cpad_ * sp_in_) * es);
+        convBackwardData (ctx (), t, shape_, dy, weights (), dxp, 0.f);
+        copy2D (stream (), dx, static_cast<std::size_t> (c_ * sp_in_) * es, dxp,
                 static_cast<std::size_t> (cpad_ * sp_in_) * es, static_cast<std::size_t> (c_ * sp_in_) * es,
                 static_cast<std::size_t> (n_));
       }
@@ -362,8 +353,8 @@ public:
   std::size_t
   workspaceBytes () const override
   {
-    return wcast_.bytes () + bcast_.bytes () + wpad_.bytes () + bpad_.bytes () + xpad_.bytes ()
-           + dxpad_.bytes () + wgrad_.bytes () + xcl_.bytes ();
+    return wcast_.bytes () + bcast_.bytes () + wpad_.bytes () + bpad_.bytes () + xpad_.bytes () + dxpad_.bytes ()
+           + wgrad_.bytes () + xcl_.bytes ();
   }
 
 private:
@@ -374,12 +365,12 @@ private:
   }
   /** NCDHW path: [outer, c, inner] -> zero-padded [outer, cpad, inner] in \a buf. */
   const void*
-  pad (const void* src, std::int64_t c, std::int64_t inner, std::int64_t outer, DeviceBuffer& buf)
+  pad (const void* src, std::int64_t c, std::int64_t inner, std::int64_t outer, gpu::DeviceBuffer& buf)
   {
     const std::size_t es = dtypeSize (storage_);
-    void* d = buf.get (static_cast<std::size_t> (outer * cpad_ * inner) * es);
-    fill (elem (storage_), d, outer * cpad_ * inner, 0.f);
-    copy2D (d, static_cast<std::size_t> (cpad_ * inner) * es, src, static_cast<std::size_t> (c * inner) * es,
+    void* d = grow (buf, static_cast<std::size_t> (outer * cpad_ * inner) * es);
+    fill (stream (), elem (storage_), d, outer * cpad_ * inner, 0.f);
+    copy2D (stream (), d, static_cast<std::size_t> (cpad_ * inner) * es, src, static_cast<std::size_t> (c * inner) * es,
             static_cast<std::size_t> (c * inner) * es, static_cast<std::size_t> (outer));
     return d;
   }
@@ -388,17 +379,17 @@ private:
   const void*
   weights ()
   {
-    const void* wt = paramAs (weight_.data, storage_, wcast_);
+    const void* wt = paramAs (stream (), weight_.data, storage_, wcast_);
     const ElemType t = elem (storage_);
     if (cl_) {
       const std::size_t es = dtypeSize (storage_);
-      void* d = wpad_.get (static_cast<std::size_t> (kpad_ * wk_ * cpad_) * es);
+      void* d = grow (wpad_, static_cast<std::size_t> (kpad_ * wk_ * cpad_) * es);
       if (fold_)
-        unfoldTaps (t, fw_, wt, d);
+        unfoldTaps (stream (), t, fw_, wt, d);
       else
-        toChannelsLast (t, num_output_, c_, ksz_, cpad_, wt, d);
+        toChannelsLast (stream (), t, num_output_, c_, ksz_, cpad_, wt, d);
       if (kpad_ > num_output_)
-        fill (t, static_cast<char*> (d) + static_cast<std::size_t> (num_output_ * wk_ * cpad_) * es,
+        fill (stream (), t, static_cast<char*> (d) + static_cast<std::size_t> (num_output_ * wk_ * cpad_) * es,
               (kpad_ - num_output_) * wk_ * cpad_, 0.f);
       return d;
     }
@@ -410,17 +401,16 @@ private:
   const void*
   bias ()
   {
-    const void* b = paramAs (bias_blob_.data, storage_, bcast_);
+    const void* b = paramAs (stream (), bias_blob_.data, storage_, bcast_);
     if (kpad_ == num_output_)
       return b;
     const std::size_t es = dtypeSize (storage_);
-    void* d = bpad_.get (static_cast<std::size_t> (kpad_) * es);
-    fill (elem (storage_), d, kpad_, 0.f);
-    copyDeviceToDevice (d, b, static_cast<std::size_t> (num_output_) * es);
+    void* d = grow (bpad_, static_cast<std::size_t> (kpad_) * es);
+    fill (stream (), elem (storage_), d, kpad_, 0.f);
+    copyDeviceToDevice (stream (), d, b, static_cast<std::size_t> (num_output_) * es);
     return d;
   }
 
-  DType storage_;
   ConvShape shape_;
   bool cl_ = false;
   std::int64_t cpad_ = 0, kpad_ = 0, sp_in_ = 1, sp_out_ = 1, ksz_ = 1;
@@ -428,15 +418,17 @@ private:
   FoldShape fx_, fw_; ///< tap folding of the input and of the weights (fold_)
   std::int64_t spx_ = 1,
                wk_ = 1; ///< spatial size of the convolution's input and its kernel size, as cuDNN sees them
-  DeviceBuffer wcast_, bcast_, wpad_, bpad_, xpad_, dxpad_, wgrad_, xcl_;
+  gpu::DeviceBuffer wcast_, bcast_, wpad_, bpad_, xpad_, dxpad_, wgrad_, xcl_;
 };
 
 // ------------------------------------------------------------------------------------------------
 // InnerProduct
-class CudaInnerProduct : public cpu::InnerProductBase
+class CudaInnerProduct : public cpu::InnerProductBase, CudaLayerState
 {
 public:
-  CudaInnerProduct (const LayerSpec& s, DType storage) : InnerProductBase (s), storage_ (storage) {}
+  CudaInnerProduct (const LayerSpec& s, DType storage, gpu::Context::Ptr ctx)
+      : InnerProductBase (s), CudaLayerState (storage, std::move (ctx))
+  {}
   void
   reshape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
   {
@@ -450,36 +442,36 @@ public:
   {
     const std::string w = where ("CudaInnerProduct::forward");
     const void* x = cptr (bottom[0]->data, storage_, w);
-    const void* wt = paramAs (weight_.data, storage_, wcast_);
-    const void* b = bias_ ? paramAs (bias_blob_.data, storage_, bcast_) : nullptr;
+    const void* wt = paramAs (stream (), weight_.data, storage_, wcast_);
+    const void* b = bias_ ? paramAs (stream (), bias_blob_.data, storage_, bcast_) : nullptr;
     // y[N, O] = x[N, K] W[O, K]^T (+ b, ReLU in the cuBLASLt epilogue)
-    gemm (elem (storage_), false, true, n_, num_output_, k_, 1.f, x, wt, 0.f,
-          mptr (top[0]->data, storage_, w), b, relu_);
+    gemm (ctx (), elem (storage_), false, true, n_, num_output_, k_, 1.f, x, wt, 0.f, mptr (top[0]->data, storage_, w),
+          b, relu_);
   }
   void
-  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd,
-            const std::vector<Blob*>& bottom) override
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
   {
     const std::string w = where ("CudaInnerProduct::backward");
     const ElemType t = elem (storage_);
     void* dy = mptr (top[0]->diff, storage_, w);
     if (relu_)
-      reluBackward (t, top[0]->data.numel (), cptr (top[0]->data, storage_, w), dy, dy, 0.f);
+      reluBackward (stream (), t, top[0]->data.numel (), cptr (top[0]->data, storage_, w), dy, dy, 0.f);
     const void* x = cptr (bottom[0]->data, storage_, w);
     // dW[O, K] += dy[N, O]^T x[N, K]
     if (storage_ == DType::Float32)
-      gemm (t, true, false, num_output_, k_, n_, 1.f, dy, x, 1.f, weight_.diff.raw ());
+      gemm (ctx (), t, true, false, num_output_, k_, n_, 1.f, dy, x, 1.f, weight_.diff.raw ());
     else {
-      void* g = workspace (static_cast<std::size_t> (weight_.data.numel ()) * dtypeSize (storage_), 3);
-      gemm (t, true, false, num_output_, k_, n_, 1.f, dy, x, 0.f, g);
-      accumulateParamGrad (storage_, g, weight_.diff);
+      void* g
+          = ctx ().workspace (static_cast<std::size_t> (weight_.data.numel ()) * dtypeSize (storage_), kSlotParamGrad);
+      gemm (ctx (), t, true, false, num_output_, k_, n_, 1.f, dy, x, 0.f, g);
+      accumulateParamGrad (stream (), storage_, g, weight_.diff);
     }
     if (bias_)
-      biasBackward (t, n_, num_output_, 1, dy, static_cast<float*> (bias_blob_.diff.raw ()), 1.f);
+      biasBackward (ctx (), t, n_, num_output_, 1, dy, static_cast<float*> (bias_blob_.diff.raw ()), 1.f);
     // dx[N, K] = dy[N, O] W[O, K]
     if (pd[0])
-      gemm (t, false, false, n_, k_, num_output_, 1.f, dy, paramAs (weight_.data, storage_, wcast_), 0.f,
-            mptr (bottom[0]->diff, storage_, w));
+      gemm (ctx (), t, false, false, n_, k_, num_output_, 1.f, dy, paramAs (stream (), weight_.data, storage_, wcast_),
+            0.f, mptr (bottom[0]->diff, storage_, w));
   }
   std::size_t
   workspaceBytes () const override
@@ -488,15 +480,16 @@ public:
   }
 
 private:
-  DType storage_;
-  DeviceBuffer wcast_, bcast_;
+  gpu::DeviceBuffer wcast_, bcast_;
 };
 
 // ------------------------------------------------------------------------------------------------ Pool
-class CudaPool : public cpu::PoolBase
+class CudaPool : public cpu::PoolBase, CudaLayerState
 {
 public:
-  CudaPool (const LayerSpec& s, DType storage) : PoolBase (s), storage_ (storage) {}
+  CudaPool (const LayerSpec& s, DType storage, gpu::Context::Ptr ctx)
+      : PoolBase (s), CudaLayerState (storage, std::move (ctx))
+  {}
   void
   reshape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
   {
@@ -519,23 +512,21 @@ public:
     const std::string w = where ("CudaPool::forward");
     std::int32_t* arg = nullptr;
     if (phase_ == Phase::Train)
-      arg = static_cast<std::int32_t*> (argmax_.get (static_cast<std::size_t> (top[0]->data.numel ()) * 4));
-    maxPoolForward (elem (storage_), shape_, cptr (bottom[0]->data, storage_, w),
+      arg = static_cast<std::int32_t*> (grow (argmax_, static_cast<std::size_t> (top[0]->data.numel ()) * 4));
+    maxPoolForward (stream (), elem (storage_), shape_, cptr (bottom[0]->data, storage_, w),
                     mptr (top[0]->data, storage_, w), arg);
     have_argmax_ = arg != nullptr;
   }
   void
-  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd,
-            const std::vector<Blob*>& bottom) override
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
   {
     const std::string w = where ("CudaPool::backward");
     if (!pd[0])
       return;
     if (!have_argmax_)
       throw InvalidInput (w + "backward without a forward in the train phase");
-    maxPoolBackward (elem (storage_), shape_, cptr (top[0]->diff, storage_, w),
-                     static_cast<const std::int32_t*> (argmax_.get (0)), mptr (bottom[0]->diff, storage_, w),
-                     0.f);
+    maxPoolBackward (stream (), elem (storage_), shape_, cptr (top[0]->diff, storage_, w),
+                     static_cast<const std::int32_t*> (argmax_.data ()), mptr (bottom[0]->diff, storage_, w), 0.f);
   }
   std::size_t
   workspaceBytes () const override
@@ -544,17 +535,17 @@ public:
   }
 
 private:
-  DType storage_;
   PoolShape shape_;
-  DeviceBuffer argmax_;
+  gpu::DeviceBuffer argmax_;
   bool have_argmax_ = false;
 };
 
 // ------------------------------------------------------------------------------------------------ ReLU
-class CudaReLU : public Layer
+class CudaReLU : public Layer, CudaLayerState
 {
 public:
-  CudaReLU (const LayerSpec& s, DType storage) : Layer (s), storage_ (storage)
+  CudaReLU (const LayerSpec& s, DType storage, gpu::Context::Ptr ctx)
+      : Layer (s), CudaLayerState (storage, std::move (ctx))
   {
     slope_ = param::getFloat (spec_.params, "negative_slope", 0.f, where ("ReLU::ReLU"));
   }
@@ -568,30 +559,29 @@ public:
   forward (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
   {
     const std::string w = where ("CudaReLU::forward");
-    reluForward (elem (storage_), top[0]->data.numel (), cptr (bottom[0]->data, storage_, w),
+    reluForward (stream (), elem (storage_), top[0]->data.numel (), cptr (bottom[0]->data, storage_, w),
                  mptr (top[0]->data, storage_, w), slope_);
   }
   void
-  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd,
-            const std::vector<Blob*>& bottom) override
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
   {
     if (!pd[0])
       return;
     const std::string w = where ("CudaReLU::backward");
-    reluBackward (elem (storage_), top[0]->data.numel (), cptr (bottom[0]->data, storage_, w),
+    reluBackward (stream (), elem (storage_), top[0]->data.numel (), cptr (bottom[0]->data, storage_, w),
                   cptr (top[0]->diff, storage_, w), mptr (bottom[0]->diff, storage_, w), 0.f, slope_);
   }
 
 private:
-  DType storage_;
   float slope_ = 0.f;
 };
 
 // ------------------------------------------------------------------------------------------------ Dropout
-class CudaDropout : public Layer
+class CudaDropout : public Layer, CudaLayerState
 {
 public:
-  CudaDropout (const LayerSpec& s, DType storage) : Layer (s), storage_ (storage)
+  CudaDropout (const LayerSpec& s, DType storage, gpu::Context::Ptr ctx)
+      : Layer (s), CudaLayerState (storage, std::move (ctx))
   {
     const std::string w = where ("Dropout::Dropout");
     ratio_ = param::getFloat (spec_.params, "ratio", 0.5f, w);
@@ -614,18 +604,17 @@ public:
     const void* x = cptr (bottom[0]->data, storage_, w);
     void* y = mptr (top[0]->data, storage_, w);
     if (phase_ == Phase::Test || ratio_ == 0.f) {
-      copyDeviceToDevice (y, x, static_cast<std::size_t> (n) * dtypeSize (storage_));
+      copyDeviceToDevice (stream (), y, x, static_cast<std::size_t> (n) * dtypeSize (storage_));
       masked_ = false;
       return;
     }
     // one counter-based stream per call: the mask is a hash of (call seed, index), regenerated in backward
     call_seed_ = seed_ * 0x9E3779B97F4A7C15ull + (++calls_);
-    dropoutForward (elem (storage_), n, ratio_, call_seed_, x, y);
+    dropoutForward (stream (), elem (storage_), n, ratio_, call_seed_, x, y);
     masked_ = true;
   }
   void
-  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd,
-            const std::vector<Blob*>& bottom) override
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
   {
     if (!pd[0])
       return;
@@ -634,9 +623,9 @@ public:
     const void* dy = cptr (top[0]->diff, storage_, w);
     void* dx = mptr (bottom[0]->diff, storage_, w);
     if (!masked_)
-      copyDeviceToDevice (dx, dy, static_cast<std::size_t> (n) * dtypeSize (storage_));
+      copyDeviceToDevice (stream (), dx, dy, static_cast<std::size_t> (n) * dtypeSize (storage_));
     else
-      dropoutBackward (elem (storage_), n, ratio_, call_seed_, dy, dx, 0.f);
+      dropoutBackward (stream (), elem (storage_), n, ratio_, call_seed_, dy, dx, 0.f);
   }
   void
   setSeed (std::uint64_t seed) override
@@ -653,25 +642,26 @@ public:
   setState (const nlohmann::json& s) override
   {
     const std::string w = where ("Dropout::setState");
-    if (!s.is_object () || !s.contains ("seed") || !s.contains ("calls")
-        || !s.at ("seed").is_number_unsigned () || !s.at ("calls").is_number_unsigned ())
+    if (!s.is_object () || !s.contains ("seed") || !s.contains ("calls") || !s.at ("seed").is_number_unsigned ()
+        || !s.at ("calls").is_number_unsigned ())
       throw InvalidInput (w + "state needs unsigned \"seed\" and \"calls\" (a CUDA Dropout state)");
     seed_ = s.at ("seed").get<std::uint64_t> ();
     calls_ = s.at ("calls").get<std::uint64_t> ();
   }
 
 private:
-  DType storage_;
   float ratio_ = 0.5f;
   std::uint64_t seed_ = 1, calls_ = 0, call_seed_ = 0;
   bool masked_ = false;
 };
 
 // ------------------------------------------------------------------------------------------------ Concat
-class CudaConcat : public cpu::ConcatBase
+class CudaConcat : public cpu::ConcatBase, CudaLayerState
 {
 public:
-  CudaConcat (const LayerSpec& s, DType storage) : ConcatBase (s), storage_ (storage) {}
+  CudaConcat (const LayerSpec& s, DType storage, gpu::Context::Ptr ctx)
+      : ConcatBase (s), CudaLayerState (storage, std::move (ctx))
+  {}
   void
   reshape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
   {
@@ -683,8 +673,7 @@ public:
     run (bottom, top, {}, true);
   }
   void
-  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd,
-            const std::vector<Blob*>& bottom) override
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
   {
     run (bottom, top, pd, false);
   }
@@ -709,24 +698,25 @@ private:
       const std::size_t brow = static_cast<std::size_t> (bd * inner) * es;
       if (fwd) {
         char* t = static_cast<char*> (mptr (top[0]->data, storage_, w));
-        copy2D (t + static_cast<std::size_t> (off * inner) * es, trow, cptr (bottom[b]->data, storage_, w),
+        copy2D (stream (), t + static_cast<std::size_t> (off * inner) * es, trow, cptr (bottom[b]->data, storage_, w),
                 brow, brow, static_cast<std::size_t> (outer));
       } else if (pd[b]) {
         const char* t = static_cast<const char*> (cptr (top[0]->diff, storage_, w));
-        copy2D (mptr (bottom[b]->diff, storage_, w), brow, t + static_cast<std::size_t> (off * inner) * es,
+        copy2D (stream (), mptr (bottom[b]->diff, storage_, w), brow, t + static_cast<std::size_t> (off * inner) * es,
                 trow, brow, static_cast<std::size_t> (outer));
       }
       off += bd;
     }
   }
-  DType storage_;
 };
 
 // ------------------------------------------------------------------------------------------------ Split
-class CudaSplit : public Layer
+class CudaSplit : public Layer, CudaLayerState
 {
 public:
-  CudaSplit (const LayerSpec& s, DType storage) : Layer (s), storage_ (storage) {}
+  CudaSplit (const LayerSpec& s, DType storage, gpu::Context::Ptr ctx)
+      : Layer (s), CudaLayerState (storage, std::move (ctx))
+  {}
   void
   reshape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
   {
@@ -746,29 +736,28 @@ public:
       t->data = bottom[0]->data.view (bottom[0]->data.shape ());
   }
   void
-  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd,
-            const std::vector<Blob*>& bottom) override
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
   {
     if (!pd[0])
       return;
     const std::string w = where ("CudaSplit::backward");
     const std::int64_t n = bottom[0]->data.numel ();
     void* dx = mptr (bottom[0]->diff, storage_, w);
-    copyDeviceToDevice (dx, cptr (top[0]->diff, storage_, w),
+    copyDeviceToDevice (stream (), dx, cptr (top[0]->diff, storage_, w),
                         static_cast<std::size_t> (n) * dtypeSize (storage_));
     for (std::size_t t = 1; t < top.size (); ++t)
-      axpby (elem (storage_), n, 1.f, cptr (top[t]->diff, storage_, w), 1.f, dx);
+      axpby (stream (), elem (storage_), n, 1.f, cptr (top[t]->diff, storage_, w), 1.f, dx);
   }
 
 private:
-  DType storage_;
 };
 
 // ------------------------------------------------------------------------------------------------ ROIPooling
-class CudaROIPooling : public cpu::ROIPoolingBase
+class CudaROIPooling : public cpu::ROIPoolingBase, CudaLayerState
 {
 public:
-  CudaROIPooling (const LayerSpec& s, DType storage) : ROIPoolingBase (s), storage_ (storage)
+  CudaROIPooling (const LayerSpec& s, DType storage, gpu::Context::Ptr ctx)
+      : ROIPoolingBase (s), CudaLayerState (storage, std::move (ctx))
   {
     shape_.pooled_h = ph_;
     shape_.pooled_w = pw_;
@@ -802,24 +791,23 @@ public:
     }
     rois_ = Tensor ({shape_.rois, 5}, DType::Float32, Device::CUDA);
     if (shape_.rois > 0)
-      copyToDevice (rois_.raw (), h.data (), h.size () * sizeof (float));
+      copyToDevice (stream (), rois_.raw (), h.data (), h.size () * sizeof (float));
     std::int32_t* arg = static_cast<std::int32_t*> (
-        argmax_.get (static_cast<std::size_t> (std::max<std::int64_t> (top[0]->data.numel (), 1)) * 4));
-    roiPoolForward (elem (storage_), shape_, cptr (bottom[0]->data, storage_, w),
+        grow (argmax_, static_cast<std::size_t> (std::max<std::int64_t> (top[0]->data.numel (), 1)) * 4));
+    roiPoolForward (stream (), elem (storage_), shape_, cptr (bottom[0]->data, storage_, w),
                     static_cast<const float*> (rois_.raw ()), mptr (top[0]->data, storage_, w), arg);
   }
   void
-  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd,
-            const std::vector<Blob*>& bottom) override
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
   {
     const std::string w = where ("CudaROIPooling::backward");
     if (pd.size () > 1 && pd[1])
       bottom[1]->diff.zero (); // no gradient w.r.t. the box coordinates (as in Fast R-CNN)
     if (!pd[0])
       return;
-    roiPoolBackward (
-        elem (storage_), shape_, cptr (top[0]->diff, storage_, w), static_cast<const float*> (rois_.raw ()),
-        static_cast<const std::int32_t*> (argmax_.get (0)), mptr (bottom[0]->diff, storage_, w), 0.f);
+    roiPoolBackward (ctx (), elem (storage_), shape_, cptr (top[0]->diff, storage_, w),
+                     static_cast<const float*> (rois_.raw ()), static_cast<const std::int32_t*> (argmax_.data ()),
+                     mptr (bottom[0]->diff, storage_, w), 0.f);
   }
   std::size_t
   workspaceBytes () const override
@@ -828,17 +816,18 @@ public:
   }
 
 private:
-  DType storage_;
   RoiPoolShape shape_;
   Tensor rois_;
-  DeviceBuffer argmax_;
+  gpu::DeviceBuffer argmax_;
 };
 
 // ------------------------------------------------------------------------------------------------ losses
-class CudaSoftmaxWithLoss : public cpu::SoftmaxLossBase
+class CudaSoftmaxWithLoss : public cpu::SoftmaxLossBase, CudaLayerState
 {
 public:
-  CudaSoftmaxWithLoss (const LayerSpec& s, DType storage) : SoftmaxLossBase (s), storage_ (storage) {}
+  CudaSoftmaxWithLoss (const LayerSpec& s, DType storage, gpu::Context::Ptr ctx)
+      : SoftmaxLossBase (s), CudaLayerState (storage, std::move (ctx))
+  {}
   void
   reshape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
   {
@@ -855,18 +844,16 @@ public:
     labels_ = onDevice (bottom[1]->data, aux);
     weights_ = bottom.size () == 3 ? onDevice (bottom[2]->data, aux) : Tensor ();
     prob_.resize (bottom[0]->data.shape (), DType::Float32, Device::CUDA);
-    const SoftmaxLossSums r
-        = softmaxLossForward (elem (storage_), outer_, classes_, inner_, cptr (bottom[0]->data, storage_, w),
-                              elem (aux), labels_.raw (), weights_.empty () ? nullptr : weights_.raw (),
-                              ignore_, static_cast<float*> (prob_.raw ()));
+    const SoftmaxLossSums r = softmaxLossForward (
+        ctx (), elem (storage_), outer_, classes_, inner_, cptr (bottom[0]->data, storage_, w), elem (aux),
+        labels_.raw (), weights_.empty () ? nullptr : weights_.raw (), ignore_, static_cast<float*> (prob_.raw ()));
     norm_value_ = cpu::lossNormalizer (norm_, r.valid, static_cast<double> (outer_), r.weight);
-    writeLoss (top[0], static_cast<float> (norm_value_ > 0 ? r.loss / norm_value_ : 0.0));
+    writeLoss (stream (), top[0], static_cast<float> (norm_value_ > 0 ? r.loss / norm_value_ : 0.0));
     if (top.size () == 2)
-      cast (ElemType::F32, prob_.raw (), elem (storage_), mptr (top[1]->data, storage_, w), prob_.numel ());
+      cast (stream (), ElemType::F32, prob_.raw (), elem (storage_), mptr (top[1]->data, storage_, w), prob_.numel ());
   }
   void
-  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd,
-            const std::vector<Blob*>& bottom) override
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
   {
     const std::string w = where ("CudaSoftmaxWithLoss::backward");
     for (std::size_t b = 1; b < bottom.size (); ++b)
@@ -875,10 +862,9 @@ public:
     if (!pd[0])
       return;
     const float scale = norm_value_ > 0 ? static_cast<float> (lossWeight (*top[0]) / norm_value_) : 0.f;
-    softmaxLossBackward (elem (storage_), outer_, classes_, inner_, static_cast<const float*> (prob_.raw ()),
-                         elem (labels_.dtype ()), labels_.raw (),
-                         weights_.empty () ? nullptr : weights_.raw (), ignore_, scale,
-                         mptr (bottom[0]->diff, storage_, w), 0.f);
+    softmaxLossBackward (stream (), elem (storage_), outer_, classes_, inner_, static_cast<const float*> (prob_.raw ()),
+                         elem (labels_.dtype ()), labels_.raw (), weights_.empty () ? nullptr : weights_.raw (),
+                         ignore_, scale, mptr (bottom[0]->diff, storage_, w), 0.f);
   }
   std::size_t
   workspaceBytes () const override
@@ -887,14 +873,15 @@ public:
   }
 
 private:
-  DType storage_;
   Tensor prob_, labels_, weights_;
 };
 
-class CudaSmoothL1Loss : public cpu::SmoothL1LossBase
+class CudaSmoothL1Loss : public cpu::SmoothL1LossBase, CudaLayerState
 {
 public:
-  CudaSmoothL1Loss (const LayerSpec& s, DType storage) : SmoothL1LossBase (s), storage_ (storage) {}
+  CudaSmoothL1Loss (const LayerSpec& s, DType storage, gpu::Context::Ptr ctx)
+      : SmoothL1LossBase (s), CudaLayerState (storage, std::move (ctx))
+  {}
   void
   reshape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& top) override
   {
@@ -909,15 +896,13 @@ public:
     target_ = onDevice (bottom[1]->data, aux);
     weights_ = bottom.size () == 3 ? onDevice (bottom[2]->data, aux) : Tensor ();
     const std::int64_t n = bottom[0]->data.numel ();
-    const SmoothL1Sums r
-        = smoothL1Forward (elem (storage_), n, cptr (bottom[0]->data, storage_, w), elem (aux),
-                           target_.raw (), weights_.empty () ? nullptr : weights_.raw (), sigma_);
+    const SmoothL1Sums r = smoothL1Forward (ctx (), elem (storage_), n, cptr (bottom[0]->data, storage_, w), elem (aux),
+                                            target_.raw (), weights_.empty () ? nullptr : weights_.raw (), sigma_);
     norm_value_ = cpu::lossNormalizer (norm_, r.nonzero, static_cast<double> (bottom[0]->data.dim (0)), r.weight);
-    writeLoss (top[0], static_cast<float> (norm_value_ > 0 ? r.loss / norm_value_ : 0.0));
+    writeLoss (stream (), top[0], static_cast<float> (norm_value_ > 0 ? r.loss / norm_value_ : 0.0));
   }
   void
-  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd,
-            const std::vector<Blob*>& bottom) override
+  backward (const std::vector<Blob*>& top, const std::vector<bool>& pd, const std::vector<Blob*>& bottom) override
   {
     const std::string w = where ("CudaSmoothL1Loss::backward");
     if (bottom.size () == 3 && pd[2])
@@ -932,13 +917,12 @@ public:
     }
     if (!dx && !dt)
       return;
-    smoothL1Backward (elem (storage_), bottom[0]->data.numel (), cptr (bottom[0]->data, storage_, w),
-                      elem (target_.dtype ()), target_.raw (), weights_.empty () ? nullptr : weights_.raw (),
-                      sigma_, scale, dx, dt);
+    smoothL1Backward (stream (), elem (storage_), bottom[0]->data.numel (), cptr (bottom[0]->data, storage_, w),
+                      elem (target_.dtype ()), target_.raw (), weights_.empty () ? nullptr : weights_.raw (), sigma_,
+                      scale, dx, dt);
   }
 
 private:
-  DType storage_;
   Tensor target_, weights_;
 };
 
@@ -946,7 +930,7 @@ private:
 class CUDABackend : public Backend
 {
 public:
-  CUDABackend (DType storage, int device_index) : storage_ (storage), device_ (device_index) {}
+  CUDABackend (DType storage, gpu::Context::Ptr ctx) : storage_ (storage), ctx_ (std::move (ctx)) {}
   Device
   device () const override
   {
@@ -960,7 +944,7 @@ public:
   std::string
   name () const override
   {
-    return std::string ("cuda-cudnn (") + toString (storage_) + ", device " + std::to_string (device_) + ")";
+    return std::string ("cuda-cudnn (") + toString (storage_) + ", device " + std::to_string (ctx_->device ()) + ")";
   }
   std::vector<std::string>
   layerTypes () const override
@@ -973,90 +957,76 @@ public:
   {
     const std::string& t = s.type;
     if (t == "Conv")
-      return std::make_shared<CudaConv> (s, storage_);
+      return std::make_shared<CudaConv> (s, storage_, ctx_);
     if (t == "Pool")
-      return std::make_shared<CudaPool> (s, storage_);
+      return std::make_shared<CudaPool> (s, storage_, ctx_);
     if (t == "InnerProduct")
-      return std::make_shared<CudaInnerProduct> (s, storage_);
+      return std::make_shared<CudaInnerProduct> (s, storage_, ctx_);
     if (t == "ReLU")
-      return std::make_shared<CudaReLU> (s, storage_);
+      return std::make_shared<CudaReLU> (s, storage_, ctx_);
     if (t == "Dropout")
-      return std::make_shared<CudaDropout> (s, storage_);
+      return std::make_shared<CudaDropout> (s, storage_, ctx_);
     if (t == "Concat")
-      return std::make_shared<CudaConcat> (s, storage_);
+      return std::make_shared<CudaConcat> (s, storage_, ctx_);
     if (t == "Split")
-      return std::make_shared<CudaSplit> (s, storage_);
+      return std::make_shared<CudaSplit> (s, storage_, ctx_);
     if (t == "ROIPooling")
-      return std::make_shared<CudaROIPooling> (s, storage_);
+      return std::make_shared<CudaROIPooling> (s, storage_, ctx_);
     if (t == "SoftmaxWithLoss")
-      return std::make_shared<CudaSoftmaxWithLoss> (s, storage_);
+      return std::make_shared<CudaSoftmaxWithLoss> (s, storage_, ctx_);
     if (t == "SmoothL1Loss")
-      return std::make_shared<CudaSmoothL1Loss> (s, storage_);
-    DSS_THROW (InvalidInput, "pcl::dss::CUDABackend::createLayer",
-               "layer '" + s.name + "': unknown type '" + t + "'");
+      return std::make_shared<CudaSmoothL1Loss> (s, storage_, ctx_);
+    DSS_THROW (InvalidInput, "pcl::dss::CUDABackend::createLayer", "layer '" + s.name + "': unknown type '" + t + "'");
   }
   void
   synchronize () override
   {
-    cuda::synchronize ("pcl::dss::CUDABackend::synchronize");
+    ctx_->synchronize ("pcl::dss::CUDABackend::synchronize");
+  }
+  std::size_t
+  workspaceBytes () const override
+  {
+    return ctx_->workspaceBytes ();
+  }
+  gpu::Context::Ptr
+  context () const
+  {
+    return ctx_;
   }
 
 private:
   DType storage_;
-  int device_;
+  gpu::Context::Ptr ctx_;
 };
 
 } // namespace
 } // namespace cuda
 
 Backend::Ptr
-makeCUDABackend (DType storage, int device_index)
+makeCUDABackend (DType storage, gpu::Context::Ptr ctx)
 {
   const char* fn = "pcl::dss::makeCUDABackend";
-  int n = 0;
-  if (cudaGetDeviceCount (&n) != cudaSuccess || n == 0) {
-    (void)cudaGetLastError ();
-    DSS_THROW (InvalidInput, fn, "no CUDA device is usable");
+  if (!ctx) {
+    if (!gpu::deviceAvailable ())
+      DSS_THROW (InvalidInput, fn, "no CUDA device is usable");
+    ctx = gpu::Context::create ();
   }
-  if (device_index < 0 || device_index >= n)
-    DSS_THROW (InvalidInput, fn,
-               "device " + std::to_string (device_index) + " does not exist (" + std::to_string (n)
-                   + " devices)");
-  // one device per process: the cuDNN / cuBLASLt handles and the scratch buffers belong to the current device
-  int current = 0;
-  if (cudaGetDevice (&current) != cudaSuccess || current != device_index) {
-    if (cudaSetDevice (device_index) != cudaSuccess)
-      DSS_THROW (InvalidInput, fn, "cannot select device " + std::to_string (device_index));
-  }
-  return std::make_shared<cuda::CUDABackend> (storage, device_index);
+  // Tensors allocate on the current device: make it the context's
+  gpu::checkCuda (cudaSetDevice (ctx->device ()), fn, "cudaSetDevice");
+  return std::make_shared<cuda::CUDABackend> (storage, std::move (ctx));
+}
+
+gpu::Context::Ptr
+cudaBackendContext (const Backend& backend)
+{
+  const auto* b = dynamic_cast<const cuda::CUDABackend*> (&backend);
+  return b ? b->context () : nullptr;
 }
 
 bool
 cudaBackendBuilt ()
 {
   return true;
-}
-
-CudaMemoryStats
-cudaMemoryStats ()
-{
-  CudaMemoryStats m;
-  m.in_use = cuda::deviceBytesInUse ();
-  m.peak = cuda::devicePeakBytes ();
-  return m;
-}
-
-void
-resetCudaPeakMemory ()
-{
-  cuda::resetDevicePeak ();
-}
-
-void
-releaseCudaWorkspaces ()
-{
-  cuda::synchronize ("pcl::dss::releaseCudaWorkspaces");
-  cuda::releaseWorkspaces ();
 }
 
 } // namespace dss

@@ -6,22 +6,21 @@
  * build an operation graph (CONVOLUTION_FORWARD [+ POINTWISE add bias [+ POINTWISE relu]], or
  * CONVOLUTION_BACKWARD_DATA, or CONVOLUTION_BACKWARD_FILTER), engine heuristics (mode A) rank the engines,
  * and the first engine config that finalizes into an execution plan is kept, cached per problem (shape, type,
- * fusion, pointer alignment). Workspaces come from the backend's shared scratch slot 1. No legacy cuDNN call
- * is used.
+ * fusion, pointer alignment) in the gpu::Context's state, built with and run on the context's cuDNN handle
+ * (bound to its stream). Workspaces come from the context's scratch slot 1. No legacy cuDNN call is used.
  */
 #include "cuda_ops.h"
 
 #include <pcl/dss/common/error.h>
+#include <pcl/dss/gpu/context.h>
 
 #include <cuda_runtime_api.h>
 #include <cudnn.h>
 
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -56,10 +55,7 @@ check (cudnnStatus_t s, const char* what)
 class Desc
 {
 public:
-  explicit Desc (cudnnBackendDescriptorType_t t)
-  {
-    check (cudnnBackendCreateDescriptor (t, &d_), "create descriptor");
-  }
+  explicit Desc (cudnnBackendDescriptorType_t t) { check (cudnnBackendCreateDescriptor (t, &d_), "create descriptor"); }
   ~Desc ()
   {
     if (d_)
@@ -75,8 +71,8 @@ public:
     return d_;
   }
   void
-  set (cudnnBackendAttributeName_t name, cudnnBackendAttributeType_t type, std::int64_t count,
-       const void* values, const char* what)
+  set (cudnnBackendAttributeName_t name, cudnnBackendAttributeType_t type, std::int64_t count, const void* values,
+       const char* what)
   {
     check (cudnnBackendSetAttribute (d_, name, type, count, values), what);
   }
@@ -139,16 +135,16 @@ stridesOf (const std::vector<std::int64_t>& dims, bool channels_last)
 }
 
 std::unique_ptr<Desc>
-tensorDesc (std::int64_t uid, cudnnDataType_t type, const std::vector<std::int64_t>& dims,
-            std::int64_t alignment, bool is_virtual, bool channels_last = false)
+tensorDesc (std::int64_t uid, cudnnDataType_t type, const std::vector<std::int64_t>& dims, std::int64_t alignment,
+            bool is_virtual, bool channels_last = false)
 {
   auto d = std::make_unique<Desc> (CUDNN_BACKEND_TENSOR_DESCRIPTOR);
   const std::vector<std::int64_t> strides = stridesOf (dims, channels_last);
   d->set (CUDNN_ATTR_TENSOR_DATA_TYPE, CUDNN_TYPE_DATA_TYPE, 1, &type, "tensor data type");
-  d->set (CUDNN_ATTR_TENSOR_DIMENSIONS, CUDNN_TYPE_INT64, static_cast<std::int64_t> (dims.size ()),
-          dims.data (), "tensor dims");
-  d->set (CUDNN_ATTR_TENSOR_STRIDES, CUDNN_TYPE_INT64, static_cast<std::int64_t> (strides.size ()),
-          strides.data (), "tensor strides");
+  d->set (CUDNN_ATTR_TENSOR_DIMENSIONS, CUDNN_TYPE_INT64, static_cast<std::int64_t> (dims.size ()), dims.data (),
+          "tensor dims");
+  d->set (CUDNN_ATTR_TENSOR_STRIDES, CUDNN_TYPE_INT64, static_cast<std::int64_t> (strides.size ()), strides.data (),
+          "tensor strides");
   d->set (CUDNN_ATTR_TENSOR_UNIQUE_ID, CUDNN_TYPE_INT64, 1, &uid, "tensor uid");
   d->set (CUDNN_ATTR_TENSOR_BYTE_ALIGNMENT, CUDNN_TYPE_INT64, 1, &alignment, "tensor alignment");
   bool v = is_virtual;
@@ -171,36 +167,25 @@ struct Plan
   std::vector<std::int64_t> uids;
   bool fused = false;
   std::string engine;
-  std::string
-      config; ///< engine index and numerical notes (the same config from two heuristics is tried once)
+  std::string config; ///< engine index and numerical notes (the same config from two heuristics is tried once)
 };
 
-/** cuDNN handle (one per process, device current at first use) and the plan cache. */
-struct State
+/** The plan cache of one context (its gpu::Context::state), destroyed before the context's cuDNN handle. */
+struct PlanCache
 {
-  cudnnHandle_t handle = nullptr;
   std::map<std::string, std::unique_ptr<Plan>> plans;
   std::map<std::string, bool> no_fusion; // problems whose fused graph no engine supports
   bool last_fused = false;
-  std::mutex mutex;
-  ~State ()
-  {
-    plans.clear ();
-    if (handle)
-      cudnnDestroy (handle);
-  }
 };
 
-State&
-state ()
+/** What one convolution call works with: the context (handle, stream, workspaces, tuning) and its plan cache. */
+struct State
 {
-  static State s;
-  if (!s.handle) {
-    check (cudnnCreate (&s.handle), "cudnnCreate");
-    check (cudnnSetStream (s.handle, nullptr), "cudnnSetStream");
-  }
-  return s;
-}
+  explicit State (gpu::Context& c) : ctx (c), handle (c.cudnn ()), cache (c.state<PlanCache> ()) {}
+  gpu::Context& ctx;
+  cudnnHandle_t handle;
+  PlanCache& cache;
+};
 
 std::int64_t
 alignmentOf (const void* p)
@@ -233,8 +218,7 @@ acceptable (cudnnBackendDescriptor_t cfg, bool strict_fp32, std::string* name)
   os << "engine " << index;
   for (std::int64_t i = 0; i < n_notes; ++i) {
     if (strict_fp32
-        && (notes[i] == CUDNN_NUMERICAL_NOTE_TENSOR_CORE
-            || notes[i] == CUDNN_NUMERICAL_NOTE_DOWN_CONVERT_INPUTS
+        && (notes[i] == CUDNN_NUMERICAL_NOTE_TENSOR_CORE || notes[i] == CUDNN_NUMERICAL_NOTE_DOWN_CONVERT_INPUTS
             || notes[i] == CUDNN_NUMERICAL_NOTE_REDUCED_PRECISION_REDUCTION))
       return false;
     os << (i == 0 ? " [" : ",") << static_cast<int> (notes[i]);
@@ -262,8 +246,8 @@ makePlans (State& st, const Desc& graph, bool strict_fp32, std::size_t max_plans
     if (heur.tryFinalize () != CUDNN_STATUS_SUCCESS)
       continue;
     std::int64_t count = 0;
-    if (cudnnBackendGetAttribute (heur.get (), CUDNN_ATTR_ENGINEHEUR_RESULTS, CUDNN_TYPE_BACKEND_DESCRIPTOR,
-                                  0, &count, nullptr)
+    if (cudnnBackendGetAttribute (heur.get (), CUDNN_ATTR_ENGINEHEUR_RESULTS, CUDNN_TYPE_BACKEND_DESCRIPTOR, 0, &count,
+                                  nullptr)
             != CUDNN_STATUS_SUCCESS
         || count <= 0)
       count = 16;
@@ -275,8 +259,8 @@ makePlans (State& st, const Desc& graph, bool strict_fp32, std::size_t max_plans
       raw.push_back (cfgs.back ()->get ());
     }
     std::int64_t got = 0;
-    if (cudnnBackendGetAttribute (heur.get (), CUDNN_ATTR_ENGINEHEUR_RESULTS, CUDNN_TYPE_BACKEND_DESCRIPTOR,
-                                  count, &got, raw.data ())
+    if (cudnnBackendGetAttribute (heur.get (), CUDNN_ATTR_ENGINEHEUR_RESULTS, CUDNN_TYPE_BACKEND_DESCRIPTOR, count,
+                                  &got, raw.data ())
         != CUDNN_STATUS_SUCCESS)
       continue;
     for (std::int64_t i = 0; i < got && i < count && out.size () < max_plans; ++i) {
@@ -293,16 +277,15 @@ makePlans (State& st, const Desc& graph, bool strict_fp32, std::size_t max_plans
                                     CUDNN_TYPE_BACKEND_DESCRIPTOR, 1, &raw[i])
           != CUDNN_STATUS_SUCCESS)
         continue;
-      if (cudnnBackendSetAttribute (plan->get (), CUDNN_ATTR_EXECUTION_PLAN_HANDLE, CUDNN_TYPE_HANDLE, 1,
-                                    &st.handle)
+      if (cudnnBackendSetAttribute (plan->get (), CUDNN_ATTR_EXECUTION_PLAN_HANDLE, CUDNN_TYPE_HANDLE, 1, &st.handle)
           != CUDNN_STATUS_SUCCESS)
         continue;
       if (plan->tryFinalize () != CUDNN_STATUS_SUCCESS)
         continue;
       auto p = std::make_unique<Plan> ();
       std::int64_t ws = 0, n_ws = 0; // (not into got: that bounds this loop)
-      cudnnBackendGetAttribute (plan->get (), CUDNN_ATTR_EXECUTION_PLAN_WORKSPACE_SIZE, CUDNN_TYPE_INT64, 1,
-                                &n_ws, &ws);
+      cudnnBackendGetAttribute (plan->get (), CUDNN_ATTR_EXECUTION_PLAN_WORKSPACE_SIZE, CUDNN_TYPE_INT64, 1, &n_ws,
+                                &ws);
       p->plan = std::move (plan);
       p->workspace = ws;
       p->engine = name
@@ -346,8 +329,8 @@ checkShape (const ConvShape& s)
 /** Builds the operation graph of \a kind and up to \a max_plans candidate plans; empty when no engine takes
  * it. */
 std::vector<std::unique_ptr<Plan>>
-buildPlans (State& st, Kind kind, ElemType t, const ConvShape& s, bool bias, bool relu,
-            const std::int64_t align[4], std::size_t max_plans)
+buildPlans (State& st, Kind kind, ElemType t, const ConvShape& s, bool bias, bool relu, const std::int64_t align[4],
+            std::size_t max_plans)
 {
   const cudnnDataType_t dt = dataType (t);
   const bool cl = s.channels_last;
@@ -360,8 +343,7 @@ buildPlans (State& st, Kind kind, ElemType t, const ConvShape& s, bool bias, boo
 
   Desc conv (CUDNN_BACKEND_CONVOLUTION_DESCRIPTOR);
   const std::int64_t nd = s.nd;
-  const std::vector<std::int64_t> pad (s.pad, s.pad + s.nd), stride (s.stride, s.stride + s.nd),
-      dil (s.nd, 1);
+  const std::vector<std::int64_t> pad (s.pad, s.pad + s.nd), stride (s.stride, s.stride + s.nd), dil (s.nd, 1);
   const cudnnConvolutionMode_t mode = CUDNN_CROSS_CORRELATION;
   conv.set (CUDNN_ATTR_CONVOLUTION_SPATIAL_DIMS, CUDNN_TYPE_INT64, 1, &nd, "conv dims");
   conv.set (CUDNN_ATTR_CONVOLUTION_COMP_TYPE, CUDNN_TYPE_DATA_TYPE, 1, &ct, "conv compute type");
@@ -381,8 +363,7 @@ buildPlans (State& st, Kind kind, ElemType t, const ConvShape& s, bool bias, boo
     uids = {1, 2, 3};
     const bool fused = bias;
     // conv output: y itself, or a virtual fp32 tensor feeding the pointwise chain
-    tensors.push_back (fused ? tensorDesc (5, ct, yd, 16, true, cl)
-                             : tensorDesc (3, dt, yd, align[2], false, cl));
+    tensors.push_back (fused ? tensorDesc (5, ct, yd, 16, true, cl) : tensorDesc (3, dt, yd, align[2], false, cl));
     auto op = std::make_unique<Desc> (CUDNN_BACKEND_OPERATION_CONVOLUTION_FORWARD_DESCRIPTOR);
     op->setDesc (CUDNN_ATTR_OPERATION_CONVOLUTION_FORWARD_X, *tensors[0], "fwd x");
     op->setDesc (CUDNN_ATTR_OPERATION_CONVOLUTION_FORWARD_W, *tensors[1], "fwd w");
@@ -396,8 +377,7 @@ buildPlans (State& st, Kind kind, ElemType t, const ConvShape& s, bool bias, boo
       uids.push_back (4);
       tensors.push_back (tensorDesc (4, dt, bd, align[3], false, cl));
       const Desc& conv_out = *tensors[2];
-      tensors.push_back (relu ? tensorDesc (6, ct, yd, 16, true, cl)
-                              : tensorDesc (3, dt, yd, align[2], false, cl));
+      tensors.push_back (relu ? tensorDesc (6, ct, yd, 16, true, cl) : tensorDesc (3, dt, yd, align[2], false, cl));
       const Desc& add_out = *tensors.back ();
       Desc add_pw (CUDNN_BACKEND_POINTWISE_DESCRIPTOR);
       const cudnnPointwiseMode_t add_mode = CUDNN_POINTWISE_ADD;
@@ -450,8 +430,7 @@ buildPlans (State& st, Kind kind, ElemType t, const ConvShape& s, bool bias, boo
     op->setDesc (CUDNN_ATTR_OPERATION_CONVOLUTION_BWD_FILTER_DW, *tensors[1], "bwd filter dw");
     op->setDesc (CUDNN_ATTR_OPERATION_CONVOLUTION_BWD_FILTER_DY, *tensors[2], "bwd filter dy");
     op->setDesc (CUDNN_ATTR_OPERATION_CONVOLUTION_BWD_FILTER_CONV_DESC, conv, "bwd filter conv");
-    op->set (CUDNN_ATTR_OPERATION_CONVOLUTION_BWD_FILTER_ALPHA, CUDNN_TYPE_FLOAT, 1, &alpha,
-             "bwd filter alpha");
+    op->set (CUDNN_ATTR_OPERATION_CONVOLUTION_BWD_FILTER_ALPHA, CUDNN_TYPE_FLOAT, 1, &alpha, "bwd filter alpha");
     op->set (CUDNN_ATTR_OPERATION_CONVOLUTION_BWD_FILTER_BETA, CUDNN_TYPE_FLOAT, 1, &beta, "bwd filter beta");
     op->finalize ("conv backward filter op");
     ops.push_back (std::move (op));
@@ -461,8 +440,8 @@ buildPlans (State& st, Kind kind, ElemType t, const ConvShape& s, bool bias, boo
   std::vector<cudnnBackendDescriptor_t> raw_ops;
   for (auto& o : ops)
     raw_ops.push_back (o->get ());
-  graph.set (CUDNN_ATTR_OPERATIONGRAPH_OPS, CUDNN_TYPE_BACKEND_DESCRIPTOR,
-             static_cast<std::int64_t> (raw_ops.size ()), raw_ops.data (), "graph ops");
+  graph.set (CUDNN_ATTR_OPERATIONGRAPH_OPS, CUDNN_TYPE_BACKEND_DESCRIPTOR, static_cast<std::int64_t> (raw_ops.size ()),
+             raw_ops.data (), "graph ops");
   graph.set (CUDNN_ATTR_OPERATIONGRAPH_HANDLE, CUDNN_TYPE_HANDLE, 1, &st.handle, "graph handle");
   if (graph.tryFinalize () != CUDNN_STATUS_SUCCESS)
     return {}; // e.g. a fusion pattern this cuDNN does not know
@@ -478,8 +457,7 @@ std::string
 keyOf (Kind kind, ElemType t, const ConvShape& s, bool bias, bool relu, const std::int64_t align[4])
 {
   std::ostringstream os;
-  os << static_cast<int> (kind) << ':' << static_cast<int> (t) << ':' << s.nd << ':' << s.n << ',' << s.c
-     << ',' << s.k;
+  os << static_cast<int> (kind) << ':' << static_cast<int> (t) << ':' << s.nd << ':' << s.n << ',' << s.c << ',' << s.k;
   for (int i = 0; i < s.nd; ++i)
     os << '|' << s.in[i] << ',' << s.kernel[i] << ',' << s.stride[i] << ',' << s.pad[i];
   os << ':' << bias << relu << s.channels_last << ':' << align[0] << align[1] << align[2] << align[3];
@@ -500,25 +478,15 @@ describe (const ConvShape& s)
   return os.str ();
 }
 
-bool
-verbose ()
-{
-  static const bool v = [] {
-    const char* e = std::getenv ("DSS_CUDNN_VERBOSE");
-    return e && *e && std::string (e) != "0";
-  }();
-  return v;
-}
-
 cudnnStatus_t
 tryExecute (State& st, const Plan& p, const std::vector<void*>& ptrs)
 {
-  void* ws = p.workspace > 0 ? workspace (static_cast<std::size_t> (p.workspace), 1) : nullptr;
+  void* ws = p.workspace > 0 ? st.ctx.workspace (static_cast<std::size_t> (p.workspace), kSlotLibrary) : nullptr;
   Desc pack (CUDNN_BACKEND_VARIANT_PACK_DESCRIPTOR);
   pack.set (CUDNN_ATTR_VARIANT_PACK_UNIQUE_IDS, CUDNN_TYPE_INT64, static_cast<std::int64_t> (p.uids.size ()),
             p.uids.data (), "variant uids");
-  pack.set (CUDNN_ATTR_VARIANT_PACK_DATA_POINTERS, CUDNN_TYPE_VOID_PTR,
-            static_cast<std::int64_t> (ptrs.size ()), ptrs.data (), "variant pointers");
+  pack.set (CUDNN_ATTR_VARIANT_PACK_DATA_POINTERS, CUDNN_TYPE_VOID_PTR, static_cast<std::int64_t> (ptrs.size ()),
+            ptrs.data (), "variant pointers");
   pack.set (CUDNN_ATTR_VARIANT_PACK_WORKSPACE, CUDNN_TYPE_VOID_PTR, 1, &ws, "variant workspace");
   pack.finalize ("variant pack");
   return cudnnBackendExecute (st.handle, p.plan->get (), pack.get ());
@@ -530,19 +498,12 @@ execute (State& st, const Plan& p, const std::vector<void*>& ptrs)
   check (tryExecute (st, p, ptrs), "cudnnBackendExecute");
 }
 
-/** $DSS_CUDNN_AUTOTUNE: how many of the heuristics' candidates to time on the first call of each problem (the
- * fastest is kept); unset, 0 or 1: the heuristics' first choice. */
+/** ConvTuning::autotune_candidates: how many of the heuristics' candidates to time on the first call of each
+ * problem (the fastest is kept); 1: the heuristics' first choice. */
 std::size_t
-autotuneCandidates ()
+autotuneCandidates (const State& st)
 {
-  static const std::size_t n = [] {
-    const char* e = std::getenv ("DSS_CUDNN_AUTOTUNE");
-    if (!e || !*e)
-      return std::size_t{1};
-    const long v = std::strtol (e, nullptr, 10);
-    return static_cast<std::size_t> (std::clamp (v, 1L, 32L));
-  }();
-  return n;
+  return static_cast<std::size_t> (std::clamp (st.ctx.options ().conv.autotune_candidates, 1, 32));
 }
 
 /** Times \a p on the real operands: min of 3 runs after one warm-up, or just the first timed run when it is more
@@ -561,9 +522,9 @@ timePlan (State& st, const Plan& p, const std::vector<void*>& ptrs, float best_s
   }
   float best = -1.f;
   for (int r = 0; r < 3; ++r) {
-    cudaEventRecord (a, nullptr);
+    cudaEventRecord (a, st.ctx.stream ());
     const cudnnStatus_t e = tryExecute (st, p, ptrs);
-    cudaEventRecord (b, nullptr);
+    cudaEventRecord (b, st.ctx.stream ());
     if (e != CUDNN_STATUS_SUCCESS || cudaEventSynchronize (b) != cudaSuccess) {
       best = -1.f;
       break;
@@ -583,14 +544,14 @@ timePlan (State& st, const Plan& p, const std::vector<void*>& ptrs, float best_s
 /** The cached plan of a problem, built on its first use (with autotuning: the fastest candidate when timed on
  * \a ptrs; the caller's own execution then writes every output again); nullptr when no engine supports it. */
 const Plan*
-getPlan (State& st, Kind kind, ElemType t, const ConvShape& s, bool bias, bool relu,
-         const std::int64_t align[4], const std::vector<void*>& ptrs)
+getPlan (State& st, Kind kind, ElemType t, const ConvShape& s, bool bias, bool relu, const std::int64_t align[4],
+         const std::vector<void*>& ptrs)
 {
   const std::string key = keyOf (kind, t, s, bias, relu, align);
-  auto it = st.plans.find (key);
-  if (it != st.plans.end ())
+  auto it = st.cache.plans.find (key);
+  if (it != st.cache.plans.end ())
     return it->second.get ();
-  auto plans = buildPlans (st, kind, t, s, bias, relu, align, autotuneCandidates ());
+  auto plans = buildPlans (st, kind, t, s, bias, relu, align, autotuneCandidates (st));
   std::unique_ptr<Plan> plan;
   std::string tuned;
   if (plans.size () == 1)
@@ -626,18 +587,17 @@ getPlan (State& st, Kind kind, ElemType t, const ConvShape& s, bool bias, bool r
     plan->engine += " tuned";
     tuned = " (candidates ms:" + os.str () + ")";
   }
-  if (verbose ()) {
+  if (st.ctx.options ().conv.verbose) {
     static const char* kinds[] = {"fwd", "bwd-data", "bwd-filter"};
-    std::fprintf (
-        stderr, "[pcl::dss::cuda::conv] %s %s type %d%s%s -> %s%s\n", kinds[static_cast<int> (kind)],
-        describe (s).c_str (), static_cast<int> (t), bias ? " +bias" : "", relu ? " +relu" : "",
-        plan ? (plan->engine + ", workspace " + std::to_string (plan->workspace)).c_str () : "no engine",
-        tuned.c_str ());
+    std::fprintf (stderr, "[pcl::dss::cuda::conv] %s %s type %d%s%s -> %s%s\n", kinds[static_cast<int> (kind)],
+                  describe (s).c_str (), static_cast<int> (t), bias ? " +bias" : "", relu ? " +relu" : "",
+                  plan ? (plan->engine + ", workspace " + std::to_string (plan->workspace)).c_str () : "no engine",
+                  tuned.c_str ());
   }
   if (!plan)
     return nullptr;
   const Plan* p = plan.get ();
-  st.plans.emplace (key, std::move (plan));
+  st.cache.plans.emplace (key, std::move (plan));
   return p;
 }
 
@@ -653,49 +613,48 @@ numel (std::int64_t a, std::int64_t b, const std::int64_t* sp, int nd)
 } // namespace
 
 void
-convForward (ElemType t, const ConvShape& s, const void* x, const void* w, const void* bias, bool relu,
-             void* y)
+convForward (gpu::Context& ctx, ElemType t, const ConvShape& s, const void* x, const void* w, const void* bias,
+             bool relu, void* y)
 {
   checkShape (s);
-  State& st = state ();
-  std::lock_guard<std::mutex> lock (st.mutex);
+  State st (ctx);
   const std::int64_t align[4] = {alignmentOf (x), alignmentOf (w), alignmentOf (y), alignmentOf (bias)};
   const bool want_fused = bias != nullptr;
   const std::string fkey = keyOf (Kind::Fwd, t, s, true, relu, align);
-  if (want_fused && !st.no_fusion.count (fkey)) {
+  if (want_fused && !st.cache.no_fusion.count (fkey)) {
     const std::vector<void*> ptrs{const_cast<void*> (x), const_cast<void*> (w), y, const_cast<void*> (bias)};
     if (const Plan* p = getPlan (st, Kind::Fwd, t, s, true, relu, align, ptrs)) {
       execute (st, *p, ptrs);
-      st.last_fused = true;
+      st.cache.last_fused = true;
       return;
     }
-    st.no_fusion[fkey] = true;
+    st.cache.no_fusion[fkey] = true;
   }
   const std::vector<void*> ptrs{const_cast<void*> (x), const_cast<void*> (w), y};
   const Plan* p = getPlan (st, Kind::Fwd, t, s, false, false, align, ptrs);
   if (!p)
     DSS_THROW (Exception, kWhere, "no cuDNN engine supports the forward convolution " + describe (s));
   execute (st, *p, ptrs);
-  st.last_fused = false;
+  st.cache.last_fused = false;
   if (bias || relu) {
     const std::int64_t inner = numel (1, 1, s.out, s.nd);
     if (bias && s.channels_last) // [N * spatial, K]
-      biasForward (t, s.n * inner, s.k, 1, bias, y, relu);
+      biasForward (ctx.stream (), t, s.n * inner, s.k, 1, bias, y, relu);
     else if (bias)
-      biasForward (t, s.n, s.k, inner, bias, y, relu);
+      biasForward (ctx.stream (), t, s.n, s.k, inner, bias, y, relu);
     else
-      reluForward (t, s.n * s.k * inner, y, y);
+      reluForward (ctx.stream (), t, s.n * s.k * inner, y, y);
   }
 }
 
 void
-convBackwardData (ElemType t, const ConvShape& s, const void* dy, const void* w, void* dx, float beta)
+convBackwardData (gpu::Context& ctx, ElemType t, const ConvShape& s, const void* dy, const void* w, void* dx,
+                  float beta)
 {
   checkShape (s);
-  State& st = state ();
-  std::lock_guard<std::mutex> lock (st.mutex);
+  State st (ctx);
   const std::int64_t nx = numel (s.n, s.c, s.in, s.nd);
-  void* out = beta == 0.f ? dx : workspace (static_cast<std::size_t> (nx) * elemSize (t), 2);
+  void* out = beta == 0.f ? dx : ctx.workspace (static_cast<std::size_t> (nx) * elemSize (t), kSlotAccumulate);
   const std::int64_t align[4] = {alignmentOf (out), alignmentOf (w), alignmentOf (dy), 16};
   const std::vector<void*> ptrs{out, const_cast<void*> (w), const_cast<void*> (dy)};
   const Plan* p = getPlan (st, Kind::BwdData, t, s, false, false, align, ptrs);
@@ -703,17 +662,17 @@ convBackwardData (ElemType t, const ConvShape& s, const void* dy, const void* w,
     DSS_THROW (Exception, kWhere, "no cuDNN engine supports the backward-data convolution " + describe (s));
   execute (st, *p, ptrs);
   if (out != dx)
-    axpby (t, nx, 1.f, out, beta, dx);
+    axpby (ctx.stream (), t, nx, 1.f, out, beta, dx);
 }
 
 void
-convBackwardFilter (ElemType t, const ConvShape& s, const void* x, const void* dy, void* dw, float beta)
+convBackwardFilter (gpu::Context& ctx, ElemType t, const ConvShape& s, const void* x, const void* dy, void* dw,
+                    float beta)
 {
   checkShape (s);
-  State& st = state ();
-  std::lock_guard<std::mutex> lock (st.mutex);
+  State st (ctx);
   const std::int64_t nw = numel (s.k, s.c, s.kernel, s.nd);
-  void* out = beta == 0.f ? dw : workspace (static_cast<std::size_t> (nw) * elemSize (t), 2);
+  void* out = beta == 0.f ? dw : ctx.workspace (static_cast<std::size_t> (nw) * elemSize (t), kSlotAccumulate);
   const std::int64_t align[4] = {alignmentOf (x), alignmentOf (out), alignmentOf (dy), 16};
   const std::vector<void*> ptrs{const_cast<void*> (x), out, const_cast<void*> (dy)};
   const Plan* p = getPlan (st, Kind::BwdFilter, t, s, false, false, align, ptrs);
@@ -721,42 +680,37 @@ convBackwardFilter (ElemType t, const ConvShape& s, const void* x, const void* d
     DSS_THROW (Exception, kWhere, "no cuDNN engine supports the backward-filter convolution " + describe (s));
   execute (st, *p, ptrs);
   if (out != dw)
-    axpby (t, nw, 1.f, out, beta, dw);
+    axpby (ctx.stream (), t, nw, 1.f, out, beta, dw);
 }
 
 bool
-convFusedLastCall ()
+convFusedLastCall (gpu::Context& ctx)
 {
-  return state ().last_fused;
+  return ctx.state<PlanCache> ().last_fused;
 }
 
 std::size_t
-convPlanCount ()
+convPlanCount (gpu::Context& ctx)
 {
-  State& st = state ();
-  std::lock_guard<std::mutex> lock (st.mutex);
-  return st.plans.size ();
+  return ctx.state<PlanCache> ().plans.size ();
 }
 
 std::string
-convPlanReport ()
+convPlanReport (gpu::Context& ctx)
 {
-  State& st = state ();
-  std::lock_guard<std::mutex> lock (st.mutex);
   std::ostringstream os;
-  for (const auto& kv : st.plans)
+  for (const auto& kv : ctx.state<PlanCache> ().plans)
     os << kv.first << " -> " << kv.second->engine << (kv.second->fused ? " fused" : "") << " ws "
        << kv.second->workspace << "\n";
   return os.str ();
 }
 
 void
-convClearCache ()
+convClearCache (gpu::Context& ctx)
 {
-  State& st = state ();
-  std::lock_guard<std::mutex> lock (st.mutex);
-  st.plans.clear ();
-  st.no_fusion.clear ();
+  PlanCache& c = ctx.state<PlanCache> ();
+  c.plans.clear ();
+  c.no_fusion.clear ();
 }
 
 } // namespace cuda

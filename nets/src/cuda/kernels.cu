@@ -9,6 +9,8 @@
 #include "cuda_ops.h"
 
 #include <pcl/dss/common/error.h>
+#include <pcl/dss/gpu/context.h>
+#include <pcl/dss/gpu/device.h>
 
 #include <cuda_bf16.h>
 #include <cuda_fp16.h>
@@ -83,8 +85,8 @@ ldAux (int aux_t, const void* p, std::int64_t i, float fallback)
   }
 }
 
-#define DSS_GRID_LOOP(i, n)                                                                                  \
-  for (std::int64_t i = blockIdx.x * static_cast<std::int64_t> (blockDim.x) + threadIdx.x; i < (n);          \
+#define DSS_GRID_LOOP(i, n)                                                                                            \
+  for (std::int64_t i = blockIdx.x * static_cast<std::int64_t> (blockDim.x) + threadIdx.x; i < (n);                    \
        i += static_cast<std::int64_t> (blockDim.x) * gridDim.x)
 
 // Calls f(T*) with the pointer type of the element type (a generic lambda instantiated three times).
@@ -114,9 +116,8 @@ constexpr int kTile = 32;
 
 template <typename U>
 __global__ void
-kTranspose (std::int64_t R, std::int64_t Rp, std::int64_t C, std::int64_t sB, std::int64_t sR,
-            std::int64_t dB, std::int64_t dC, std::int64_t tiles_r, std::int64_t tiles_c,
-            const U* __restrict__ src, U* __restrict__ dst)
+kTranspose (std::int64_t R, std::int64_t Rp, std::int64_t C, std::int64_t sB, std::int64_t sR, std::int64_t dB,
+            std::int64_t dC, std::int64_t tiles_r, std::int64_t tiles_c, const U* __restrict__ src, U* __restrict__ dst)
 {
   __shared__ U tile[kTile][kTile + 1];
   const std::int64_t per_batch = tiles_r * tiles_c;
@@ -140,8 +141,8 @@ kTranspose (std::int64_t R, std::int64_t Rp, std::int64_t C, std::int64_t sB, st
 }
 
 void
-launchTranspose (ElemType t, std::int64_t n, std::int64_t R, std::int64_t Rp, std::int64_t C, std::int64_t sB,
-                 std::int64_t sR, std::int64_t dB, std::int64_t dC, const void* src, void* dst,
+launchTranspose (cudaStream_t stream, ElemType t, std::int64_t n, std::int64_t R, std::int64_t Rp, std::int64_t C,
+                 std::int64_t sB, std::int64_t sR, std::int64_t dB, std::int64_t dC, const void* src, void* dst,
                  const char* where)
 {
   if (n <= 0 || Rp <= 0 || C <= 0)
@@ -152,14 +153,12 @@ launchTranspose (ElemType t, std::int64_t n, std::int64_t R, std::int64_t Rp, st
     DSS_THROW (InvalidInput, where, "tensor too large for one transpose launch");
   const dim3 block (kTile, 8);
   if (elemSize (t) == 2)
-    kTranspose<<<static_cast<unsigned> (blocks), block>>> (R, Rp, C, sB, sR, dB, dC, tr, tc,
-                                                           static_cast<const unsigned short*> (src),
-                                                           static_cast<unsigned short*> (dst));
+    kTranspose<<<static_cast<unsigned> (blocks), block, 0, stream>>> (
+        R, Rp, C, sB, sR, dB, dC, tr, tc, static_cast<const unsigned short*> (src), static_cast<unsigned short*> (dst));
   else
-    kTranspose<<<static_cast<unsigned> (blocks), block>>> (R, Rp, C, sB, sR, dB, dC, tr, tc,
-                                                           static_cast<const unsigned int*> (src),
-                                                           static_cast<unsigned int*> (dst));
-  checkLaunch (where);
+    kTranspose<<<static_cast<unsigned> (blocks), block, 0, stream>>> (
+        R, Rp, C, sB, sR, dB, dC, tr, tc, static_cast<const unsigned int*> (src), static_cast<unsigned int*> (dst));
+  gpu::checkLaunch (where);
 }
 
 // ------------------------------------------------------------------------------------------------- tap
@@ -226,9 +225,8 @@ kFoldBack (FoldShape a, std::int64_t total, const T* __restrict__ src, T* __rest
 void
 checkFold (const FoldShape& a, const char* where)
 {
-  if (a.n < 0 || a.c < 1 || a.d < 1 || a.h < 1 || a.w < 1 || a.oh < 1 || a.ow < 1 || a.kh < 1 || a.kw < 1
-      || a.ph < 0 || a.pw < 0 || a.cp < a.c * a.kh * a.kw || a.oh + a.kh - 1 > a.h + 2 * a.ph
-      || a.ow + a.kw - 1 > a.w + 2 * a.pw)
+  if (a.n < 0 || a.c < 1 || a.d < 1 || a.h < 1 || a.w < 1 || a.oh < 1 || a.ow < 1 || a.kh < 1 || a.kw < 1 || a.ph < 0
+      || a.pw < 0 || a.cp < a.c * a.kh * a.kw || a.oh + a.kh - 1 > a.h + 2 * a.ph || a.ow + a.kw - 1 > a.w + 2 * a.pw)
     DSS_THROW (InvalidInput, where, "bad tap-folding geometry");
 }
 
@@ -330,8 +328,7 @@ kBias (std::int64_t total, std::int64_t channels, std::int64_t inner, const T* b
 // partial[c * splits + s] = sum over the s-th slice of (outer x inner) of dy[o, c, i]
 template <typename T>
 __global__ void
-kBiasPartial (std::int64_t outer, std::int64_t channels, std::int64_t inner, int splits, const T* dy,
-              float* partial)
+kBiasPartial (std::int64_t outer, std::int64_t channels, std::int64_t inner, int splits, const T* dy, float* partial)
 {
   using Reduce = cub::BlockReduce<float, kThreads>;
   __shared__ typename Reduce::TempStorage tmp;
@@ -485,8 +482,8 @@ struct RoiArgs
 // Fast R-CNN's bin geometry (Caffe roi_pooling_layer): rounded roi corners, inclusive size at least 1; bins
 // in double precision like the CPU layer so both pick the same cells.
 __device__ __forceinline__ bool
-roiBin (const RoiArgs& a, const float* roi, std::int64_t ph, std::int64_t pw, std::int64_t* h0,
-        std::int64_t* h1, std::int64_t* w0, std::int64_t* w1, std::int64_t* b)
+roiBin (const RoiArgs& a, const float* roi, std::int64_t ph, std::int64_t pw, std::int64_t* h0, std::int64_t* h1,
+        std::int64_t* w0, std::int64_t* w1, std::int64_t* b)
 {
   *b = static_cast<std::int64_t> (roi[0]);
   const std::int64_t sw = llroundf (roi[1] * a.scale);
@@ -540,8 +537,7 @@ kRoiPool (RoiArgs a, std::int64_t total, const T* x, const float* rois, T* y, st
 
 template <typename T>
 __global__ void
-kRoiPoolBwd (RoiArgs a, std::int64_t total, const T* dy, const float* rois, const std::int32_t* argmax,
-             float* acc)
+kRoiPoolBwd (RoiArgs a, std::int64_t total, const T* dy, const float* rois, const std::int32_t* argmax, float* acc)
 {
   DSS_GRID_LOOP (idx, total)
   {
@@ -612,8 +608,8 @@ kSoftmaxLoss (std::int64_t n, std::int64_t c, std::int64_t inner, const T* s, in
 
 template <typename T>
 __global__ void
-kSoftmaxLossBwd (std::int64_t n, std::int64_t c, std::int64_t inner, const float* prob, int aux_t,
-                 const void* label, const void* weight, int ignore, float k_scale, T* ds, float beta)
+kSoftmaxLossBwd (std::int64_t n, std::int64_t c, std::int64_t inner, const float* prob, int aux_t, const void* label,
+                 const void* weight, int ignore, float k_scale, T* ds, float beta)
 {
   const std::int64_t total = n * c * inner;
   DSS_GRID_LOOP (idx, total)
@@ -636,8 +632,7 @@ kSoftmaxLossBwd (std::int64_t n, std::int64_t c, std::int64_t inner, const float
 // per-block partial sums: out[block * 4 + q] = (loss, weight sum, nonzero weights, bad weights)
 template <typename T>
 __global__ void
-kSmoothL1 (std::int64_t count, const T* x, int aux_t, const void* target, const void* weight, float sigma,
-           float* out)
+kSmoothL1 (std::int64_t count, const T* x, int aux_t, const void* target, const void* weight, float sigma, float* out)
 {
   using Reduce = cub::BlockReduce<float, kThreads>;
   __shared__ typename Reduce::TempStorage tmp;
@@ -694,10 +689,13 @@ reduceBlocks (std::int64_t n)
 }
 
 std::vector<float>
-fetch (const float* d, std::size_t count)
+fetch (cudaStream_t stream, const float* d, std::size_t count)
 {
+  // a copy into pageable memory returns when it is complete; the synchronisation makes that explicit
   std::vector<float> h (count);
-  copyToHost (h.data (), d, count * sizeof (float));
+  gpu::checkCuda (cudaMemcpyAsync (h.data (), d, count * sizeof (float), cudaMemcpyDeviceToHost, stream),
+                  "pcl::dss::cuda::fetch", "copy of the partial sums");
+  gpu::checkCuda (cudaStreamSynchronize (stream), "pcl::dss::cuda::fetch", "CUDA error in queued work");
   return h;
 }
 
@@ -717,31 +715,29 @@ dropoutKeep (std::uint64_t seed, std::int64_t i, float ratio)
 }
 
 void
-toChannelsLast (ElemType t, std::int64_t n, std::int64_t c, std::int64_t inner, std::int64_t c_dst,
+toChannelsLast (cudaStream_t stream, ElemType t, std::int64_t n, std::int64_t c, std::int64_t inner, std::int64_t c_dst,
                 const void* src, void* dst)
 {
   if (c_dst < c)
-    DSS_THROW (InvalidInput, "pcl::dss::cuda::toChannelsLast",
-               "destination has fewer channels than the source");
+    DSS_THROW (InvalidInput, "pcl::dss::cuda::toChannelsLast", "destination has fewer channels than the source");
   // rows = channels, cols = inner
-  launchTranspose (t, n, c, c_dst, inner, c * inner, inner, inner * c_dst, c_dst, src, dst,
+  launchTranspose (stream, t, n, c, c_dst, inner, c * inner, inner, inner * c_dst, c_dst, src, dst,
                    "pcl::dss::cuda::toChannelsLast");
 }
 
 void
-fromChannelsLast (ElemType t, std::int64_t n, std::int64_t c, std::int64_t inner, std::int64_t c_src,
-                  const void* src, void* dst)
+fromChannelsLast (cudaStream_t stream, ElemType t, std::int64_t n, std::int64_t c, std::int64_t inner,
+                  std::int64_t c_src, const void* src, void* dst)
 {
   if (c_src < c)
-    DSS_THROW (InvalidInput, "pcl::dss::cuda::fromChannelsLast",
-               "source has fewer channels than the destination");
+    DSS_THROW (InvalidInput, "pcl::dss::cuda::fromChannelsLast", "source has fewer channels than the destination");
   // rows = inner, cols = the first c channels
-  launchTranspose (t, n, inner, inner, c, inner * c_src, c_src, c * inner, inner, src, dst,
+  launchTranspose (stream, t, n, inner, inner, c, inner * c_src, c_src, c * inner, inner, src, dst,
                    "pcl::dss::cuda::fromChannelsLast");
 }
 
 void
-unfoldTaps (ElemType t, const FoldShape& s, const void* src, void* dst)
+unfoldTaps (cudaStream_t stream, ElemType t, const FoldShape& s, const void* src, void* dst)
 {
   const char* where = "pcl::dss::cuda::unfoldTaps";
   checkFold (s, where);
@@ -750,19 +746,18 @@ unfoldTaps (ElemType t, const FoldShape& s, const void* src, void* dst)
     return;
   if (s.cp > 1024 || rows > std::numeric_limits<int>::max ())
     DSS_THROW (InvalidInput, where, "too many channels or rows for one launch");
-  const dim3 block (static_cast<unsigned> (s.cp),
-                    static_cast<unsigned> (std::max<std::int64_t> (1, 512 / s.cp)));
+  const dim3 block (static_cast<unsigned> (s.cp), static_cast<unsigned> (std::max<std::int64_t> (1, 512 / s.cp)));
   if (elemSize (t) == 2)
-    kUnfold<<<static_cast<unsigned> (rows), block>>> (s, static_cast<const unsigned short*> (src),
-                                                      static_cast<unsigned short*> (dst));
+    kUnfold<<<static_cast<unsigned> (rows), block, 0, stream>>> (s, static_cast<const unsigned short*> (src),
+                                                                 static_cast<unsigned short*> (dst));
   else
-    kUnfold<<<static_cast<unsigned> (rows), block>>> (s, static_cast<const unsigned int*> (src),
-                                                      static_cast<unsigned int*> (dst));
-  checkLaunch (where);
+    kUnfold<<<static_cast<unsigned> (rows), block, 0, stream>>> (s, static_cast<const unsigned int*> (src),
+                                                                 static_cast<unsigned int*> (dst));
+  gpu::checkLaunch (where);
 }
 
 void
-foldTapsBack (ElemType t, const FoldShape& s, const void* src, void* dst, float beta)
+foldTapsBack (cudaStream_t stream, ElemType t, const FoldShape& s, const void* src, void* dst, float beta)
 {
   checkFold (s, "pcl::dss::cuda::foldTapsBack");
   const std::int64_t total = s.n * s.c * s.d * s.h * s.w;
@@ -770,27 +765,27 @@ foldTapsBack (ElemType t, const FoldShape& s, const void* src, void* dst, float 
     return;
   dispatch (t, [&] (auto* tag) {
     using T = std::remove_pointer_t<decltype (tag)>;
-    kFoldBack<<<gridFor (total), kThreads>>> (s, total, static_cast<const T*> (src), static_cast<T*> (dst),
-                                              beta);
+    kFoldBack<<<gridFor (total), kThreads, 0, stream>>> (s, total, static_cast<const T*> (src), static_cast<T*> (dst),
+                                                         beta);
   });
-  checkLaunch ("pcl::dss::cuda::foldTapsBack");
+  gpu::checkLaunch ("pcl::dss::cuda::foldTapsBack");
 }
 
 void
-fill (ElemType t, void* dst, std::int64_t n, float value)
+fill (cudaStream_t stream, ElemType t, void* dst, std::int64_t n, float value)
 {
   checkCount (n, "pcl::dss::cuda::fill");
   if (n == 0)
     return;
   dispatch (t, [&] (auto* tag) {
     using T = std::remove_pointer_t<decltype (tag)>;
-    kFill<<<gridFor (n), kThreads>>> (static_cast<T*> (dst), n, value);
+    kFill<<<gridFor (n), kThreads, 0, stream>>> (static_cast<T*> (dst), n, value);
   });
-  checkLaunch ("pcl::dss::cuda::fill");
+  gpu::checkLaunch ("pcl::dss::cuda::fill");
 }
 
 void
-cast (ElemType src_t, const void* src, ElemType dst_t, void* dst, std::int64_t n)
+cast (cudaStream_t stream, ElemType src_t, const void* src, ElemType dst_t, void* dst, std::int64_t n)
 {
   checkCount (n, "pcl::dss::cuda::cast");
   if (n == 0)
@@ -799,27 +794,28 @@ cast (ElemType src_t, const void* src, ElemType dst_t, void* dst, std::int64_t n
     using S = std::remove_pointer_t<decltype (stag)>;
     dispatch (dst_t, [&] (auto* dtag) {
       using D = std::remove_pointer_t<decltype (dtag)>;
-      kCast<<<gridFor (n), kThreads>>> (static_cast<const S*> (src), static_cast<D*> (dst), n);
+      kCast<<<gridFor (n), kThreads, 0, stream>>> (static_cast<const S*> (src), static_cast<D*> (dst), n);
     });
   });
-  checkLaunch ("pcl::dss::cuda::cast");
+  gpu::checkLaunch ("pcl::dss::cuda::cast");
 }
 
 void
-axpby (ElemType t, std::int64_t n, float alpha, const void* x, float beta, void* y)
+axpby (cudaStream_t stream, ElemType t, std::int64_t n, float alpha, const void* x, float beta, void* y)
 {
   checkCount (n, "pcl::dss::cuda::axpby");
   if (n == 0)
     return;
   dispatch (t, [&] (auto* tag) {
     using T = std::remove_pointer_t<decltype (tag)>;
-    kAxpby<<<gridFor (n), kThreads>>> (n, alpha, static_cast<const T*> (x), beta, static_cast<T*> (y));
+    kAxpby<<<gridFor (n), kThreads, 0, stream>>> (n, alpha, static_cast<const T*> (x), beta, static_cast<T*> (y));
   });
-  checkLaunch ("pcl::dss::cuda::axpby");
+  gpu::checkLaunch ("pcl::dss::cuda::axpby");
 }
 
 void
-castAccumulate (ElemType src_t, const void* src, ElemType dst_t, void* dst, std::int64_t n, float beta)
+castAccumulate (cudaStream_t stream, ElemType src_t, const void* src, ElemType dst_t, void* dst, std::int64_t n,
+                float beta)
 {
   checkCount (n, "pcl::dss::cuda::castAccumulate");
   if (n == 0)
@@ -828,41 +824,43 @@ castAccumulate (ElemType src_t, const void* src, ElemType dst_t, void* dst, std:
     using S = std::remove_pointer_t<decltype (stag)>;
     dispatch (dst_t, [&] (auto* dtag) {
       using D = std::remove_pointer_t<decltype (dtag)>;
-      kCastAcc<<<gridFor (n), kThreads>>> (static_cast<const S*> (src), static_cast<D*> (dst), n, beta);
+      kCastAcc<<<gridFor (n), kThreads, 0, stream>>> (static_cast<const S*> (src), static_cast<D*> (dst), n, beta);
     });
   });
-  checkLaunch ("pcl::dss::cuda::castAccumulate");
+  gpu::checkLaunch ("pcl::dss::cuda::castAccumulate");
 }
 
 void
-reluForward (ElemType t, std::int64_t n, const void* x, void* y, float slope)
+reluForward (cudaStream_t stream, ElemType t, std::int64_t n, const void* x, void* y, float slope)
 {
   checkCount (n, "pcl::dss::cuda::reluForward");
   if (n == 0)
     return;
   dispatch (t, [&] (auto* tag) {
     using T = std::remove_pointer_t<decltype (tag)>;
-    kRelu<<<gridFor (n), kThreads>>> (n, static_cast<const T*> (x), static_cast<T*> (y), slope);
+    kRelu<<<gridFor (n), kThreads, 0, stream>>> (n, static_cast<const T*> (x), static_cast<T*> (y), slope);
   });
-  checkLaunch ("pcl::dss::cuda::reluForward");
+  gpu::checkLaunch ("pcl::dss::cuda::reluForward");
 }
 
 void
-reluBackward (ElemType t, std::int64_t n, const void* x, const void* dy, void* dx, float beta, float slope)
+reluBackward (cudaStream_t stream, ElemType t, std::int64_t n, const void* x, const void* dy, void* dx, float beta,
+              float slope)
 {
   checkCount (n, "pcl::dss::cuda::reluBackward");
   if (n == 0)
     return;
   dispatch (t, [&] (auto* tag) {
     using T = std::remove_pointer_t<decltype (tag)>;
-    kReluBwd<<<gridFor (n), kThreads>>> (n, static_cast<const T*> (x), static_cast<const T*> (dy),
-                                         static_cast<T*> (dx), beta, slope);
+    kReluBwd<<<gridFor (n), kThreads, 0, stream>>> (n, static_cast<const T*> (x), static_cast<const T*> (dy),
+                                                    static_cast<T*> (dx), beta, slope);
   });
-  checkLaunch ("pcl::dss::cuda::reluBackward");
+  gpu::checkLaunch ("pcl::dss::cuda::reluBackward");
 }
 
 void
-dropoutForward (ElemType t, std::int64_t n, float ratio, std::uint64_t seed, const void* x, void* y)
+dropoutForward (cudaStream_t stream, ElemType t, std::int64_t n, float ratio, std::uint64_t seed, const void* x,
+                void* y)
 {
   checkCount (n, "pcl::dss::cuda::dropoutForward");
   if (!(ratio >= 0.f && ratio < 1.f))
@@ -872,14 +870,15 @@ dropoutForward (ElemType t, std::int64_t n, float ratio, std::uint64_t seed, con
     return;
   dispatch (t, [&] (auto* tag) {
     using T = std::remove_pointer_t<decltype (tag)>;
-    kDropout<<<gridFor (n), kThreads>>> (n, ratio, seed, static_cast<const T*> (x), static_cast<T*> (y), 0.f);
+    kDropout<<<gridFor (n), kThreads, 0, stream>>> (n, ratio, seed, static_cast<const T*> (x), static_cast<T*> (y),
+                                                    0.f);
   });
-  checkLaunch ("pcl::dss::cuda::dropoutForward");
+  gpu::checkLaunch ("pcl::dss::cuda::dropoutForward");
 }
 
 void
-dropoutBackward (ElemType t, std::int64_t n, float ratio, std::uint64_t seed, const void* dy, void* dx,
-                 float beta)
+dropoutBackward (cudaStream_t stream, ElemType t, std::int64_t n, float ratio, std::uint64_t seed, const void* dy,
+                 void* dx, float beta)
 {
   checkCount (n, "pcl::dss::cuda::dropoutBackward");
   if (!(ratio >= 0.f && ratio < 1.f))
@@ -888,15 +887,15 @@ dropoutBackward (ElemType t, std::int64_t n, float ratio, std::uint64_t seed, co
     return;
   dispatch (t, [&] (auto* tag) {
     using T = std::remove_pointer_t<decltype (tag)>;
-    kDropout<<<gridFor (n), kThreads>>> (n, ratio, seed, static_cast<const T*> (dy), static_cast<T*> (dx),
-                                         beta);
+    kDropout<<<gridFor (n), kThreads, 0, stream>>> (n, ratio, seed, static_cast<const T*> (dy), static_cast<T*> (dx),
+                                                    beta);
   });
-  checkLaunch ("pcl::dss::cuda::dropoutBackward");
+  gpu::checkLaunch ("pcl::dss::cuda::dropoutBackward");
 }
 
 void
-biasForward (ElemType t, std::int64_t outer, std::int64_t channels, std::int64_t inner, const void* bias,
-             void* y, bool relu)
+biasForward (cudaStream_t stream, ElemType t, std::int64_t outer, std::int64_t channels, std::int64_t inner,
+             const void* bias, void* y, bool relu)
 {
   const std::int64_t total = outer * channels * inner;
   checkCount (total, "pcl::dss::cuda::biasForward");
@@ -904,16 +903,17 @@ biasForward (ElemType t, std::int64_t outer, std::int64_t channels, std::int64_t
     return;
   dispatch (t, [&] (auto* tag) {
     using T = std::remove_pointer_t<decltype (tag)>;
-    kBias<<<gridFor (total), kThreads>>> (total, channels, inner, static_cast<const T*> (bias),
-                                          static_cast<T*> (y), relu);
+    kBias<<<gridFor (total), kThreads, 0, stream>>> (total, channels, inner, static_cast<const T*> (bias),
+                                                     static_cast<T*> (y), relu);
   });
-  checkLaunch ("pcl::dss::cuda::biasForward");
+  gpu::checkLaunch ("pcl::dss::cuda::biasForward");
 }
 
 void
-biasBackward (ElemType t, std::int64_t outer, std::int64_t channels, std::int64_t inner, const void* dy,
-              float* db, float beta)
+biasBackward (gpu::Context& ctx, ElemType t, std::int64_t outer, std::int64_t channels, std::int64_t inner,
+              const void* dy, float* db, float beta)
 {
+  cudaStream_t stream = ctx.stream ();
   if (outer < 0 || channels < 0 || inner < 0)
     DSS_THROW (InvalidInput, "pcl::dss::cuda::biasBackward", "negative size");
   if (channels == 0)
@@ -922,19 +922,19 @@ biasBackward (ElemType t, std::int64_t outer, std::int64_t channels, std::int64_
   // enough blocks to fill the chip (~4 per SM on 132 SMs), at most one per kThreads elements of a channel
   const int splits = static_cast<int> (std::max<std::int64_t> (
       1, std::min<std::int64_t> ((528 + channels - 1) / channels, (per + kThreads - 1) / kThreads)));
-  float* partial
-      = static_cast<float*> (workspace (static_cast<std::size_t> (channels) * splits * sizeof (float)));
+  float* partial = static_cast<float*> (
+      ctx.workspace (static_cast<std::size_t> (channels) * splits * sizeof (float), kSlotPartial));
   dispatch (t, [&] (auto* tag) {
     using T = std::remove_pointer_t<decltype (tag)>;
-    kBiasPartial<<<dim3 (static_cast<unsigned> (channels), static_cast<unsigned> (splits)), kThreads>>> (
+    kBiasPartial<<<dim3 (static_cast<unsigned> (channels), static_cast<unsigned> (splits)), kThreads, 0, stream>>> (
         outer, channels, inner, splits, static_cast<const T*> (dy), partial);
   });
-  kBiasFinish<<<gridFor (channels), kThreads>>> (channels, splits, partial, db, beta);
-  checkLaunch ("pcl::dss::cuda::biasBackward");
+  kBiasFinish<<<gridFor (channels), kThreads, 0, stream>>> (channels, splits, partial, db, beta);
+  gpu::checkLaunch ("pcl::dss::cuda::biasBackward");
 }
 
 void
-maxPoolForward (ElemType t, const PoolShape& s, const void* x, void* y, std::int32_t* argmax)
+maxPoolForward (cudaStream_t stream, ElemType t, const PoolShape& s, const void* x, void* y, std::int32_t* argmax)
 {
   const PoolArgs a = poolArgs (s);
   const std::int64_t total = s.planes * a.out_plane;
@@ -942,15 +942,15 @@ maxPoolForward (ElemType t, const PoolShape& s, const void* x, void* y, std::int
     return;
   dispatch (t, [&] (auto* tag) {
     using T = std::remove_pointer_t<decltype (tag)>;
-    kMaxPool<<<gridFor (total), kThreads>>> (a, total, static_cast<const T*> (x), static_cast<T*> (y),
-                                             argmax);
+    kMaxPool<<<gridFor (total), kThreads, 0, stream>>> (a, total, static_cast<const T*> (x), static_cast<T*> (y),
+                                                        argmax);
   });
-  checkLaunch ("pcl::dss::cuda::maxPoolForward");
+  gpu::checkLaunch ("pcl::dss::cuda::maxPoolForward");
 }
 
 void
-maxPoolBackward (ElemType t, const PoolShape& s, const void* dy, const std::int32_t* argmax, void* dx,
-                 float beta)
+maxPoolBackward (cudaStream_t stream, ElemType t, const PoolShape& s, const void* dy, const std::int32_t* argmax,
+                 void* dx, float beta)
 {
   const PoolArgs a = poolArgs (s);
   if (!argmax)
@@ -960,18 +960,18 @@ maxPoolBackward (ElemType t, const PoolShape& s, const void* dy, const std::int3
     return;
   dispatch (t, [&] (auto* tag) {
     using T = std::remove_pointer_t<decltype (tag)>;
-    kMaxPoolBwd<<<gridFor (total), kThreads>>> (a, total, static_cast<const T*> (dy), argmax,
-                                                static_cast<T*> (dx), beta);
+    kMaxPoolBwd<<<gridFor (total), kThreads, 0, stream>>> (a, total, static_cast<const T*> (dy), argmax,
+                                                           static_cast<T*> (dx), beta);
   });
-  checkLaunch ("pcl::dss::cuda::maxPoolBackward");
+  gpu::checkLaunch ("pcl::dss::cuda::maxPoolBackward");
 }
 
 namespace {
 RoiArgs
 roiArgs (const RoiPoolShape& s)
 {
-  if (s.batch < 0 || s.channels < 0 || s.height < 1 || s.width < 1 || s.rois < 0 || s.pooled_h < 1
-      || s.pooled_w < 1 || !(s.spatial_scale > 0.f))
+  if (s.batch < 0 || s.channels < 0 || s.height < 1 || s.width < 1 || s.rois < 0 || s.pooled_h < 1 || s.pooled_w < 1
+      || !(s.spatial_scale > 0.f))
     DSS_THROW (InvalidInput, "pcl::dss::cuda::roiPool", "bad ROI pooling geometry");
   if (s.height * s.width > std::numeric_limits<std::int32_t>::max ())
     DSS_THROW (InvalidInput, "pcl::dss::cuda::roiPool", "feature map too large for int32 argmax");
@@ -980,7 +980,7 @@ roiArgs (const RoiPoolShape& s)
 } // namespace
 
 void
-roiPoolForward (ElemType t, const RoiPoolShape& s, const void* x, const float* rois, void* y,
+roiPoolForward (cudaStream_t stream, ElemType t, const RoiPoolShape& s, const void* x, const float* rois, void* y,
                 std::int32_t* argmax)
 {
   const RoiArgs a = roiArgs (s);
@@ -989,36 +989,38 @@ roiPoolForward (ElemType t, const RoiPoolShape& s, const void* x, const float* r
     return;
   dispatch (t, [&] (auto* tag) {
     using T = std::remove_pointer_t<decltype (tag)>;
-    kRoiPool<<<gridFor (total), kThreads>>> (a, total, static_cast<const T*> (x), rois, static_cast<T*> (y),
-                                             argmax);
+    kRoiPool<<<gridFor (total), kThreads, 0, stream>>> (a, total, static_cast<const T*> (x), rois, static_cast<T*> (y),
+                                                        argmax);
   });
-  checkLaunch ("pcl::dss::cuda::roiPoolForward");
+  gpu::checkLaunch ("pcl::dss::cuda::roiPoolForward");
 }
 
 void
-roiPoolBackward (ElemType t, const RoiPoolShape& s, const void* dy, const float* rois,
+roiPoolBackward (gpu::Context& ctx, ElemType t, const RoiPoolShape& s, const void* dy, const float* rois,
                  const std::int32_t* argmax, void* dx, float beta)
 {
+  cudaStream_t stream = ctx.stream ();
   const RoiArgs a = roiArgs (s);
   const std::int64_t nin = s.batch * s.channels * s.height * s.width;
   const std::int64_t total = s.rois * s.channels * s.pooled_h * s.pooled_w;
   if (nin == 0)
     return;
-  float* acc = static_cast<float*> (workspace (static_cast<std::size_t> (nin) * sizeof (float)));
-  fill (ElemType::F32, acc, nin, 0.f);
+  float* acc = static_cast<float*> (ctx.workspace (static_cast<std::size_t> (nin) * sizeof (float), kSlotPartial));
+  fill (stream, ElemType::F32, acc, nin, 0.f);
   dispatch (t, [&] (auto* tag) {
     using T = std::remove_pointer_t<decltype (tag)>;
     if (total > 0)
-      kRoiPoolBwd<<<gridFor (total), kThreads>>> (a, total, static_cast<const T*> (dy), rois, argmax, acc);
-    kAccumF32<<<gridFor (nin), kThreads>>> (nin, acc, beta, static_cast<T*> (dx));
+      kRoiPoolBwd<<<gridFor (total), kThreads, 0, stream>>> (a, total, static_cast<const T*> (dy), rois, argmax, acc);
+    kAccumF32<<<gridFor (nin), kThreads, 0, stream>>> (nin, acc, beta, static_cast<T*> (dx));
   });
-  checkLaunch ("pcl::dss::cuda::roiPoolBackward");
+  gpu::checkLaunch ("pcl::dss::cuda::roiPoolBackward");
 }
 
 SoftmaxLossSums
-softmaxLossForward (ElemType t, std::int64_t n, std::int64_t c, std::int64_t inner, const void* scores,
-                    ElemType aux_t, const void* label, const void* weight, int ignore, float* prob)
+softmaxLossForward (gpu::Context& ctx, ElemType t, std::int64_t n, std::int64_t c, std::int64_t inner,
+                    const void* scores, ElemType aux_t, const void* label, const void* weight, int ignore, float* prob)
 {
+  cudaStream_t stream = ctx.stream ();
   if (n < 0 || c < 1 || inner < 0)
     DSS_THROW (InvalidInput, "pcl::dss::cuda::softmaxLossForward", "bad shape");
   if (!label)
@@ -1028,14 +1030,14 @@ softmaxLossForward (ElemType t, std::int64_t n, std::int64_t c, std::int64_t inn
   if (total == 0)
     return r;
   const unsigned blocks = reduceBlocks (total);
-  float* part = static_cast<float*> (workspace (blocks * 5 * sizeof (float)));
+  float* part = static_cast<float*> (ctx.workspace (blocks * 5 * sizeof (float), kSlotPartial));
   dispatch (t, [&] (auto* tag) {
     using T = std::remove_pointer_t<decltype (tag)>;
-    kSoftmaxLoss<<<blocks, kThreads>>> (n, c, inner, static_cast<const T*> (scores), static_cast<int> (aux_t),
-                                        label, weight, ignore, prob, part);
+    kSoftmaxLoss<<<blocks, kThreads, 0, stream>>> (n, c, inner, static_cast<const T*> (scores),
+                                                   static_cast<int> (aux_t), label, weight, ignore, prob, part);
   });
-  checkLaunch ("pcl::dss::cuda::softmaxLossForward");
-  const std::vector<float> h = fetch (part, blocks * 5);
+  gpu::checkLaunch ("pcl::dss::cuda::softmaxLossForward");
+  const std::vector<float> h = fetch (stream, part, blocks * 5);
   double bad = 0, bad_w = 0;
   for (unsigned b = 0; b < blocks; ++b) {
     r.loss += h[b * 5];
@@ -1049,14 +1051,14 @@ softmaxLossForward (ElemType t, std::int64_t n, std::int64_t c, std::int64_t inn
                std::to_string (static_cast<long long> (bad_w)) + " weights are negative or not finite");
   if (bad > 0)
     DSS_THROW (InvalidInput, "pcl::dss::cuda::softmaxLossForward",
-               std::to_string (static_cast<long long> (bad)) + " labels are neither "
-                   + std::to_string (ignore) + " nor a class index in [0, " + std::to_string (c) + ")");
+               std::to_string (static_cast<long long> (bad)) + " labels are neither " + std::to_string (ignore)
+                   + " nor a class index in [0, " + std::to_string (c) + ")");
   return r;
 }
 
 void
-softmaxLossBackward (ElemType t, std::int64_t n, std::int64_t c, std::int64_t inner, const float* prob,
-                     ElemType aux_t, const void* label, const void* weight, int ignore, float scale,
+softmaxLossBackward (cudaStream_t stream, ElemType t, std::int64_t n, std::int64_t c, std::int64_t inner,
+                     const float* prob, ElemType aux_t, const void* label, const void* weight, int ignore, float scale,
                      void* dscores, float beta)
 {
   const std::int64_t total = n * c * inner;
@@ -1064,16 +1066,17 @@ softmaxLossBackward (ElemType t, std::int64_t n, std::int64_t c, std::int64_t in
     return;
   dispatch (t, [&] (auto* tag) {
     using T = std::remove_pointer_t<decltype (tag)>;
-    kSoftmaxLossBwd<<<gridFor (total), kThreads>>> (n, c, inner, prob, static_cast<int> (aux_t), label,
-                                                    weight, ignore, scale, static_cast<T*> (dscores), beta);
+    kSoftmaxLossBwd<<<gridFor (total), kThreads, 0, stream>>> (n, c, inner, prob, static_cast<int> (aux_t), label,
+                                                               weight, ignore, scale, static_cast<T*> (dscores), beta);
   });
-  checkLaunch ("pcl::dss::cuda::softmaxLossBackward");
+  gpu::checkLaunch ("pcl::dss::cuda::softmaxLossBackward");
 }
 
 SmoothL1Sums
-smoothL1Forward (ElemType t, std::int64_t count, const void* x, ElemType aux_t, const void* target,
+smoothL1Forward (gpu::Context& ctx, ElemType t, std::int64_t count, const void* x, ElemType aux_t, const void* target,
                  const void* weight, float sigma)
 {
+  cudaStream_t stream = ctx.stream ();
   checkCount (count, "pcl::dss::cuda::smoothL1Forward");
   if (!target)
     DSS_THROW (InvalidInput, "pcl::dss::cuda::smoothL1Forward", "no target blob");
@@ -1083,14 +1086,14 @@ smoothL1Forward (ElemType t, std::int64_t count, const void* x, ElemType aux_t, 
   if (count == 0)
     return r;
   const unsigned blocks = reduceBlocks (count);
-  float* part = static_cast<float*> (workspace (blocks * 4 * sizeof (float)));
+  float* part = static_cast<float*> (ctx.workspace (blocks * 4 * sizeof (float), kSlotPartial));
   dispatch (t, [&] (auto* tag) {
     using T = std::remove_pointer_t<decltype (tag)>;
-    kSmoothL1<<<blocks, kThreads>>> (count, static_cast<const T*> (x), static_cast<int> (aux_t), target,
-                                     weight, sigma, part);
+    kSmoothL1<<<blocks, kThreads, 0, stream>>> (count, static_cast<const T*> (x), static_cast<int> (aux_t), target,
+                                                weight, sigma, part);
   });
-  checkLaunch ("pcl::dss::cuda::smoothL1Forward");
-  const std::vector<float> h = fetch (part, blocks * 4);
+  gpu::checkLaunch ("pcl::dss::cuda::smoothL1Forward");
+  const std::vector<float> h = fetch (stream, part, blocks * 4);
   double bad_w = 0;
   for (unsigned b = 0; b < blocks; ++b) {
     r.loss += h[b * 4];
@@ -1105,18 +1108,19 @@ smoothL1Forward (ElemType t, std::int64_t count, const void* x, ElemType aux_t, 
 }
 
 void
-smoothL1Backward (ElemType t, std::int64_t count, const void* x, ElemType aux_t, const void* target,
-                  const void* weight, float sigma, float scale, void* dx, void* dtarget)
+smoothL1Backward (cudaStream_t stream, ElemType t, std::int64_t count, const void* x, ElemType aux_t,
+                  const void* target, const void* weight, float sigma, float scale, void* dx, void* dtarget)
 {
   checkCount (count, "pcl::dss::cuda::smoothL1Backward");
   if (count == 0)
     return;
   dispatch (t, [&] (auto* tag) {
     using T = std::remove_pointer_t<decltype (tag)>;
-    kSmoothL1Bwd<<<gridFor (count), kThreads>>> (count, static_cast<const T*> (x), static_cast<int> (aux_t),
-                                                 target, weight, sigma, scale, static_cast<T*> (dx), dtarget);
+    kSmoothL1Bwd<<<gridFor (count), kThreads, 0, stream>>> (count, static_cast<const T*> (x), static_cast<int> (aux_t),
+                                                            target, weight, sigma, scale, static_cast<T*> (dx),
+                                                            dtarget);
   });
-  checkLaunch ("pcl::dss::cuda::smoothL1Backward");
+  gpu::checkLaunch ("pcl::dss::cuda::smoothL1Backward");
 }
 
 } // namespace cuda

@@ -6,43 +6,33 @@
 
 #include <pcl/dss/nets/backend.h>
 
-#include <cstddef>
+#include <memory>
 
 namespace pcl {
 namespace dss {
 
-/** \brief The CUDA backend (cuDNN graph API for convolutions, cuBLAS(Lt) for fc layers) with activations
- * stored as \a storage (Float32, Float16 or BFloat16; fp32 accumulation), on CUDA device \a device_index.
+namespace gpu {
+class Context; // <pcl/dss/gpu/context.h> (pcl_dss_gpu, built with CUDA only)
+} // namespace gpu
+
+/** \brief The CUDA backend (cuDNN graph API for convolutions, cuBLASLt for fc layers) with activations stored as
+ * \a storage (Float32, Float16 or BFloat16; fp32 accumulation), running on \a ctx: every kernel, copy and library
+ * call of its layers takes the context's stream, cuDNN / cuBLASLt handles, workspaces and plan cache, and the
+ * convolutions are planned by ctx->options().conv. Null: a context of its own on device 0 with ContextOptions().
+ * Two backends on one context share its plans and scratch (one thread at a time); two threads use two contexts.
+ * The context's device becomes the calling thread's current device (tensors allocate there).
  * Implemented in nets/src/cuda/; without CUDA (or without a usable device) it throws InvalidInput. */
 Backend::Ptr
-makeCUDABackend (DType storage = DType::Float16, int device_index = 0);
+makeCUDABackend (DType storage = DType::Float16, std::shared_ptr<gpu::Context> ctx = nullptr);
+
+/** \brief The context a backend from makeCUDABackend runs on (nullptr for any other backend). */
+std::shared_ptr<gpu::Context>
+cudaBackendContext (const Backend& backend);
 
 /** \brief True when the library was built with the CUDA backend (a device may still be missing at run time).
  */
 bool
 cudaBackendBuilt ();
-
-/** \brief GPU memory held by pcl_dss_nets' device allocator (CUDA tensors and the backend's scratch buffers;
- * not cuDNN's / cuBLAS's own handles). */
-struct CudaMemoryStats
-{
-  /** \brief Bytes allocated now. */
-  std::size_t in_use = 0;
-  /** \brief High-water mark of in_use since the start or the last resetCudaPeakMemory(). */
-  std::size_t peak = 0;
-};
-
-/** \brief The allocator's counters (zeros without CUDA). */
-CudaMemoryStats
-cudaMemoryStats ();
-
-/** \brief Restart the high-water mark at the current use (no-op without CUDA). */
-void
-resetCudaPeakMemory ();
-
-/** \brief Free the backend's shared scratch buffers (they grow again on demand; no-op without CUDA). */
-void
-releaseCudaWorkspaces ();
 
 } // namespace dss
 } // namespace pcl

@@ -13,8 +13,8 @@ namespace dss {
 /** \brief The small set of device-memory hooks Tensor uses for Device::CUDA storage.
  *
  * Implemented in nets/src/cuda/ (nets-gpu) when the library is built with CUDA (DSS_NETS_WITH_CUDA); otherwise
- * nets/src/device_memory_stub.cpp defines them to throw InvalidInput("... built without CUDA"). All calls are
- * synchronous with respect to the host (they may use the CUDA backend's stream but finish before returning).
+ * nets/src/device_memory_stub.cpp defines them to throw InvalidInput("... built without CUDA"). All calls run on the
+ * legacy default stream and finish before returning (a gpu::Context's stream orders with them both ways).
  */
 namespace device {
 
