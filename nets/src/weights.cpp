@@ -2,6 +2,7 @@
  * pcl_dss: weights I/O -- safetensors read/write, Marvin import, loading into a Net.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include <pcl/dss/common/atomic_file.h>
 #include <pcl/dss/common/error.h>
 #include <pcl/dss/nets/net.h>
 #include <pcl/dss/nets/weights.h>
@@ -15,7 +16,6 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <random>
 #include <set>
 #include <sstream>
 #include <unistd.h>
@@ -561,34 +561,26 @@ readFileBytes (const std::string& path)
 void
 writeFileAtomic (const std::string& path, const std::vector<std::uint8_t>& bytes)
 {
-  namespace fs = std::filesystem;
-  if (path.empty ())
-    fail ("<empty path>", "cannot write: empty file name");
-  const fs::path target (path);
-  static std::random_device rd;
-  const fs::path tmp = target.string () + ".tmp." + std::to_string (::getpid ()) + "." + std::to_string (rd ());
-  {
+  // temporary file + rename (pcl::dss::atomicWrite); the bytes reach the disk (fsync) before the rename, so a crash
+  // leaves either the old file or the new one. A missing folder is an error, not created (atomicWrite would).
+  if (!path.empty ()) {
+    const std::filesystem::path parent = std::filesystem::path (path).parent_path ();
+    std::error_code ec;
+    if (!parent.empty () && !std::filesystem::is_directory (parent, ec))
+      fail (path, "cannot write: the folder '" + parent.string () + "' does not exist");
+  }
+  atomicWrite (path, [&] (const std::string& tmp) {
     std::FILE* f = std::fopen (tmp.c_str (), "wb");
     if (!f)
-      fail (path, std::string ("cannot create temporary file '") + tmp.string () + "': " + std::strerror (errno));
+      fail (path, std::string ("cannot create temporary file '") + tmp + "': " + std::strerror (errno));
     bool ok = bytes.empty () || std::fwrite (bytes.data (), 1, bytes.size (), f) == bytes.size ();
     ok = (std::fflush (f) == 0) && ok;
     ok = (::fsync (::fileno (f)) == 0) && ok;
     const int err = errno;
     ok = (std::fclose (f) == 0) && ok;
-    if (!ok) {
-      std::error_code ec;
-      fs::remove (tmp, ec);
+    if (!ok)
       fail (path, std::string ("write error: ") + std::strerror (err));
-    }
-  }
-  std::error_code ec;
-  fs::rename (tmp, target, ec);
-  if (ec) {
-    std::error_code ec2;
-    fs::remove (tmp, ec2);
-    fail (path, "cannot rename the temporary file into place: " + ec.message ());
-  }
+  });
 }
 
 // ---- nets ---------------------------------------------------------------------------------------------------
