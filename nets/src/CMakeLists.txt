@@ -1,6 +1,10 @@
-# pcl_dss_nets: tensors, layers, the CPU backend (oneDNN or plain loops), net specs; weights I/O and solver
-# (nets-io) are further .cpp files here; the CUDA backend (nets-gpu) comes in through cuda/cuda.cmake.
-file(GLOB _dss_nets_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cpu/*.cpp)
+# pcl_dss_nets: tensors, the net (spec parser, memory planner), weights I/O, solver; layers/<type>/ holds each layer
+# type's device-neutral description and its CPU (plain loops, oneDNN) and CUDA implementations, layers/registry.cpp
+# the table of types; cpu/ the CPU backend; the CUDA backend (nets-gpu) comes in through cuda/cuda.cmake.
+file(GLOB _dss_nets_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cpu/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/layers/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/layers/*/*.cpp)
+# each layer's CUDA implementation (layers/<type>/<type>_cuda.cpp) comes in through cuda/cuda.cmake
+list(FILTER _dss_nets_srcs EXCLUDE REGEX "_cuda\\.cpp$")
 dss_add_library(nets
   SOURCES ${_dss_nets_srcs}
   PUBLIC_DEPS pcl_dss_common Eigen3::Eigen nlohmann_json::nlohmann_json)

@@ -14,9 +14,12 @@
 
 #include <dss_test_utils.h>
 
+#include <algorithm>
+#include <set>
+
 using namespace pcl::dss;
-using ref::Vec;
 using nlohmann::json;
+using ref::Vec;
 
 namespace {
 
@@ -50,13 +53,47 @@ TEST (CPUBackend, FactoryAndErrors)
   try {
     be->createLayer (s);
     FAIL ();
-  }
-  catch (const InvalidInput& e) {
+  } catch (const InvalidInput& e) {
     EXPECT_NE (std::string (e.what ()).find ("'mystery'"), std::string::npos);
     EXPECT_NE (std::string (e.what ()).find ("'Deconv'"), std::string::npos);
   }
   if (!cudaBackendBuilt ()) {
     EXPECT_THROW (makeCUDABackend (DType::Float16), InvalidInput);
+  }
+}
+
+TEST (LayerRegistry, EveryTypeHasEveryImplementation)
+{
+  const std::vector<std::string> types = registeredLayerTypes ();
+  // the types the nets of models/ use, all registered (and nothing registered twice)
+  for (const char* t : {"Conv", "Pool", "ReLU", "InnerProduct", "Dropout", "Concat", "Split", "ROIPooling",
+                        "SoftmaxWithLoss", "SmoothL1Loss"})
+    EXPECT_EQ (std::count (types.begin (), types.end (), t), 1) << t;
+  EXPECT_EQ (std::set<std::string> (types.begin (), types.end ()).size (), types.size ());
+  for (const auto& t : types) {
+    EXPECT_TRUE (layerImplemented (t, Device::CPU)) << t;
+    EXPECT_EQ (layerImplemented (t, Device::CUDA), cudaBackendBuilt ()) << t;
+  }
+  // the CPU backend creates exactly the registered types, each from the registry's factory
+  EXPECT_EQ (makeCPUBackend (1)->layerTypes (), types);
+  for (const char* t : {"Bogus", "Input", "Reshape", ""}) {
+    EXPECT_FALSE (layerImplemented (t, Device::CPU)) << t;
+    EXPECT_FALSE (layerImplemented (t, Device::CUDA)) << t;
+  }
+}
+
+TEST (LayerRegistry, UnknownTypeThrowsNamingIt)
+{
+  LayerSpec s;
+  s.name = "odd";
+  s.type = "Bogus";
+  try {
+    makeCPUBackend (1)->createLayer (s);
+    FAIL () << "no exception";
+  } catch (const InvalidInput& e) {
+    const std::string m = e.what ();
+    EXPECT_EQ (m.rfind ("[pcl::dss::CPUBackend::createLayer]", 0), 0u) << m;
+    EXPECT_NE (m.find ("layer 'odd': unknown type 'Bogus'"), std::string::npos) << m;
   }
 }
 
@@ -149,9 +186,8 @@ TEST_P (WideLayers, Pool)
   c.bottoms = {x};
   c.grad = {true};
   c.fwd_tol = 0;
-  c.refForward = [g] (const std::vector<Vec>& b, const std::vector<Vec>&) {
-    return std::vector<Vec>{ref::poolFwd (g, b[0])};
-  };
+  c.refForward
+      = [g] (const std::vector<Vec>& b, const std::vector<Vec>&) { return std::vector<Vec>{ref::poolFwd (g, b[0])}; };
   c.refBackward = [g] (const std::vector<Vec>& b, const std::vector<Vec>&, const std::vector<Vec>& dy,
                        std::vector<Vec>& db, std::vector<Vec>&) { db = {ref::poolBwd (g, b[0], dy[0])}; };
   ref::checkLayer (c, *be_, rng);
@@ -203,7 +239,8 @@ INSTANTIATE_TEST_SUITE_P (RandomShapes, WideLayers, ::testing::Range (0, 4));
  *  must equal the float64 reference chain. Channel counts include ones that are not multiples of 16 (padded blocks
  *  that do not fit a plain blob's storage fall back to plain) and 2D and 3D. */
 class NativeLayoutChain : public ::testing::TestWithParam<int>
-{};
+{
+};
 
 TEST_P (NativeLayoutChain, MatchesFloat64Reference)
 {
@@ -218,11 +255,17 @@ TEST_P (NativeLayoutChain, MatchesFloat64Reference)
   for (int i = 0; i < spatial; ++i)
     in.push_back (side - i);
   auto conv = [] (const char* name, const char* bottom, std::int64_t o, const json& k, int pad, bool relu) {
-    return json{{"name", name}, {"type", "Conv"}, {"bottoms", {bottom}}, {"tops", {name}},
+    return json{{"name", name},
+                {"type", "Conv"},
+                {"bottoms", {bottom}},
+                {"tops", {name}},
                 {"params", {{"num_output", o}, {"kernel", k}, {"pad", pad}, {"relu", relu}}}};
   };
   auto pool = [] (const char* name, const char* bottom, const json& k, int stride, int pad) {
-    return json{{"name", name}, {"type", "Pool"}, {"bottoms", {bottom}}, {"tops", {name}},
+    return json{{"name", name},
+                {"type", "Pool"},
+                {"bottoms", {bottom}},
+                {"tops", {name}},
                 {"params", {{"kernel", k}, {"stride", stride}, {"pad", pad}}}};
   };
   json layers = json::array ();
@@ -239,8 +282,8 @@ TEST_P (NativeLayoutChain, MatchesFloat64Reference)
     net.keepBlobs ({"pool1"});
   for (auto& kv : net.params ())
     if (kv.first.find (".bias") != std::string::npos)
-      kv.second.blob->data.copyFrom (ref::toTensor (kv.second.blob->data.shape (),
-                                                    ref::randVec (rng, static_cast<std::size_t> (kv.second.blob->data.numel ()))));
+      kv.second.blob->data.copyFrom (ref::toTensor (
+          kv.second.blob->data.shape (), ref::randVec (rng, static_cast<std::size_t> (kv.second.blob->data.numel ()))));
   const Vec x = ref::roundToFloat (ref::randVec (rng, static_cast<std::size_t> (shapeNumel (in))));
   net.blob ("data").data.copyFrom (ref::toTensor (in, x));
   net.forward ();
@@ -320,7 +363,8 @@ TEST (CPUBackend, ParamGradientsAccumulate)
     std::vector<Blob*> b{&x}, t{&y};
     l->reshape (b, t);
     for (auto& p : l->params ()) {
-      p.blob->data.copyFrom (ref::toTensor (p.blob->data.shape (), ref::randVec (rng, static_cast<std::size_t> (p.blob->data.numel ()))));
+      p.blob->data.copyFrom (
+          ref::toTensor (p.blob->data.shape (), ref::randVec (rng, static_cast<std::size_t> (p.blob->data.numel ()))));
       p.blob->diff.zero ();
     }
     l->forward (b, t);

@@ -1,7 +1,7 @@
 /*
  * pcl_dss: the CUDA backend (pcl/dss/nets/cuda_backend.h) against the CPU backend, layer by layer, forward
- * and backward, in float32 (relative error < 1e-5), float16 and bfloat16 (< 1e-2), plus whole nets (a small
- * classifier and the paper's RPN on a small volume). Every GPU test skips cleanly without a GPU.
+ * and backward, in float32 (relative error < 1e-5), float16 and bfloat16 (< 1e-2); whole nets are in
+ * test_cuda_net.cpp. Every GPU test skips cleanly without a GPU.
  * SPDX-License-Identifier: BSD-3-Clause
  */
 #include <pcl/dss/common/error.h>
@@ -13,6 +13,7 @@
 #include <cuda_runtime_api.h>
 #include <gtest/gtest.h>
 
+#include "cuda_test_utils.h"
 #include "dss_test_utils.h"
 
 #include <cmath>
@@ -27,51 +28,7 @@ using namespace pcl::dss;
 
 namespace {
 
-using Vecf = std::vector<float>;
-
-/** ||a - b|| / ||b|| (1 when b is 0 and a is not); NaN anywhere gives +inf. */
-double
-relError (const Vecf& a, const Vecf& b)
-{
-  if (a.size () != b.size ())
-    return std::numeric_limits<double>::infinity ();
-  double num = 0, den = 0;
-  for (std::size_t i = 0; i < a.size (); ++i) {
-    if (!std::isfinite (a[i]) || !std::isfinite (b[i]))
-      return std::numeric_limits<double>::infinity ();
-    const double d = static_cast<double> (a[i]) - b[i];
-    num += d * d;
-    den += static_cast<double> (b[i]) * b[i];
-  }
-  if (den == 0)
-    return num == 0 ? 0 : 1;
-  return std::sqrt (num / den);
-}
-
-double
-tolFor (DType t)
-{
-  return t == DType::Float32 ? 1e-5 : 1e-2;
-}
-
-/** Values as \a t would store them (so both backends see identical inputs). */
-Vecf
-quantize (const Vecf& v, DType t)
-{
-  if (t == DType::Float32)
-    return v;
-  return Tensor::fromVector ({static_cast<std::int64_t> (v.size ())}, v).cast (t).cast (DType::Float32).toVector ();
-}
-
-Vecf
-randn (std::mt19937_64& rng, std::size_t n, float scale = 1.f)
-{
-  std::normal_distribution<float> nd (0.f, scale);
-  Vecf v (n);
-  for (auto& x : v)
-    x = nd (rng);
-  return v;
-}
+using namespace pcl::dss::test;
 
 std::int64_t
 numel (const Shape& s)
@@ -597,100 +554,6 @@ TEST_F (CudaBackendMisc, BadLabelsWeightsAndBoxesThrow)
     layer->forward (bottom, top);
   };
   EXPECT_THROW (host_input_conv (), InvalidInput);
-}
-
-// ---------------------------------------------------------------------------------------------------------------
-// whole nets
-
-/** Copy every parameter of \a from into \a to by name. */
-void
-copyParams (const Net& from, Net& to)
-{
-  const auto src = from.params ();
-  auto dst = to.params ();
-  ASSERT_EQ (src.size (), dst.size ());
-  for (auto& kv : dst) {
-    auto it = src.find (kv.first);
-    ASSERT_NE (it, src.end ()) << kv.first;
-    kv.second.blob->data.copyFrom (it->second.blob->data);
-  }
-}
-
-TEST_F (CudaBackendMisc, SmallNetTrainStepMatchesCpu)
-{
-  const nlohmann::json spec = nlohmann::json::parse (R"({"name": "tiny", "layers": [
-    {"name": "data",  "type": "Input", "tops": ["data"],  "params": {"shape": [3, 2, 8, 8, 6]}},
-    {"name": "label", "type": "Input", "tops": ["label"], "params": {"shape": [3]}},
-    {"name": "conv1", "type": "Conv", "bottoms": ["data"], "tops": ["conv1"],
-     "params": {"num_output": 8, "kernel": [3, 3, 3], "pad": 1, "relu": true}},
-    {"name": "pool1", "type": "Pool", "bottoms": ["conv1"], "tops": ["pool1"], "params": {"kernel": 2}},
-    {"name": "conv2", "type": "Conv", "bottoms": ["pool1"], "tops": ["conv2"],
-     "params": {"num_output": 6, "kernel": 3, "pad": 1}},
-    {"name": "relu2", "type": "ReLU", "bottoms": ["conv2"], "tops": ["relu2"]},
-    {"name": "fc1",   "type": "InnerProduct", "bottoms": ["relu2"], "tops": ["fc1"],
-     "params": {"num_output": 16, "relu": true}},
-    {"name": "drop",  "type": "Dropout", "bottoms": ["fc1"], "tops": ["drop"], "params": {"ratio": 0.5}},
-    {"name": "fc2",   "type": "InnerProduct", "bottoms": ["drop"], "tops": ["fc2"], "params": {"num_output": 4}},
-    {"name": "loss",  "type": "SoftmaxWithLoss", "bottoms": ["fc2", "label"], "tops": ["loss"]} ]})");
-  // dropout differs between devices by design (different random streams): compare with it in the test phase
-  // semantics by setting ratio 0 for the equality check
-  nlohmann::json s = spec;
-  s["layers"][7]["params"]["ratio"] = 0.0;
-  Net cpu (s, makeCPUBackend (0), Phase::Train, 3);
-  Net gpu (s, makeCUDABackend (DType::Float32), Phase::Train, 3);
-  copyParams (cpu, gpu);
-  std::mt19937_64 rng (pcl::dss::test::testSeed ());
-  const Vecf x = randn (rng, 3 * 2 * 8 * 8 * 6);
-  cpu.blob ("data").data.copyFrom (Tensor::fromVector ({3, 2, 8, 8, 6}, x));
-  gpu.blob ("data").data.copyFrom (Tensor::fromVector ({3, 2, 8, 8, 6}, x));
-  const Vecf lab{0, 3, 1};
-  cpu.blob ("label").data.copyFrom (Tensor::fromVector ({3}, lab));
-  gpu.blob ("label").data.copyFrom (Tensor::fromVector ({3}, lab));
-  cpu.zeroParamDiffs ();
-  gpu.zeroParamDiffs ();
-  const float lc = cpu.forward ();
-  const float lg = gpu.forward ();
-  EXPECT_NEAR (lg, lc, 1e-5 * std::abs (lc));
-  cpu.backward ();
-  gpu.backward ();
-  const auto pc = cpu.params ();
-  const auto pg = gpu.params ();
-  for (const auto& kv : pc) {
-    const Vecf a = pg.at (kv.first).blob->diff.toVector ();
-    const Vecf b = kv.second.blob->diff.toVector ();
-    EXPECT_LT (relError (a, b), 1e-5) << kv.first;
-  }
-}
-
-TEST_F (CudaBackendMisc, PaperRpnForwardMatchesCpuOnSmallVolume)
-{
-  const auto path = pcl::dss::test::sourceDir () / "models" / "rpn_paper.json";
-  if (!std::filesystem::exists (path))
-    GTEST_SKIP () << "no " << path;
-  std::ifstream in (path);
-  nlohmann::json spec = nlohmann::json::parse (in);
-  spec["layers"][0]["params"]["shape"] = {1, 3, 20, 18, 12};
-  for (DType st : {DType::Float32, DType::Float16, DType::BFloat16}) {
-    SCOPED_TRACE (toString (st));
-    Net cpu (spec, makeCPUBackend (0), Phase::Test, 5);
-    Net gpu (spec, makeCUDABackend (st), Phase::Test, 5);
-    // weights as the storage dtype holds them, so both sides use the same values
-    for (auto& kv : cpu.params ())
-      kv.second.blob->data.copyFrom (kv.second.blob->data.cast (st));
-    copyParams (cpu, gpu);
-    std::mt19937_64 rng (pcl::dss::test::testSeed ());
-    const Vecf x = quantize (randn (rng, 3 * 20 * 18 * 12), st);
-    cpu.blob ("data").data.copyFrom (Tensor::fromVector ({1, 3, 20, 18, 12}, x));
-    gpu.blob ("data").data.copyFrom (Tensor::fromVector ({1, 3, 20, 18, 12}, x));
-    cpu.forward ();
-    gpu.forward ();
-    for (const auto& out : cpu.outputNames ()) {
-      const Vecf a = gpu.blob (out).data.toVector ();
-      const Vecf b = cpu.blob (out).data.toVector ();
-      EXPECT_EQ (gpu.blob (out).data.shape (), cpu.blob (out).data.shape ()) << out;
-      EXPECT_LT (relError (a, b), tolFor (st)) << out;
-    }
-  }
 }
 
 } // namespace

@@ -13,6 +13,7 @@
 #include <cuda_runtime_api.h>
 #include <gtest/gtest.h>
 
+#include "cuda_test_utils.h"
 #include "dss_test_utils.h"
 
 #include <cmath>
@@ -24,10 +25,9 @@
 #include <vector>
 
 using namespace pcl::dss;
+using namespace pcl::dss::test;
 
 namespace {
-
-using Vecf = std::vector<float>;
 
 /** A conv / pool / fc net with a loss: every kind of CUDA work (cuDNN with fused bias + ReLU, the channels-last
  * copies, pooling, cuBLASLt, reductions into host sums). */
@@ -41,25 +41,6 @@ const char* const kSpec = R"({"name": "tiny", "layers": [
      "params": {"num_output": 8, "kernel": 3, "pad": 1, "relu": true}},
     {"name": "fc1",   "type": "InnerProduct", "bottoms": ["conv2"], "tops": ["fc1"], "params": {"num_output": 5}},
     {"name": "loss",  "type": "SoftmaxWithLoss", "bottoms": ["fc1", "label"], "tops": ["loss"]} ]})";
-
-/** ||a - b|| / ||b|| (1 when b is 0 and a is not); NaN anywhere gives +inf. */
-double
-relError (const Vecf& a, const Vecf& b)
-{
-  if (a.size () != b.size ())
-    return std::numeric_limits<double>::infinity ();
-  double num = 0, den = 0;
-  for (std::size_t i = 0; i < a.size (); ++i) {
-    if (!std::isfinite (a[i]) || !std::isfinite (b[i]))
-      return std::numeric_limits<double>::infinity ();
-    const double d = static_cast<double> (a[i]) - b[i];
-    num += d * d;
-    den += static_cast<double> (b[i]) * b[i];
-  }
-  if (den == 0)
-    return num == 0 ? 0 : 1;
-  return std::sqrt (num / den);
-}
 
 /** What one training step leaves: the loss, the net's scores and every parameter gradient. */
 struct Step

@@ -2,7 +2,8 @@
  * pcl_dss: the CPU backend (oneDNN primitives for Conv / Pool / InnerProduct when built with oneDNN, loops else).
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include "cpu/cpu_layers.h"
+#include "cpu/cpu_common.h"
+#include "layers/registry.h"
 
 #include <pcl/dss/nets/backend.h>
 
@@ -27,9 +28,7 @@ public:
     threads_ = 1;
     (void)threads;
 #endif
-#ifdef DSS_NETS_WITH_ONEDNN
     dnnl_ = makeDnnlContext ();
-#endif
   }
   Device
   device () const override
@@ -53,8 +52,7 @@ public:
   std::vector<std::string>
   layerTypes () const override
   {
-    return {"Conv", "Pool", "ReLU", "InnerProduct", "Dropout", "Concat", "Split", "ROIPooling", "SoftmaxWithLoss",
-            "SmoothL1Loss"};
+    return layers::LayerRegistry::instance ().types (Device::CPU);
   }
   Layer::Ptr
   createLayer (const LayerSpec& s) override
@@ -62,37 +60,7 @@ public:
 #ifdef _OPENMP
     omp_set_num_threads (threads_);
 #endif
-    const std::string& t = s.type;
-#ifdef DSS_NETS_WITH_ONEDNN
-    if (t == "Conv")
-      return makeDnnlConv (s, dnnl_, &ws_);
-    if (t == "Pool")
-      return makeDnnlPool (s, dnnl_, &ws_);
-    if (t == "InnerProduct")
-      return makeDnnlInnerProduct (s, dnnl_, &ws_);
-#else
-    if (t == "Conv")
-      return makeNaiveConv (s);
-    if (t == "Pool")
-      return makeNaivePool (s);
-    if (t == "InnerProduct")
-      return makeNaiveInnerProduct (s);
-#endif
-    if (t == "ReLU")
-      return makeReLU (s);
-    if (t == "Dropout")
-      return makeDropout (s);
-    if (t == "Concat")
-      return makeConcat (s);
-    if (t == "Split")
-      return makeSplit (s);
-    if (t == "ROIPooling")
-      return makeROIPooling (s);
-    if (t == "SoftmaxWithLoss")
-      return makeSoftmaxWithLoss (s);
-    if (t == "SmoothL1Loss")
-      return makeSmoothL1Loss (s);
-    DSS_THROW (InvalidInput, "pcl::dss::CPUBackend::createLayer", "layer '" + s.name + "': unknown type '" + t + "'");
+    return layers::LayerRegistry::instance ().createCpu (s, LayerArgs{dnnl_, &ws_});
   }
   std::size_t
   workspaceBytes () const override
@@ -103,9 +71,7 @@ public:
 private:
   int threads_ = 1;
   Workspace ws_;
-#ifdef DSS_NETS_WITH_ONEDNN
-  std::shared_ptr<DnnlContext> dnnl_;
-#endif
+  std::shared_ptr<DnnlContext> dnnl_; ///< null without oneDNN
 };
 
 } // namespace

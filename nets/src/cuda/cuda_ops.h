@@ -4,7 +4,7 @@
  *
  * Raw-pointer GPU operations behind the CUDA backend of pcl_dss_nets: convolutions through cuDNN's graph
  * (backend) API, matrix products through cuBLASLt, and this project's own kernels for everything else.
- * Nothing here knows Tensor or Layer: the layer classes (cuda_layers.cpp) pass device pointers, sizes and an
+ * Nothing here knows Tensor or Layer: the layers (layers/<type>/<type>_cuda.cpp) pass device pointers, sizes and an
  * element type. Every operation runs on the stream it is given: pure kernels and copies take a cudaStream_t,
  * operations that need scratch memory or a library handle (convolutions, GEMMs, reductions) take the
  * gpu::Context whose stream, handles, workspaces and plan cache they use. Private to the library (not installed).

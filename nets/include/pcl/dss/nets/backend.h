@@ -38,7 +38,8 @@ public:
   /** \brief Create the layer for \a spec; throws InvalidInput "[...createLayer] layer 'x': unknown type 'T'" for
    *  a type this backend does not implement, or on bad parameters. */
   virtual Layer::Ptr
-  createLayer (const LayerSpec& spec) = 0;
+  createLayer (const LayerSpec& spec)
+      = 0;
   /** \brief Layer types this backend implements. */
   virtual std::vector<std::string>
   layerTypes () const = 0;
@@ -62,6 +63,15 @@ makeCPUBackend (int threads = 0);
 /** \brief True when makeCPUBackend uses oneDNN. */
 bool
 cpuBackendHasOneDNN ();
+
+/** \brief Every layer type the backends create, in a fixed order: the one registry both backends draw their layers
+ *  from (nets/src/layers/registry.cpp). Input, Data and Reshape are the Net's own and not listed. */
+std::vector<std::string>
+registeredLayerTypes ();
+
+/** \brief True when \a type has an implementation on \a device in this build (CUDA ones only with CUDA). */
+bool
+layerImplemented (const std::string& type, Device device);
 
 } // namespace dss
 } // namespace pcl

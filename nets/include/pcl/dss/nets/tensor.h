@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace pcl {
@@ -71,7 +72,8 @@ public:
   ~Storage ();
   Storage (const Storage&) = delete;
   Storage&
-  operator= (const Storage&) = delete;
+  operator= (const Storage&)
+      = delete;
 
   /** \brief Start of the allocation. */
   void*
@@ -91,11 +93,26 @@ public:
   {
     return device_;
   }
+  /** \brief How a backend laid the bytes out when they are not plain row-major (e.g. oneDNN's blocked memory
+   *  descriptor, set by the layer that wrote them and read by the layers that take the blob in that layout); null:
+   *  plain or not recorded. Opaque to Tensor; views of the storage see the same layout. */
+  const std::shared_ptr<const void>&
+  layout () const
+  {
+    return layout_;
+  }
+  /** \brief Record the layout of the bytes now held (see layout()). */
+  void
+  setLayout (std::shared_ptr<const void> layout)
+  {
+    layout_ = std::move (layout);
+  }
 
 private:
   void* ptr_ = nullptr;
   std::size_t bytes_ = 0;
   Device device_ = Device::CPU;
+  std::shared_ptr<const void> layout_;
 };
 
 /** \brief An n-dimensional array (NC[D]HW, row-major) of float32 / float16 / bfloat16 on the host or a CUDA
@@ -195,6 +212,20 @@ public:
   /** \brief Use \a storage (capacity >= bytes(), same device) instead of the own one; for memory planning. */
   void
   setStorage (Storage::Ptr storage);
+  /** \brief The backend layout recorded on the storage (Storage::layout; null without storage). */
+  std::shared_ptr<const void>
+  layout () const
+  {
+    return storage_ ? storage_->layout () : nullptr;
+  }
+  /** \brief Record \a layout on the storage (allocates first; see Storage::layout). */
+  void
+  setLayout (std::shared_ptr<const void> layout) const
+  {
+    allocate ();
+    if (storage_)
+      storage_->setLayout (std::move (layout));
+  }
   /** \brief The storage (may be null before allocation). */
   const Storage::Ptr&
   storage () const
