@@ -2,12 +2,11 @@
  * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
  * SPDX-License-Identifier: BSD-3-Clause
  *
- * Convolutions through cuDNN's graph (backend) API: cudnnBackendCreateDescriptor / SetAttribute / Finalize
- * build an operation graph (CONVOLUTION_FORWARD [+ POINTWISE add bias [+ POINTWISE relu]], or
- * CONVOLUTION_BACKWARD_DATA, or CONVOLUTION_BACKWARD_FILTER), engine heuristics (mode A) rank the engines,
- * and the first engine config that finalizes into an execution plan is kept, cached per problem (shape, type,
- * fusion, pointer alignment) in the gpu::Context's state, built with and run on the context's cuDNN handle
- * (bound to its stream). Workspaces come from the context's scratch slot 1. No legacy cuDNN call is used.
+ * The convolutions of the CUDA backend: the operation graph and plan of each problem (shape, type, fusion, layout,
+ * pointer alignment) are built once (cudnn_graph.cpp: mode A's first engine config that finalizes, or the fastest of
+ * several when autotuning) and cached in the gpu::Context's state; they run on the context's cuDNN handle (bound
+ * to its stream) with workspaces from the context's scratch slot 1. A fused bias + ReLU graph that no engine takes
+ * falls back to the plain convolution and a separate bias kernel. No legacy cuDNN call is used.
  */
 #include "cudnn_graph.h"
 
