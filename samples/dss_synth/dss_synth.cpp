@@ -4,7 +4,8 @@
  * SPDX-License-Identifier: BSD-3-Clause
  *
  * dss_synth --output DIR --count N [--seed S] [--start K] [--threads T] [--sensor mixed|kv1|kv2|xtion|realsense]
- *           [--split SHARE] [--stats] [--real DIR] [--preview N] [--montage PNG] [--quiet]
+ *           [--class-mix balanced|natural] [--split SHARE] [--stats] [--real DIR] [--preview N] [--montage PNG]
+ *           [--quiet]
  * dss_synth --stats --input DIR [--real DIR]            statistics of a folder of frames
  * dss_synth --stats --count N [--seed S] [--real DIR]   statistics of N scenes generated in memory
  */
@@ -227,6 +228,7 @@ datasetDescription (const SyntheticSceneGenerator::Params& p, const std::string&
                 "+ synth_info.json";
   j["seed"] = p.seed;
   j["sensor"] = sensor;
+  j["class_mix"] = p.class_mix == SyntheticSceneGenerator::ClassMix::NATURAL ? "natural" : "balanced";
   j["image_scale"] = p.image_scale;
   j["sensor_effects"] = p.sensor_effects;
   j["test_share"] = split;
@@ -243,7 +245,7 @@ main (int argc, char** argv)
   CLI::App app{"dss_synth: synthetic indoor RGB-D frames (19 SUN RGB-D classes, amodal 3D boxes, sensor noise) in "
                "the SUN RGB-D folder layout, with a train/test split; --stats reports class counts, sizes against "
                "the RPN anchors, occlusion, truncation and missing depth of generated or real frames"};
-  std::string output, input, sensor = "mixed", real, stats_json, montage;
+  std::string output, input, sensor = "mixed", class_mix = "balanced", real, stats_json, montage;
   std::uint64_t seed = 1, start = 0;
   int count = 100, threads = 0, preview = 0, montage_width = 720;
   double split = 0.5;
@@ -266,6 +268,11 @@ main (int argc, char** argv)
                   "depth sensor: kv1 | kv2 | xtion | realsense, or mixed (per scene, about SUN RGB-D's shares: kv2 "
                   "35%, kv1 30%, xtion 20%, realsense 15%)")
       ->check (CLI::IsMember ({"mixed", "kv1", "kv2", "xtion", "realsense"}))
+      ->capture_default_str ();
+  app.add_option ("--class-mix", class_mix,
+                  "room types and furnishing rules: balanced (every class 2-15% of the boxes, for training) or "
+                  "natural (the rules' own mix, chairs about 30%; the scenes of the generator before balancing)")
+      ->check (CLI::IsMember ({"balanced", "natural"}))
       ->capture_default_str ();
   app.add_option ("--split", split, "share of scenes in the test split (hash of seed and index)")
       ->check (CLI::Range (0.0, 1.0))
@@ -333,6 +340,8 @@ main (int argc, char** argv)
       SyntheticSceneGenerator::Params p;
       p.seed = seed;
       p.sensor = parseSensor (sensor);
+      p.class_mix = class_mix == "natural" ? SyntheticSceneGenerator::ClassMix::NATURAL
+                                           : SyntheticSceneGenerator::ClassMix::BALANCED;
       p.image_scale = image_scale;
       p.sensor_effects = !ideal;
       const SyntheticSceneGenerator gen (p);

@@ -525,6 +525,7 @@ TEST (SelectiveSearch3D, DoorOfAHeldOutSyntheticSceneIsRecalled)
   // estimated as dss_3dss does
   SyntheticSceneGenerator::Params gp;
   gp.seed = 11;
+  gp.class_mix = SyntheticSceneGenerator::ClassMix::NATURAL; // the mix the scene was picked from
   const SyntheticSceneGenerator gen (gp);
   ASSERT_TRUE (gen.isTestScene (7));
   const RGBDFrame f = gen.generate (7);

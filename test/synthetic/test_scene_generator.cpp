@@ -75,17 +75,21 @@ expectSameFrame (const RGBDFrame& a, const RGBDFrame& b)
 
 TEST (SyntheticSceneGenerator, SameSeedSameFrameBitForBit)
 {
-  const SyntheticSceneGenerator g1 (smallParams (99)), g2 (smallParams (99)), g3 (smallParams (100));
-  for (std::uint64_t k : {0ull, 5ull, 123456789ull}) {
-    SyntheticSceneInfo i1, i2;
-    const RGBDFrame a = g1.generate (k, &i1), b = g2.generate (k, &i2);
-    expectSameFrame (a, b);
-    EXPECT_EQ (i1.instance_ids, i2.instance_ids);
-    // generating other scenes in between changes nothing (no hidden state)
-    g1.generate (k + 1);
-    expectSameFrame (a, g1.generate (k));
-    // another seed gives another scene
-    EXPECT_NE (a.depth, g3.generate (k).depth);
+  for (const auto mix : {SyntheticSceneGenerator::ClassMix::BALANCED, SyntheticSceneGenerator::ClassMix::NATURAL}) {
+    SyntheticSceneGenerator::Params p99 = smallParams (99), p100 = smallParams (100);
+    p99.class_mix = p100.class_mix = mix;
+    const SyntheticSceneGenerator g1 (p99), g2 (p99), g3 (p100);
+    for (std::uint64_t k : {0ull, 5ull, 123456789ull}) {
+      SyntheticSceneInfo i1, i2;
+      const RGBDFrame a = g1.generate (k, &i1), b = g2.generate (k, &i2);
+      expectSameFrame (a, b);
+      EXPECT_EQ (i1.instance_ids, i2.instance_ids);
+      // generating other scenes in between changes nothing (no hidden state)
+      g1.generate (k + 1);
+      expectSameFrame (a, g1.generate (k));
+      // another seed gives another scene
+      EXPECT_NE (a.depth, g3.generate (k).depth);
+    }
   }
 }
 
@@ -122,8 +126,11 @@ TEST (SyntheticSceneGenerator, SameScenesUnderEveryCompiler)
   // bench/) can be reproduced with any compiler. C++ leaves the order of a call's arguments unspecified; the
   // generator draws one random number per statement so it does not depend on it. These hashes come from the GCC 12
   // build; the clang build of CI (ASan + UBSan) checks them too. A deliberate change of the generator changes them:
-  // then the documented synthetic numbers have to be measured again.
-  const SyntheticSceneGenerator gen (smallParams (11));
+  // then the documented synthetic numbers have to be measured again. NATURAL: the scenes of the generator before
+  // the balanced class mix, whose hashes these were; BALANCED (the default): below.
+  SyntheticSceneGenerator::Params p = smallParams (11);
+  p.class_mix = SyntheticSceneGenerator::ClassMix::NATURAL;
+  const SyntheticSceneGenerator gen (p);
   const std::pair<std::uint64_t, std::uint64_t> expected[] = {
       {0u, 3173855020363255924ull},   // kitchen, RealSense
       {1u, 15810390809862846015ull},  // bathroom, Kinect v2
@@ -137,7 +144,20 @@ TEST (SyntheticSceneGenerator, SameScenesUnderEveryCompiler)
   };
   for (const auto& [k, hash] : expected) {
     const RGBDFrame f = gen.generate (k);
-    EXPECT_EQ (frameHash (f), hash) << "scene " << k << " (" << f.name << ", " << f.scene_type << ")";
+    EXPECT_EQ (frameHash (f), hash) << "natural mix, scene " << k << " (" << f.name << ", " << f.scene_type << ")";
+  }
+  const SyntheticSceneGenerator balanced (smallParams (11));
+  const std::pair<std::uint64_t, std::uint64_t> expected_balanced[] = {
+      {0u, 13383710793206799582ull},  // kitchen, RealSense
+      {1u, 5424330841316240296ull},   // bathroom, Kinect v2
+      {2u, 11513945029789799419ull},  // bedroom, Kinect v1
+      {11u, 10453913440662604881ull}, // living room
+      {14u, 12406730926710408004ull}, // office
+      {15u, 6501745076833768233ull},  // dining room, Xtion
+  };
+  for (const auto& [k, hash] : expected_balanced) {
+    const RGBDFrame f = balanced.generate (k);
+    EXPECT_EQ (frameHash (f), hash) << "balanced mix, scene " << k << " (" << f.name << ", " << f.scene_type << ")";
   }
 }
 
@@ -395,6 +415,96 @@ TEST (SyntheticSceneGenerator, AllClassesWithTypicalSizes)
     for (int a = 0; a < 3; ++a)
       EXPECT_NEAR (mean[a], ref[a], 0.3f * ref[a]) << kv.first << " axis " << a;
   }
+}
+
+namespace {
+
+/** Share of each class (1..19) in the ground-truth boxes of \a n scenes of seed \a seed at image scale 0.25. */
+std::vector<double>
+classShares (SyntheticSceneGenerator::ClassMix mix, std::uint64_t seed, int n, int* boxes)
+{
+  SyntheticSceneGenerator::Params p = smallParams (seed);
+  p.image_scale = 0.25f; // ground truth needs the rendering (visible points); a sixteenth of the pixels
+  p.class_mix = mix;
+  const SyntheticSceneGenerator gen (p);
+  std::vector<int> count (kNumClasses + 1, 0);
+  *boxes = 0;
+  for (int k = 0; k < n; ++k)
+    for (const OrientedBox3D& b : gen.generate (static_cast<std::uint64_t> (k)).boxes) {
+      ++count[b.label];
+      ++*boxes;
+    }
+  std::vector<double> share (kNumClasses + 1, 0.0);
+  for (int l = 1; l <= kNumClasses; ++l)
+    share[l] = static_cast<double> (count[l]) / std::max (1, *boxes);
+  return share;
+}
+
+} // namespace
+
+TEST (SyntheticSceneGenerator, BalancedMixGivesEveryClassAUsefulShare)
+{
+  // the target over 500 full-size scenes is 2 to 15% of the boxes per class (docs/synthetic.md has the table);
+  // over 300 small scenes (about 1800 boxes) the limits allow for the sampling error of the rarest classes (about
+  // 0.3% at a share of 2%) under other DSS_TEST_SEEDs
+  int boxes = 0;
+  const std::vector<double> share
+      = classShares (SyntheticSceneGenerator::ClassMix::BALANCED, pcl::dss::test::testSeed (77), 300, &boxes);
+  EXPECT_GT (boxes, 1200);
+  for (int l = 1; l <= kNumClasses; ++l) {
+    EXPECT_GE (share[l], 0.012) << className (l);
+    EXPECT_LE (share[l], 0.17) << className (l);
+  }
+  // the natural mix of the same scenes is what the balancing fixes: chairs dominate, bathtubs are rare
+  int natural_boxes = 0;
+  const std::vector<double> natural
+      = classShares (SyntheticSceneGenerator::ClassMix::NATURAL, pcl::dss::test::testSeed (77), 300, &natural_boxes);
+  EXPECT_GT (natural[classLabel ("chair")], 0.2);
+  EXPECT_LT (natural[classLabel ("bathtub")], 0.01);
+  EXPECT_LT (share[classLabel ("chair")], natural[classLabel ("chair")] - 0.05);
+}
+
+TEST (SyntheticSceneGenerator, BalancedRoomsStayPlausible)
+{
+  // the rare classes where they belong: toilets, bathtubs in bathrooms; sinks in counters or on pedestals of
+  // bathrooms and kitchens; pillows on beds and sofas; monitors on desks and tables; TVs on stands or walls facing
+  // the room
+  SyntheticSceneGenerator::Params p = smallParams (pcl::dss::test::testSeed (78));
+  p.image_scale = 0.2f;
+  p.camera_candidates = 1;
+  const SyntheticSceneGenerator gen (p);
+  std::map<std::string, int> found;
+  for (int k = 0; k < 80; ++k) {
+    SyntheticSceneInfo info;
+    gen.generate (static_cast<std::uint64_t> (k), &info);
+    for (const SyntheticObjectInfo& o : info.objects) {
+      if (o.kind != SyntheticObjectInfo::OBJECT)
+        continue;
+      const std::string parent = o.parent > 0 ? info.objects[o.parent - 1].name : "floor";
+      ++found[o.name];
+      if (o.name == "toilet" || o.name == "bathtub") {
+        EXPECT_EQ (info.scene_type, "bathroom") << o.name << " in scene " << k;
+      }
+      if (o.name == "sink") {
+        EXPECT_TRUE (info.scene_type == "bathroom" || info.scene_type == "kitchen") << "scene " << k;
+        EXPECT_TRUE (parent == "counter" || parent == "floor") << "sink on " << parent;
+      }
+      if (o.name == "pillow") {
+        EXPECT_TRUE (parent == "bed" || parent == "sofa") << "pillow on " << parent;
+      }
+      if (o.name == "monitor") {
+        EXPECT_TRUE (parent == "desk" || parent == "table") << "monitor on " << parent;
+      }
+      if (o.name == "tv") {
+        EXPECT_TRUE (parent == "dresser" || parent == "floor") << "tv on " << parent; // floor: on a wall
+      }
+      if (o.name == "bed") {
+        EXPECT_EQ (info.scene_type, "bedroom") << "bed in scene " << k;
+      }
+    }
+  }
+  for (const char* c : {"toilet", "bathtub", "sink", "tv", "sofa", "bed", "pillow", "monitor"})
+    EXPECT_GT (found[c], 0) << c;
 }
 
 TEST (SyntheticSceneGenerator, SplitAndNamesAndParams)

@@ -18,6 +18,53 @@ namespace {
 
 const float kNaN = std::numeric_limits<float>::quiet_NaN ();
 
+/** An extra piece: its class, the variant hint of FurnitureBuilder::make, against a wall or free-standing. */
+struct Extra
+{
+  int label;
+  float hint;
+  bool wall;
+};
+
+/** The classes the extra pieces of a room of type \a type are drawn from. NATURAL: what accumulates in real rooms;
+ * BALANCED: the room's rarer classes instead of chairs and boxes (still only what belongs in such a room). */
+std::vector<Extra>
+extraClasses (const std::string& type, bool balanced)
+{
+  if (balanced) {
+    if (type == "bedroom")
+      return {{NIGHT_STAND, 0, true}, {LAMP, 1, false}, {DRESSER, 0, true},
+              {BOOKSHELF, 0, true},   {SOFA, 0, true},  {GARBAGE_BIN, 0, false}};
+    if (type == "living_room")
+      return {{SOFA, 0, true},    {LAMP, 1, false},     {NIGHT_STAND, 0, true},
+              {DRESSER, 0, true}, {BOOKSHELF, 0, true}, {GARBAGE_BIN, 0, false}};
+    if (type == "office")
+      return {{BOOKSHELF, 0, true}, {DRESSER, 0, true}, {GARBAGE_BIN, 0, false}, {LAMP, 1, false}, {BOX, 0, false}};
+    if (type == "bathroom") // a second toilet or a pedestal sink, as in public washrooms
+      return {{TOILET, 0, true}, {SINK, 1, true}, {GARBAGE_BIN, 0, false}};
+    if (type == "kitchen")
+      return {{COUNTER, 0, true}, {GARBAGE_BIN, 0, false}, {DRESSER, 0, true}, {BOX, 0, false}};
+    if (type == "dining_room")
+      return {{DRESSER, 0, true}, {BOOKSHELF, 0, true}, {LAMP, 1, false}, {GARBAGE_BIN, 0, false}};
+    return {{GARBAGE_BIN, 0, false}, {BOOKSHELF, 0, true}, {BOX, 0, false}, {DRESSER, 0, true}};
+  }
+  if (type == "bedroom")
+    return {{BOX, 0, false},      {CHAIR, 0, false},  {GARBAGE_BIN, 0, false}, {LAMP, 1, false},
+            {BOOKSHELF, 0, true}, {DRESSER, 0, true}, {NIGHT_STAND, 0, true}};
+  if (type == "living_room")
+    return {{CHAIR, 0, false},    {BOX, 0, false},         {LAMP, 1, false},
+            {BOOKSHELF, 0, true}, {GARBAGE_BIN, 0, false}, {DRESSER, 0, true}};
+  if (type == "office")
+    return {{BOX, 0, false}, {CHAIR, 0, false}, {GARBAGE_BIN, 0, false}, {BOOKSHELF, 0, true}, {DRESSER, 0, true}};
+  if (type == "bathroom")
+    return {{GARBAGE_BIN, 0, false}, {BOX, 0, false}};
+  if (type == "kitchen")
+    return {{CHAIR, 0, false}, {BOX, 0, false}, {GARBAGE_BIN, 0, false}, {DRESSER, 0, true}};
+  if (type == "dining_room")
+    return {{CHAIR, 0, false}, {BOX, 0, false}, {LAMP, 1, false}, {DRESSER, 0, true}, {BOOKSHELF, 0, true}};
+  return {{CHAIR, 0, false}, {BOX, 0, false}, {GARBAGE_BIN, 0, false}, {BOOKSHELF, 0, true}};
+}
+
 /** The furnishing of one room: one method per room type, the extras and the boxes on surfaces.
  *
  * As in generate(): at most one random draw among a call's arguments (make() draws too), the others drawn first
@@ -25,9 +72,9 @@ const float kNaN = std::numeric_limits<float>::quiet_NaN ();
 class Furnisher
 {
 public:
-  Furnisher (Layout& layout, FurnitureBuilder& fb, Rng& rng)
-      : L_ (layout), fb_ (fb), rng_ (rng), room_ (layout.room ()), mid_lo_ (0.25f * room_.x (), 0.25f * room_.y ()),
-        mid_hi_ (0.75f * room_.x (), 0.75f * room_.y ())
+  Furnisher (const FurnishRules& rules, Layout& layout, FurnitureBuilder& fb, Rng& rng)
+      : R_ (rules), L_ (layout), fb_ (fb), rng_ (rng), room_ (layout.room ()),
+        mid_lo_ (0.25f * room_.x (), 0.25f * room_.y ()), mid_hi_ (0.75f * room_.x (), 0.75f * room_.y ())
   {}
 
   void
@@ -65,7 +112,7 @@ private:
   int
   anyWall (int label, float hint = 0.f, float jitter = 0.06f);
   void
-  tvOnAnyWall (float z_lo, float z_hi);
+  tvOnWall (int wall, float z_lo, float z_hi);
   int
   freeStanding (int label, float hint = 0.f);
   void
@@ -74,7 +121,10 @@ private:
   tableWithChairs (int table, int chairs);
   int
   tvOn (int stand, float fy, float jitter);
+  void
+  pillowsOn (int bed);
 
+  const FurnishRules& R_;
   Layout& L_;
   FurnitureBuilder& fb_;
   Rng& rng_;
@@ -90,13 +140,13 @@ Furnisher::anyWall (int label, float hint, float jitter)
   return L_.onWall (fb_.make (label, hint), wall, -1.f, 0.02f, 0.f, jitter);
 }
 
-/** A wall-mounted TV at a height in [z_lo, z_hi] on a random wall. */
+/** A wall-mounted TV at a height in [z_lo, z_hi] on wall \a wall (< 0: a random wall). */
 void
-Furnisher::tvOnAnyWall (float z_lo, float z_hi)
+Furnisher::tvOnWall (int wall, float z_lo, float z_hi)
 {
   const float z = rng_.uniform (z_lo, z_hi);
-  const int wall = randWall ();
-  L_.onWall (fb_.make (TV, 1.f), wall, -1.f, 0.02f, z);
+  const int w = wall >= 0 ? wall : randWall ();
+  L_.onWall (fb_.make (TV, 1.f), w, -1.f, 0.02f, z);
 }
 
 /** Free-standing anywhere, random yaw. */
@@ -171,6 +221,16 @@ Furnisher::tvOn (int stand, float fy, float jitter)
   return L_.onTop (tv, stand, 0.5f, fy, jitter);
 }
 
+/** One to three pillows at the head of bed \a bed. */
+void
+Furnisher::pillowsOn (int bed)
+{
+  const float bwid = L_.items[bed].hi.x () - L_.items[bed].lo.x ();
+  const int np = (bwid > 1.3f ? 2 : 1) + (chance (0.3) ? 1 : 0) - (chance (0.15) ? 1 : 0);
+  for (int k = 0; k < np; ++k)
+    L_.onTop (fb_.make (PILLOW), bed, np == 1 ? 0.5f : static_cast<float> (k) / (np - 1), 0.1f, 0.15f);
+}
+
 void
 Furnisher::bedroom ()
 {
@@ -179,7 +239,7 @@ Furnisher::bedroom ()
   const int bed = L_.onWall (fb_.make (BED), bw, bed_along, 0.02f, 0.f, 0.f, 8);
   if (bed >= 0) {
     for (int side = -1; side <= 1; side += 2)
-      if (chance (side < 0 ? 0.8 : 0.5)) {
+      if (chance (side < 0 ? R_.night_stand_left : R_.night_stand_right)) {
         const float gap = rng_.uniform (0.02f, 0.12f);
         const int ns = L_.beside (fb_.make (NIGHT_STAND), bed, side, gap);
         if (ns >= 0 && chance (0.65))
@@ -187,10 +247,12 @@ Furnisher::bedroom ()
         if (ns >= 0 && chance (0.15))
           L_.onTop (fb_.make (BOX), ns, -1.f, -1.f, 0.4f);
       }
-    const float bwid = L_.items[bed].hi.x () - L_.items[bed].lo.x ();
-    const int np = (bwid > 1.3f ? 2 : 1) + (chance (0.3) ? 1 : 0) - (chance (0.15) ? 1 : 0);
-    for (int k = 0; k < np; ++k)
-      L_.onTop (fb_.make (PILLOW), bed, np == 1 ? 0.5f : static_cast<float> (k) / (np - 1), 0.1f, 0.15f);
+    pillowsOn (bed);
+    if (R_.balanced && chance (0.35)) { // twin beds (hotel and guest rooms), on the same wall
+      const int twin = L_.onWall (fb_.make (BED), bw, -1.f, 0.02f, 0.f);
+      if (twin >= 0)
+        pillowsOn (twin);
+    }
   }
   if (chance (0.65)) {
     const int dr = anyWall (DRESSER);
@@ -204,9 +266,9 @@ Furnisher::bedroom ()
         L_.onTop (fb_.make (BOX), dr, -1.f, -1.f, 0.4f);
     }
   }
-  if (chance (0.35))
+  if (chance (R_.bedroom_desk))
     deskWithChair (anyWall (DESK), true);
-  if (chance (0.35))
+  if (chance (R_.bedroom_chair))
     freeStanding (CHAIR);
   if (chance (0.25))
     anyWall (BOOKSHELF);
@@ -214,10 +276,10 @@ Furnisher::bedroom ()
     freeStanding (GARBAGE_BIN);
   for (int k = 0, n = rng_.uniformInt (0, 2); k < n; ++k)
     freeStanding (BOX);
-  if (chance (0.12))
+  if (chance (R_.bedroom_sofa))
     anyWall (SOFA);
-  if (chance (0.1))
-    tvOnAnyWall (1.0f, 1.4f);
+  if (chance (R_.bedroom_tv)) // BALANCED: on the wall opposite the bed, facing it
+    tvOnWall (R_.balanced && bed >= 0 ? (bw + 2) % 4 : -1, 1.0f, 1.4f);
   if (chance (0.15))
     freeStanding (LAMP, 1.f);
 }
@@ -229,7 +291,7 @@ Furnisher::livingRoom ()
   const float sofa_along = L_.wallLength (sw) * rng_.uniform (0.3f, 0.7f);
   const int sofa = L_.onWall (fb_.make (SOFA), sw, sofa_along, 0.03f, 0.f, 0.04f);
   if (sofa >= 0) {
-    const int np = rng_.uniformInt (0, 3);
+    const int np = rng_.uniformInt (R_.sofa_pillows_min, 3);
     for (int k = 0; k < np; ++k) {
       const float fx = np == 1 ? rng_.uniform (0.f, 1.f) : static_cast<float> (k) / (np - 1);
       L_.onTop (fb_.make (PILLOW, 1.f), sofa, fx, 0.1f, 0.2f);
@@ -246,7 +308,7 @@ Furnisher::livingRoom ()
         L_.onTop (fb_.make (BOX), table, -1.f, -1.f, 0.6f);
       // arm chairs at the table's ends
       for (int side = -1; side <= 1; side += 2)
-        if (chance (0.35)) {
+        if (chance (R_.arm_chair)) {
           const float hx = 0.5f * (L_.items[table].hi.x () - L_.items[table].lo.x ());
           L_.chairAt (fb_.make (CHAIR), table, 0.f, Eigen::Vector2f (static_cast<float> (side), 0.f), hx + 0.25f);
         }
@@ -258,19 +320,21 @@ Furnisher::livingRoom ()
     }
     // tv on the opposite wall
     const int ow = (sw + 2) % 4;
-    if (chance (0.45)) {
+    if (chance (R_.tv_on_stand)) {
       const int stand = L_.onWall (fb_.make (DRESSER), ow, -1.f, 0.02f, 0.f);
       if (stand >= 0)
         tvOn (stand, 0.3f, 0.05f);
-    } else if (chance (0.5)) {
-      const float z = rng_.uniform (0.9f, 1.3f);
-      L_.onWall (fb_.make (TV, 1.f), ow, -1.f, 0.02f, z);
+    } else if (chance (R_.tv_on_wall))
+      tvOnWall (ow, 0.9f, 1.3f);
+    if (R_.balanced && chance (0.5)) { // a second sofa against a side wall, facing across
+      const int side_wall = (sw + (chance (0.5) ? 1 : 3)) % 4;
+      L_.onWall (fb_.make (SOFA), side_wall, -1.f, 0.03f, 0.f, 0.04f);
     }
   } else
     freeStanding (SOFA);
   if (chance (0.4))
     anyWall (BOOKSHELF);
-  if (chance (0.35))
+  if (chance (R_.living_chair))
     freeStanding (CHAIR);
   if (chance (0.2)) {
     const int st = anyWall (NIGHT_STAND); // side table
@@ -311,18 +375,21 @@ void
 Furnisher::bathroom ()
 {
   const int tw = randWall ();
-  if (chance (0.6)) // bathtub in a corner of one wall
-  {
-    Item tub = fb_.make (BATHTUB);
+  if (chance (R_.bathtub)) { // bathtub in a corner of wall tw (BALANCED: or of the next walls, where it fits)
+    const Item tub = fb_.make (BATHTUB);
     const float half = 0.5f * (tub.hi.x () - tub.lo.x ());
-    L_.onWall (tub, tw, chance (0.5) ? half + 0.02f : L_.wallLength (tw) - half - 0.02f, 0.02f, 0.f, 0.f, 1);
+    for (int k = 0, placed = -1; k < (R_.balanced ? 4 : 1) && placed < 0; ++k) {
+      const int w = (tw + k) % 4;
+      const float along = chance (0.5) ? half + 0.02f : L_.wallLength (w) - half - 0.02f;
+      placed = L_.onWall (tub, w, along, 0.02f, 0.f, 0.f, 1);
+    }
   }
   anyWall (TOILET, 0.f, 0.f);
-  if (chance (0.6)) {
+  if (chance (R_.vanity)) {
     const float cw = rng_.uniform (0.8f, 1.6f);
     const int vanity = anyWall (COUNTER, cw, 0.f);
     if (vanity >= 0) {
-      const int ns = cw > 1.3f && chance (0.5) ? 2 : 1;
+      const int ns = cw > 1.3f && chance (R_.double_sink) ? 2 : 1;
       for (int k = 0; k < ns; ++k)
         L_.onTop (fb_.make (SINK), vanity, ns == 1 ? 0.5f : (k == 0 ? 0.1f : 0.9f), 0.2f, 0.f);
       if (chance (0.2))
@@ -330,7 +397,7 @@ Furnisher::bathroom ()
     }
   } else
     anyWall (SINK, 1.f, 0.f);
-  if (chance (0.6))
+  if (chance (R_.bathroom_bin))
     freeStanding (GARBAGE_BIN);
   if (chance (0.15))
     freeStanding (BOX);
@@ -344,19 +411,19 @@ Furnisher::kitchen ()
   const int cw = randWall ();
   const float len = std::min (L_.wallLength (cw) - 0.1f, rng_.uniform (1.6f, 3.2f));
   const int counter = L_.onWall (fb_.make (COUNTER, len), cw, -1.f, 0.02f, 0.f, 0.f, 6);
-  if (counter >= 0 && chance (0.85)) {
+  if (counter >= 0 && chance (R_.kitchen_sink)) {
     const float fx = rng_.uniform (0.2f, 0.8f);
     L_.onTop (fb_.make (SINK), counter, fx, 0.2f, 0.f);
   }
   if (counter >= 0 && chance (0.35))
     L_.onTop (fb_.make (BOX), counter, -1.f, -1.f, 0.5f);
-  if (chance (0.6)) {
+  if (chance (R_.second_counter)) {
     const int w2 = (cw + (chance (0.5) ? 1 : 3)) % 4;
     const float l2 = std::min (L_.wallLength (w2) - 0.8f, rng_.uniform (1.5f, 2.5f));
     if (l2 > 1.f)
       L_.onWall (fb_.make (COUNTER, l2), w2, -1.f, 0.02f, 0.f);
   }
-  if (chance (0.6)) {
+  if (chance (R_.kitchen_table)) {
     const int t = L_.freeStanding (fb_.make (TABLE), mid_lo_, mid_hi_, kNaN);
     tableWithChairs (t, rng_.uniformInt (1, 4));
   }
@@ -373,7 +440,7 @@ Furnisher::diningRoom ()
 {
   const float table_yaw = chance (0.7) ? rng_.uniformInt (0, 3) * 0.5f * kPi : kNaN;
   const int t = L_.freeStanding (fb_.make (TABLE), mid_lo_, mid_hi_, table_yaw);
-  tableWithChairs (t, rng_.uniformInt (2, 6));
+  tableWithChairs (t, rng_.uniformInt (2, R_.dining_chairs_max));
   if (t >= 0 && chance (0.25))
     L_.onTop (fb_.make (LAMP), t, -1.f, -1.f, 0.3f);
   if (chance (0.6)) {
@@ -385,8 +452,8 @@ Furnisher::diningRoom ()
     freeStanding (LAMP, 1.f);
   if (chance (0.2))
     anyWall (BOOKSHELF);
-  if (chance (0.15))
-    tvOnAnyWall (1.0f, 1.4f);
+  if (chance (R_.dining_tv))
+    tvOnWall (-1, 1.0f, 1.4f);
   if (chance (0.3))
     freeStanding (CHAIR);
 }
@@ -396,11 +463,11 @@ Furnisher::conferenceRoom ()
 {
   const float table_yaw = rng_.uniformInt (0, 1) * 0.5f * kPi;
   const int t = L_.freeStanding (fb_.make (TABLE, 2.f), mid_lo_, mid_hi_, table_yaw, 20);
-  tableWithChairs (t, rng_.uniformInt (4, 10));
+  tableWithChairs (t, rng_.uniformInt (4, R_.conference_chairs_max));
   if (t >= 0 && chance (0.3))
     L_.onTop (fb_.make (MONITOR), t, -1.f, -1.f, 0.5f);
-  if (chance (0.5))
-    tvOnAnyWall (1.0f, 1.4f);
+  if (chance (R_.conference_tv))
+    tvOnWall (-1, 1.0f, 1.4f);
   if (chance (0.5))
     freeStanding (GARBAGE_BIN);
   if (chance (0.2))
@@ -442,33 +509,11 @@ Furnisher::classroom ()
     L_.onWall (fb_.make (TV, 1.f), front, -1.f, 0.02f, 1.2f);
 }
 
-/** Extra pieces, more in larger rooms: what accumulates in real rooms. */
+/** Extra pieces, more in larger rooms. */
 void
 Furnisher::extras (const std::string& type)
 {
-  struct Extra
-  {
-    int label;
-    float hint;
-    bool wall;
-  };
-  std::vector<Extra> extras;
-  if (type == "bedroom")
-    extras = {{BOX, 0, false},      {CHAIR, 0, false},  {GARBAGE_BIN, 0, false}, {LAMP, 1, false},
-              {BOOKSHELF, 0, true}, {DRESSER, 0, true}, {NIGHT_STAND, 0, true}};
-  else if (type == "living_room")
-    extras = {{CHAIR, 0, false},    {BOX, 0, false},         {LAMP, 1, false},
-              {BOOKSHELF, 0, true}, {GARBAGE_BIN, 0, false}, {DRESSER, 0, true}};
-  else if (type == "office")
-    extras = {{BOX, 0, false}, {CHAIR, 0, false}, {GARBAGE_BIN, 0, false}, {BOOKSHELF, 0, true}, {DRESSER, 0, true}};
-  else if (type == "bathroom")
-    extras = {{GARBAGE_BIN, 0, false}, {BOX, 0, false}};
-  else if (type == "kitchen")
-    extras = {{CHAIR, 0, false}, {BOX, 0, false}, {GARBAGE_BIN, 0, false}, {DRESSER, 0, true}};
-  else if (type == "dining_room")
-    extras = {{CHAIR, 0, false}, {BOX, 0, false}, {LAMP, 1, false}, {DRESSER, 0, true}, {BOOKSHELF, 0, true}};
-  else
-    extras = {{CHAIR, 0, false}, {BOX, 0, false}, {GARBAGE_BIN, 0, false}, {BOOKSHELF, 0, true}};
+  const std::vector<Extra> extras = extraClasses (type, R_.balanced);
   const int n_extra = rng_.uniformInt (2, 3 + static_cast<int> (room_.x () * room_.y () / 6.f));
   for (int k = 0; k < n_extra; ++k) {
     const Extra& e = extras[rng_.uniformInt (0, static_cast<int> (extras.size ()) - 1)];
@@ -489,17 +534,40 @@ Furnisher::boxesOnSurfaces ()
     if (!it.has_support || it.kind != SyntheticObjectInfo::OBJECT)
       continue;
     if ((it.label == TABLE || it.label == DESK || it.label == DRESSER || it.label == COUNTER || it.label == BOX)
-        && chance (it.label == BOX ? 0.25 : 0.3))
+        && chance (it.label == BOX ? R_.box_on_box : R_.box_on_furniture))
       L_.onTop (fb_.make (BOX), static_cast<int> (i), -1.f, -1.f, 0.5f);
   }
 }
 
 } // namespace
 
-void
-furnish (const std::string& type, Layout& L, FurnitureBuilder& fb, Rng& rng)
+const FurnishRules&
+furnishRules (SyntheticSceneGenerator::ClassMix mix)
 {
-  Furnisher f (L, fb, rng);
+  // clang-format off
+  static const FurnishRules natural = {false,
+      0.8, 0.5, 0.35, 0.35, 0.12, 0.1, // bedroom: night stand left, right of the bed; desk, chair, sofa, tv
+      0, 0.35, 0.45, 0.5, 0.35,        // living room: fewest pillows; arm chair, tv on a stand, else on the wall; chair
+      0.6, 0.6, 0.5, 0.6,              // bathroom: bathtub, vanity, two sinks in it, garbage bin
+      0.85, 0.6, 0.6,                  // kitchen: sink, second counter, table
+      6, 10, 0.15, 0.5,                // most chairs around dining, conference tables; their TVs
+      0.3, 0.25};                      // a box on furniture, on a box
+  static const FurnishRules balanced = {true,
+      0.95, 0.85, 0.2, 0.1, 0.3, 0.8,
+      1, 0.2, 0.5, 1.0, 0.15,
+      0.95, 0.8, 0.7, 0.4,
+      0.95, 0.8, 0.3,
+      4, 6, 0.6, 0.8,
+      0.15, 0.1};
+  // clang-format on
+  return mix == SyntheticSceneGenerator::ClassMix::NATURAL ? natural : balanced;
+}
+
+void
+furnish (const std::string& type, const FurnishRules& rules, Layout& L, FurnitureBuilder& fb, Rng& rng)
+{
+  Furnisher f (rules, L, fb, rng);
+
   if (type == "bedroom")
     f.bedroom ();
   else if (type == "living_room")

@@ -348,10 +348,38 @@ private:
   Rng& rng_;
 };
 
-/** Furnish the room \a L after its type \a type (a name of the generator's scene types): furniture of the type,
- * extra pieces by the room's area, boxes on surfaces. Draws from \a rng in a fixed order. */
+/** The furnishing rules' probabilities and counts that differ between the class mixes. NATURAL holds the rules'
+ * original values; BALANCED gives the rare classes (bathtub, toilet, sink, counter, sofa, tv, bed, night stand) more
+ * room and chairs and boxes less. A rule draws the same random numbers under both (a probability or a range
+ * changes, never whether a draw happens); steps only BALANCED takes are gated by \a balanced, never by a draw, so
+ * NATURAL scenes stay bit for bit what they were. */
+struct FurnishRules
+{
+  bool balanced;
+  // bedroom
+  double night_stand_left, night_stand_right, bedroom_desk, bedroom_chair, bedroom_sofa, bedroom_tv;
+  // living room
+  int sofa_pillows_min;
+  double arm_chair, tv_on_stand, tv_on_wall, living_chair;
+  // bathroom
+  double bathtub, vanity, double_sink, bathroom_bin;
+  // kitchen
+  double kitchen_sink, second_counter, kitchen_table;
+  // dining and conference rooms: chairs around the table, a TV on a wall
+  int dining_chairs_max, conference_chairs_max;
+  double dining_tv, conference_tv;
+  // boxes on tables, desks, dressers, counters / on boxes
+  double box_on_furniture, box_on_box;
+};
+
+/** The rules of \a mix. */
+const FurnishRules&
+furnishRules (SyntheticSceneGenerator::ClassMix mix);
+
+/** Furnish the room \a L after its type \a type (a name of the generator's scene types) by \a rules: furniture of
+ * the type, extra pieces by the room's area, boxes on surfaces. Draws from \a rng in a fixed order. */
 void
-furnish (const std::string& type, Layout& L, FurnitureBuilder& fb, Rng& rng);
+furnish (const std::string& type, const FurnishRules& rules, Layout& L, FurnitureBuilder& fb, Rng& rng);
 
 /** Materials of walls (one may get an accent colour), floor (wood, tiles or carpet) and ceiling; the room shell
  * of size \a room into \a scene. */

@@ -34,25 +34,33 @@ namespace {
 
 // ---------------------------------------------------------------------------------------------------------------
 // ---------------------------------------------------------------------------------------------------------------
+/** A room type: its name, its share of the scenes under ClassMix::NATURAL and ::BALANCED (more bathrooms, living
+ * rooms and kitchens for their rare classes, fewer of the chair-filled classrooms and conference rooms), its sides. */
 struct SceneType
 {
   const char* name;
-  float weight;
+  float natural_weight, balanced_weight;
   float min_side, max_side;
 };
 
 const std::array<SceneType, 8>&
 sceneTypes ()
 {
-  static const std::array<SceneType, 8> t = {{{"bedroom", 0.2f, 3.0f, 5.5f},
-                                              {"office", 0.18f, 3.0f, 7.0f},
-                                              {"living_room", 0.14f, 3.8f, 8.0f},
-                                              {"kitchen", 0.1f, 3.0f, 6.0f},
-                                              {"bathroom", 0.1f, 3.0f, 4.0f},
-                                              {"dining_room", 0.1f, 3.5f, 6.5f},
-                                              {"conference_room", 0.08f, 5.0f, 8.0f},
-                                              {"classroom", 0.1f, 6.0f, 8.0f}}};
+  static const std::array<SceneType, 8> t = {{{"bedroom", 0.2f, 0.21f, 3.0f, 5.5f},
+                                              {"office", 0.18f, 0.09f, 3.0f, 7.0f},
+                                              {"living_room", 0.14f, 0.17f, 3.8f, 8.0f},
+                                              {"kitchen", 0.1f, 0.13f, 3.0f, 6.0f},
+                                              {"bathroom", 0.1f, 0.22f, 3.0f, 4.0f},
+                                              {"dining_room", 0.1f, 0.08f, 3.5f, 6.5f},
+                                              {"conference_room", 0.08f, 0.04f, 5.0f, 8.0f},
+                                              {"classroom", 0.1f, 0.06f, 6.0f, 8.0f}}};
   return t;
+}
+
+bool
+balancedMix (const SyntheticSceneGenerator::Params& P)
+{
+  return P.class_mix == SyntheticSceneGenerator::ClassMix::BALANCED;
 }
 
 // gamma 2.2 through a table (4096 steps of linear intensity)
@@ -87,7 +95,7 @@ drawRoom (const SyntheticSceneGenerator::Params& P, Rng& rng)
   const auto& types = sceneTypes ();
   std::array<float, 8> w;
   for (std::size_t k = 0; k < types.size (); ++k)
-    w[k] = types[k].weight;
+    w[k] = balancedMix (P) ? types[k].balanced_weight : types[k].natural_weight;
   const SceneType& st = types[rng.pick (w)];
   float lo = std::max (P.min_room_side, st.min_side), hi = std::min (P.max_room_side, st.max_side);
   if (lo > hi) {
@@ -148,8 +156,22 @@ roomFromCamera (const CamPose& c)
   return Eigen::Matrix3f (rotZ (-phi) * rtiltOf (c.pitch, c.roll) * flip);
 }
 
+/** Under ClassMix::BALANCED the camera favours views of the classes rarest in the boxes: the score a candidate
+ * pose gains per object of class \a label in view (one object more or less than the target of 10 costs 10). TVs
+ * count most: their screens return no depth, so fewer of them reach the ground truth's minimum of valid points. */
+int
+rareClassBonus (int label)
+{
+  if (label == TV)
+    return 24;
+  if (label == BATHTUB || label == BED)
+    return 12;
+  const bool rare = label == TOILET || label == SINK || label == COUNTER || label == SOFA || label == NIGHT_STAND;
+  return rare ? 8 : 0;
+}
+
 /** Camera candidates: keep the one that sees a good number of objects (about 10), not facing a wall at arm's length
- * and with no object closer than 0.9 m. */
+ * and with no object closer than 0.9 m; under ClassMix::BALANCED objects of rare classes in view count extra. */
 CamPose
 chooseCamera (const SyntheticSceneGenerator::Params& P, const CameraModel& K, const Eigen::Vector3f& room,
               const Layout& layout, const RayCastScene& scene, const std::vector<int>& item_entity, Rng& rng)
@@ -200,7 +222,7 @@ chooseCamera (const SyntheticSceneGenerator::Params& P, const CameraModel& K, co
       continue;
     const Eigen::Matrix3f Rc = roomFromCamera (cp);
     // score: objects whose centre is in view and not hidden
-    int seen = 0;
+    int seen = 0, rare_bonus = 0;
     float nearest = std::numeric_limits<float>::infinity ();
     for (int oi : object_items) {
       const Item& o = layout.items[oi];
@@ -216,13 +238,15 @@ chooseCamera (const SyntheticSceneGenerator::Params& P, const CameraModel& K, co
       if (scene.intersect (cp.pos, dir, 0.f, 1.f, hit) && hit.entity != item_entity[oi] && hit.t < 0.97f)
         continue;
       ++seen;
+      rare_bonus += rareClassBonus (o.label);
       nearest = std::min (nearest, pc.z ());
     }
     // also: not facing a wall at arm's length
     RayHit fwd;
     const Eigen::Vector3f axis = Rc.col (2);
     const bool close_wall = scene.intersect (cp.pos, axis, 0.f, 1.2f, fwd);
-    const int score = -std::abs (seen - 10) * 10 - (close_wall ? 50 : 0) - (nearest < 0.9f ? 25 : 0);
+    const int score = -std::abs (seen - 10) * 10 - (close_wall ? 50 : 0) - (nearest < 0.9f ? 25 : 0)
+                      + (balancedMix (P) ? rare_bonus : 0);
     if (score > best_score) {
       best_score = score;
       best_pose = cp;
@@ -555,7 +579,7 @@ SyntheticSceneGenerator::generate (std::uint64_t scene_index, SyntheticSceneInfo
   const int base_m = fb.paintedWood ();
   addDoorsAndWindows (room, layout, fb, rng);
   addBaseboards (layout, fb, base_m);
-  furnish (st.name, layout, fb, rng);
+  furnish (st.name, synth_detail::furnishRules (P.class_mix), layout, fb, rng);
   addPictures (st.name, room, layout, fb, rng);
   const auto light_pos = addCeilingLights (room, layout, fb, rng);
   std::vector<int> item_entity, entity_item;

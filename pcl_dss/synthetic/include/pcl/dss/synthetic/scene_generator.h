@@ -98,11 +98,21 @@ public:
     MIXED ///< per scene: kv2 35%, kv1 30%, xtion 20%, realsense 15% (about SUN RGB-D's shares)
   };
 
+  /** \brief How often each of the 19 classes occurs: the room-type mix and the furnishing rules. */
+  enum class ClassMix
+  {
+    BALANCED, ///< for training: room types and rules chosen so that every class makes 2 to 15% of the boxes
+              ///< (more bathrooms and living rooms, fewer chairs and boxes, TVs facing beds, second sofas ...)
+    NATURAL   ///< the rules' own mix (chairs about 27% of the boxes, bathtubs 0.3%); the scenes of the generator
+              ///< before BALANCED existed, bit for bit, for a given seed
+  };
+
   /** \brief Generation parameters. */
   struct Params
   {
     std::uint64_t seed = 1; ///< scene k is a function of (seed, k)
     SensorMix sensor = SensorMix::MIXED;
+    ClassMix class_mix = ClassMix::BALANCED;
     float image_scale = 1.f;   ///< scales the sensor's image size and intrinsics (tests use 0.5)
     float min_room_side = 3.f; ///< room sides (m) are drawn in [min, max]
     float max_room_side = 8.f;
