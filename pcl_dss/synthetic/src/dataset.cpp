@@ -255,6 +255,7 @@ descriptionJSON (const DatasetDescription& d)
                 "+ synth_info.json";
   j["seed"] = d.params.seed;
   j["sensor"] = d.sensor;
+  j["class_mix"] = d.params.class_mix == SyntheticSceneGenerator::ClassMix::NATURAL ? "natural" : "balanced";
   j["image_scale"] = d.params.image_scale;
   j["sensor_effects"] = d.params.sensor_effects;
   j["test_share"] = d.test_share;
@@ -283,7 +284,7 @@ checkDatasetDescription (const std::string& root, const DatasetDescription& desc
   old.erase ("test");
   if (old != descriptionJSON (description))
     throw InvalidInput (dj.string ()
-                        + " describes frames of other parameters (seed, sensor, split, scale, format); write into "
+                        + " describes frames of other parameters (seed, sensor, class mix, split, scale, format); write into "
                           "another folder");
 }
 

@@ -116,7 +116,7 @@ struct DatasetDescription
 };
 
 /** \brief Refuse to add frames of other parameters to \a root: if \a root/dataset.json exists and describes other
- * parameters than \a description (seed, sensor, scale, effects, split, format), throw InvalidInput naming it; a
+ * parameters than \a description (seed, sensor, class mix, scale, effects, split, format), throw InvalidInput naming it; a
  * malformed one is an IOError. Nothing happens if there is none. */
 void
 checkDatasetDescription (const std::string& root, const DatasetDescription& description);
