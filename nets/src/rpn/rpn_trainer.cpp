@@ -1,0 +1,426 @@
+/*
+ * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#include "rpn_data_queue.h"
+#include "rpn_volume.h"
+
+#include <pcl/dss/common/anchor_occupancy.h>
+#include <pcl/dss/common/atomic_file.h>
+#include <pcl/dss/common/error.h>
+#include <pcl/dss/nets/cuda_backend.h>
+#include <pcl/dss/nets/rpn/rpn_trainer.h>
+#include <pcl/dss/nets/weights.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+namespace pcl {
+namespace dss {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double
+secondsSince (Clock::time_point t0)
+{
+  return std::chrono::duration<double> (Clock::now () - t0).count ();
+}
+
+/** splitmix64 of a ^ mixed b: the per-image seeds and per-epoch permutations. */
+std::uint64_t
+hashSeed (std::uint64_t a, std::uint64_t b)
+{
+  std::uint64_t z = a ^ (b * 0xd6e8feb86659fd93ull + 0x632be59bd9b4e019ull);
+  z += 0x9e3779b97f4a7c15ull;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+/** FNV-1a 64 of \a bytes as 16 hex digits: the checkpoint's checksum. */
+std::string
+checksum (const std::vector<std::uint8_t>& bytes)
+{
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (std::uint8_t b : bytes)
+    h = (h ^ b) * 0x100000001b3ull;
+  char s[17];
+  std::snprintf (s, sizeof (s), "%016llx", static_cast<unsigned long long> (h));
+  return s;
+}
+
+/** The checksum of \a f without its "checksum" entry. */
+std::string
+checkpointChecksum (WeightFile f)
+{
+  f.metadata.erase ("checksum");
+  return checksum (serializeSafetensors (f));
+}
+
+/** One prepared image: the cloud (the GPU builds its TSDF), or its CPU TSDF, and its sampled targets. */
+struct Prepared
+{
+  RPNTrainingImage image;
+  TSDFVolume volume; ///< CPU training only
+  RpnTargets targets;
+  double removed_share = 0;
+};
+
+} // namespace
+
+RPNTrainingImage
+rpnTrainingImage (const RGBDFrame& frame, float room_yaw)
+{
+  RPNTrainingImage im;
+  im.name = frame.name;
+  im.camera = frame.camera;
+  im.points.resize (3 * static_cast<std::size_t> (frame.camera.width) * frame.camera.height);
+  if (frame.depth.size () * 3 != im.points.size ())
+    DSS_THROW (InvalidInput, "pcl::dss::rpnTrainingImage",
+               "frame '" + frame.name + "': depth has " + std::to_string (frame.depth.size ()) + " pixels, the camera "
+                   + std::to_string (im.points.size () / 3));
+  depthToPoints (frame.depth.data (), frame.camera, PointFrame::UPRIGHT, im.points.data ());
+  im.boxes = frame.boxes;
+  im.room_yaw = room_yaw;
+  return im;
+}
+
+SyntheticRPNSource::SyntheticRPNSource (const SyntheticSceneGenerator::Params& params, std::size_t num_scenes)
+    : generator_ (params), num_scenes_ (num_scenes)
+{}
+
+RPNTrainingImage
+SyntheticRPNSource::image (std::size_t index) const
+{
+  SyntheticSceneInfo info;
+  const RGBDFrame f = generator_.generate (index, &info);
+  return rpnTrainingImage (f, info.room_yaw);
+}
+
+std::string
+SyntheticRPNSource::describe () const
+{
+  const auto& p = generator_.getParams ();
+  static const char* sensors[] = {"kv1", "kv2", "xtion", "realsense", "mixed"};
+  std::ostringstream s;
+  s << "synthetic scenes 0.." << num_scenes_ - 1 << " of seed " << p.seed << ", image scale " << p.image_scale
+    << ", sensor " << sensors[static_cast<int> (p.sensor)];
+  return s.str ();
+}
+
+nlohmann::json
+RPNIterationStats::toJson () const
+{
+  return {{"iteration", iteration},
+          {"loss", loss},
+          {"cls_loss_l1", cls_loss[0]},
+          {"reg_loss_l1", reg_loss[0]},
+          {"cls_loss_l2", cls_loss[1]},
+          {"reg_loss_l2", reg_loss[1]},
+          {"lr", lr},
+          {"time_s", time_s},
+          {"step_s", step_s},
+          {"data_wait_s", data_wait_s},
+          {"positives", positives},
+          {"negatives", negatives},
+          {"removed_share", removed_share}};
+}
+
+struct RPNTrainer::Impl
+{
+  RPNTrainingSource::Ptr source;
+  nlohmann::json base_spec;
+  AnchorSet anchors;
+  Net::Ptr net;
+  std::unique_ptr<SGDSolver> solver;
+  std::unique_ptr<rpn_detail::VolumeBuilder> gpu_volumes;          ///< CUDA training: the training thread's
+  std::vector<std::unique_ptr<rpn_detail::VolumeBuilder>> volumes; ///< CPU training: one per data thread
+  std::atomic<bool> stop{false};
+
+  explicit Impl (const AnchorSet& a) : anchors (a) {}
+
+  std::size_t
+  sceneOf (std::int64_t k, std::uint64_t seed) const
+  {
+    const std::size_t n = source->size ();
+    const std::uint64_t epoch = static_cast<std::uint64_t> (k) / n;
+    std::vector<std::size_t> perm (n);
+    for (std::size_t i = 0; i < n; ++i)
+      perm[i] = i;
+    std::mt19937_64 rng (hashSeed (seed, epoch));
+    for (std::size_t j = n; j > 1; --j)
+      std::swap (perm[j - 1], perm[rng () % j]);
+    return perm[static_cast<std::uint64_t> (k) % n];
+  }
+
+  nlohmann::json
+  trainerMeta (const RPNTrainerOptions& o) const
+  {
+    return {{"source", source->describe ()},
+            {"seed", o.seed},
+            {"images_per_batch", o.images_per_batch},
+            {"net", net->name ()},
+            {"model", o.model.toJson ()}};
+  }
+};
+
+RPNTrainer::RPNTrainer (const nlohmann::json& spec, RPNTrainingSource::Ptr source, const RPNTrainerOptions& options)
+    : options_ (options)
+{
+  static const char* where = "pcl::dss::RPNTrainer";
+  options_.model.validate ("RPNTrainer");
+  if (!source || source->size () == 0)
+    DSS_THROW (InvalidInput, where, "no training images");
+  if (options_.images_per_batch < 1 || options_.data_threads < 1 || options_.queue_capacity < 1)
+    DSS_THROW (InvalidInput, where, "images_per_batch, data_threads and queue_capacity must be positive");
+  impl_ = std::make_unique<Impl> (options_.model.anchorSet ());
+  impl_->source = std::move (source);
+  impl_->base_spec = rpnSpecWithInput (spec, options_.model.inputShape (1));
+  const RPNRunOptions& run = options_.run;
+  if (run.device == TSDFDevice::CUDA)
+    impl_->gpu_volumes = std::make_unique<rpn_detail::VolumeBuilder> (options_.model, TSDFDevice::CUDA, run.threads);
+  else
+    for (int w = 0; w < options_.data_threads; ++w)
+      impl_->volumes.push_back (
+          std::make_unique<rpn_detail::VolumeBuilder> (options_.model, TSDFDevice::CPU, options_.data_threads_inner));
+  Backend::Ptr backend
+      = run.device == TSDFDevice::CUDA ? makeCUDABackend (run.storage, run.device_index) : makeCPUBackend (run.threads);
+  impl_->net = std::make_shared<Net> (rpnTrainingSpec (spec, options_.model, options_.images_per_batch), backend,
+                                      Phase::Train, options_.seed);
+  SolverParams sp = options_.solver;
+  sp.seed = options_.seed;
+  impl_->solver = std::make_unique<SGDSolver> (impl_->net, sp);
+}
+
+RPNTrainer::~RPNTrainer () = default;
+
+Net&
+RPNTrainer::net ()
+{
+  return *impl_->net;
+}
+
+SGDSolver&
+RPNTrainer::solver ()
+{
+  return *impl_->solver;
+}
+
+std::int64_t
+RPNTrainer::iteration () const
+{
+  return impl_->solver->iteration ();
+}
+
+void
+RPNTrainer::train (std::int64_t until, const std::function<void (const RPNIterationStats&)>& on_iteration)
+{
+  Impl& I = *impl_;
+  I.stop = false;
+  if (I.solver->iteration () >= until)
+    return;
+  const int B = options_.images_per_batch;
+  const bool cuda = options_.run.device == TSDFDevice::CUDA;
+  auto make = [&] (std::int64_t k, int worker) {
+    Prepared p;
+    const std::size_t scene = I.sceneOf (k, options_.seed);
+    try {
+      p.image = I.source->image (scene);
+      p.image.room_yaw = rpnRoomYaw (p.image.room_yaw);
+      const RPNTrainingImage& im = p.image;
+      const std::vector<Eigen::Vector3f> pts = finitePoints (im.points.data (), im.points.size () / 3);
+      EmptyAnchors empty;
+      if (options_.model.remove_empty) {
+        EmptyAnchorOptions eo = options_.model.empty;
+        eo.threads = options_.data_threads_inner;
+        empty = findEmptyAnchors (I.anchors, pts, im.room_yaw, eo);
+        p.removed_share = empty.removed_share;
+      }
+      AnchorLabelOptions lo = options_.labels;
+      lo.threads = options_.data_threads_inner;
+      const AnchorLabels labels = assignAnchorLabels (I.anchors, empty.non_empty, im.boxes, im.room_yaw, lo);
+      AnchorSampleOptions so = options_.sampling;
+      so.seed = hashSeed (options_.seed, static_cast<std::uint64_t> (k));
+      p.targets = sampleRpnTargets (I.anchors, labels, im.boxes, im.room_yaw, so);
+      if (!cuda)
+        I.volumes[static_cast<std::size_t> (worker)]->buildHost (im.points.data (), im.camera, im.room_yaw, p.volume);
+    } catch (const Exception& e) {
+      DSS_THROW (InvalidInput, "pcl::dss::RPNTrainer",
+                 "training image " + std::to_string (scene) + " ('" + p.image.name + "'): " + e.what ());
+    }
+    return p;
+  };
+  rpn_detail::OrderedWorkQueue<Prepared> queue (make, options_.data_threads, options_.queue_capacity,
+                                                I.solver->iteration () * B);
+  std::ofstream log;
+  if (!options_.log_path.empty ()) {
+    log.open (options_.log_path, std::ios::app);
+    if (!log)
+      throw IOError (options_.log_path, "cannot open the training log for appending");
+  }
+  Net& net = *I.net;
+  const std::size_t P = static_cast<std::size_t> (I.anchors.positions ().prod ());
+  const auto start = Clock::now ();
+  double total_wait = 0;
+  while (I.solver->iteration () < until && !I.stop) {
+    const auto t0 = Clock::now ();
+    RPNIterationStats st;
+    std::vector<float> label[2], target[2], bw[2];
+    for (int l = 0; l < 2; ++l) {
+      const std::size_t A = static_cast<std::size_t> (options_.model.typesOfLevel (l + 1));
+      label[l].assign (B * A * P, -1.f);
+      target[l].assign (B * 6 * A * P, 0.f);
+      bw[l].assign (B * 6 * A * P, 0.f);
+    }
+    for (int b = 0; b < B; ++b) {
+      const auto tw = Clock::now ();
+      Prepared p = queue.take ();
+      st.data_wait_s += secondsSince (tw);
+      Tensor& input = net.blob (kRPNInputBlob).data;
+      if (cuda)
+        I.gpu_volumes->buildInto (p.image.points.data (), p.image.camera, p.image.room_yaw, input, b);
+      else
+        rpn_detail::VolumeBuilder::copyInto (p.volume, input, b);
+      for (int l = 0; l < 2; ++l) {
+        const RpnLevelTargets& t = p.targets.level[l];
+        const std::size_t n = t.label.size (), m = t.bbox_target.size ();
+        for (std::size_t i = 0; i < n; ++i)
+          if (t.label_weight[i] > 0.f)
+            label[l][b * n + i] = t.label[i];
+        std::copy (t.bbox_target.begin (), t.bbox_target.end (), target[l].begin () + b * m);
+        std::copy (t.bbox_weight.begin (), t.bbox_weight.end (), bw[l].begin () + b * m);
+      }
+      st.positives += static_cast<int> (p.targets.positives.size ());
+      st.negatives += static_cast<int> (p.targets.negatives.size ());
+      st.removed_share += p.removed_share / B;
+    }
+    for (int l = 0; l < 2; ++l) {
+      const std::string s = "_l" + std::to_string (l + 1);
+      for (auto& kv : {std::make_pair ("label" + s, &label[l]), std::make_pair ("target" + s, &target[l]),
+                       std::make_pair ("bw" + s, &bw[l])}) {
+        Tensor& t = net.blob (kv.first).data;
+        t.copyFrom (Tensor::fromVector (t.shape (), *kv.second));
+      }
+    }
+    st.lr = I.solver->learningRate ();
+    st.loss = I.solver->step ();
+    for (int l = 0; l < 2; ++l) {
+      const std::string s = "_l" + std::to_string (l + 1);
+      st.cls_loss[l] = net.blob ("cls_loss" + s).data.toVector ()[0];
+      st.reg_loss[l] = net.blob ("reg_loss" + s).data.toVector ()[0];
+    }
+    total_wait += st.data_wait_s;
+    st.iteration = I.solver->iteration ();
+    st.step_s = secondsSince (t0);
+    st.time_s = secondsSince (start);
+    st.total_wait_s = total_wait;
+    if (log.is_open ()) {
+      log << st.toJson ().dump () << "\n";
+      log.flush ();
+    }
+    if (on_iteration)
+      on_iteration (st);
+  }
+}
+
+void
+RPNTrainer::requestStop ()
+{
+  impl_->stop = true;
+}
+
+void
+RPNTrainer::saveCheckpoint (const std::string& path, const nlohmann::json& extra) const
+{
+  const std::string tmp = temporaryPathFor (path);
+  WeightFile f;
+  try {
+    impl_->solver->saveCheckpoint (tmp);
+    f = readSafetensors (tmp);
+  } catch (...) {
+    std::remove (tmp.c_str ());
+    throw;
+  }
+  std::remove (tmp.c_str ());
+  f.metadata["rpn_trainer"] = impl_->trainerMeta (options_).dump ();
+  f.metadata["rpn_trainer_extra"] = extra.dump ();
+  f.metadata["checksum"] = checkpointChecksum (f);
+  writeSafetensors (path, f);
+}
+
+nlohmann::json
+RPNTrainer::loadCheckpoint (const std::string& path)
+{
+  const WeightFile f = readSafetensors (path);
+  const auto sum = f.metadata.find ("checksum");
+  if (sum == f.metadata.end ())
+    throw IOError (path, "not an RPN training checkpoint (no checksum)");
+  if (sum->second != checkpointChecksum (f))
+    throw IOError (path, "checksum mismatch: the checkpoint is damaged");
+  const auto meta = f.metadata.find ("rpn_trainer");
+  if (meta == f.metadata.end ())
+    throw IOError (path, "not an RPN training checkpoint (no rpn_trainer metadata)");
+  nlohmann::json theirs;
+  try {
+    theirs = nlohmann::json::parse (meta->second);
+  } catch (const nlohmann::json::exception& e) {
+    throw IOError (path, std::string ("bad rpn_trainer metadata: ") + e.what ());
+  }
+  const nlohmann::json ours = impl_->trainerMeta (options_);
+  for (auto it = ours.begin (); it != ours.end (); ++it)
+    if (!theirs.contains (it.key ()) || theirs[it.key ()] != it.value ())
+      throw IOError (path, "the checkpoint was made with another " + it.key () + " ("
+                               + (theirs.contains (it.key ()) ? theirs[it.key ()].dump () : std::string ("none"))
+                               + ", this run: " + it.value ().dump () + "): resuming would not continue that run");
+  nlohmann::json extra = nlohmann::json::object ();
+  const auto ex = f.metadata.find ("rpn_trainer_extra");
+  if (ex != f.metadata.end ())
+    extra = nlohmann::json::parse (ex->second, nullptr, false);
+  if (extra.is_discarded ())
+    throw IOError (path, "bad rpn_trainer_extra metadata (not JSON)");
+  impl_->solver->loadCheckpoint (path);
+  if (options_.log_path.empty ())
+    return extra;
+  std::ifstream in (options_.log_path);
+  if (!in)
+    return extra;
+  std::string line, kept;
+  while (std::getline (in, line)) {
+    try {
+      if (nlohmann::json::parse (line).at ("iteration").get<std::int64_t> () > iteration ())
+        continue;
+    } catch (const nlohmann::json::exception&) {
+      continue; // a line cut off by an interrupted run
+    }
+    kept += line + "\n";
+  }
+  in.close ();
+  atomicWriteString (options_.log_path, kept);
+  return extra;
+}
+
+void
+RPNTrainer::saveModel (const std::string& folder, const nlohmann::json& training) const
+{
+  RPNModelConfig config = options_.model;
+  config.training = training.is_object () ? training : nlohmann::json::object ();
+  config.training["source"] = impl_->source->describe ();
+  config.training["seed"] = options_.seed;
+  config.training["iterations"] = iteration ();
+  config.training["images_per_batch"] = options_.images_per_batch;
+  config.training["solver"] = impl_->solver->params ().toJson ();
+  config.training["device"] = options_.run.device == TSDFDevice::CUDA ? "cuda" : "cpu";
+  const Net& net = *impl_->net;
+  atomicWriteFolder (folder, [&] (const std::string& tmp) {
+    RegionProposalNetwork::writeModelFiles (tmp, impl_->base_spec, config, net);
+  });
+}
+
+} // namespace dss
+} // namespace pcl
