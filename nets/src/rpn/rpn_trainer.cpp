@@ -9,6 +9,7 @@
 #include <pcl/dss/common/atomic_file.h>
 #include <pcl/dss/common/error.h>
 #include <pcl/dss/nets/cuda_backend.h>
+#include <pcl/dss/nets/device_memory.h>
 #include <pcl/dss/nets/rpn/rpn_trainer.h>
 #include <pcl/dss/nets/weights.h>
 
@@ -63,14 +64,68 @@ checkpointChecksum (WeightFile f)
   return checksum (serializeSafetensors (f));
 }
 
-/** One prepared image: the cloud (the GPU builds its TSDF), or its CPU TSDF, and its sampled targets. */
+/** One sampled anchor of an image: where it goes in the batch arrays of its level and what it holds. */
+struct SampledAnchor
+{
+  int level;               ///< 0 or 1
+  std::size_t label_index; ///< a P + p: the entry of label_l* (and, times 6 plus k, of target / bw)
+  std::size_t a, p;        ///< type within the level, head position
+  float label;             ///< 1 object, 0 background
+  float target[6];         ///< regression targets (positives)
+  float weight;            ///< regression weight (1 for positives, 0 else)
+};
+
+/** One prepared image: the cloud (the GPU builds its TSDF), or its CPU TSDF, and its sampled anchors (a few hundred
+ * entries instead of the levels' dense arrays, 71 MB an image at the paper's size). */
 struct Prepared
 {
   RPNTrainingImage image;
   TSDFVolume volume; ///< CPU training only
-  RpnTargets targets;
+  std::vector<SampledAnchor> sampled;
+  int positives = 0, negatives = 0;
   double removed_share = 0;
 };
+
+/** The sampled anchors of \a t (sampleRpnTargets' dense arrays) as a list. */
+void
+sparseSample (const AnchorSet& anchors, const RpnTargets& t, Prepared& out)
+{
+  const std::size_t P = static_cast<std::size_t> (anchors.positions ().prod ());
+  const std::size_t A1 = anchors.typesOfLevel (1).size ();
+  for (const auto* list : {&t.positives, &t.negatives})
+    for (std::int64_t idx : *list) {
+      const std::size_t type = static_cast<std::size_t> (idx) / P;
+      SampledAnchor s;
+      s.level = anchors.types ()[type].level - 1;
+      s.a = s.level == 0 ? type : type - A1;
+      s.p = static_cast<std::size_t> (idx) % P;
+      s.label_index = s.a * P + s.p;
+      const RpnLevelTargets& L = t.level[s.level];
+      s.label = L.label[s.label_index];
+      s.weight = L.bbox_weight[6 * s.a * P + s.p];
+      for (int k = 0; k < 6; ++k)
+        s.target[k] = L.bbox_target[(6 * s.a + k) * P + s.p];
+      out.sampled.push_back (s);
+    }
+  out.positives = static_cast<int> (t.positives.size ());
+  out.negatives = static_cast<int> (t.negatives.size ());
+}
+
+/** Copy a host array into an input blob (same element count; converted when the blob is not float32). */
+void
+copyToBlob (const std::vector<float>& v, Tensor& t)
+{
+  if (t.dtype () != DType::Float32) {
+    t.copyFrom (Tensor::fromVector (t.shape (), v));
+    return;
+  }
+  if (static_cast<std::size_t> (t.numel ()) != v.size ())
+    DSS_THROW (InvalidInput, "pcl::dss::RPNTrainer", "batch array does not match blob " + t.toString ());
+  if (t.device () == Device::CPU)
+    std::copy (v.begin (), v.end (), t.data<float> ());
+  else
+    device::copyToDevice (t.raw (), v.data (), v.size () * sizeof (float));
+}
 
 } // namespace
 
@@ -141,6 +196,8 @@ struct RPNTrainer::Impl
   std::unique_ptr<SGDSolver> solver;
   std::unique_ptr<rpn_detail::VolumeBuilder> gpu_volumes;          ///< CUDA training: the training thread's
   std::vector<std::unique_ptr<rpn_detail::VolumeBuilder>> volumes; ///< CPU training: one per data thread
+  std::vector<RpnTargets> targets;               ///< per data thread: sampleRpnTargets' arrays, kept between images
+  std::vector<float> label[2], target[2], bw[2]; ///< the batch's dense arrays; only sampled entries are non-default
   std::atomic<bool> stop{false};
 
   explicit Impl (const AnchorSet& a) : anchors (a) {}
@@ -181,6 +238,7 @@ RPNTrainer::RPNTrainer (const nlohmann::json& spec, RPNTrainingSource::Ptr sourc
     DSS_THROW (InvalidInput, where, "images_per_batch, data_threads and queue_capacity must be positive");
   impl_ = std::make_unique<Impl> (options_.model.anchorSet ());
   impl_->source = std::move (source);
+  impl_->targets.resize (static_cast<std::size_t> (options_.data_threads));
   impl_->base_spec = rpnSpecWithInput (spec, options_.model.inputShape (1));
   const RPNRunOptions& run = options_.run;
   if (run.device == TSDFDevice::CUDA)
@@ -247,7 +305,9 @@ RPNTrainer::train (std::int64_t until, const std::function<void (const RPNIterat
       const AnchorLabels labels = assignAnchorLabels (I.anchors, empty.non_empty, im.boxes, im.room_yaw, lo);
       AnchorSampleOptions so = options_.sampling;
       so.seed = hashSeed (options_.seed, static_cast<std::uint64_t> (k));
-      p.targets = sampleRpnTargets (I.anchors, labels, im.boxes, im.room_yaw, so);
+      RpnTargets& t = I.targets[static_cast<std::size_t> (worker)];
+      sampleRpnTargets (I.anchors, labels, im.boxes, im.room_yaw, so, t);
+      sparseSample (I.anchors, t, p);
       if (!cuda)
         I.volumes[static_cast<std::size_t> (worker)]->buildHost (im.points.data (), im.camera, im.room_yaw, p.volume);
     } catch (const Exception& e) {
@@ -266,48 +326,59 @@ RPNTrainer::train (std::int64_t until, const std::function<void (const RPNIterat
   }
   Net& net = *I.net;
   const std::size_t P = static_cast<std::size_t> (I.anchors.positions ().prod ());
+  std::size_t per_image[2];
+  for (int l = 0; l < 2; ++l) {
+    per_image[l] = static_cast<std::size_t> (options_.model.typesOfLevel (l + 1)) * P;
+    I.label[l].assign (B * per_image[l], -1.f);
+    I.target[l].assign (B * 6 * per_image[l], 0.f);
+    I.bw[l].assign (B * 6 * per_image[l], 0.f);
+  }
   const auto start = Clock::now ();
   double total_wait = 0;
   while (I.solver->iteration () < until && !I.stop) {
     const auto t0 = Clock::now ();
     RPNIterationStats st;
-    std::vector<float> label[2], target[2], bw[2];
-    for (int l = 0; l < 2; ++l) {
-      const std::size_t A = static_cast<std::size_t> (options_.model.typesOfLevel (l + 1));
-      label[l].assign (B * A * P, -1.f);
-      target[l].assign (B * 6 * A * P, 0.f);
-      bw[l].assign (B * 6 * A * P, 0.f);
-    }
+    std::vector<Prepared> batch;
     for (int b = 0; b < B; ++b) {
       const auto tw = Clock::now ();
-      Prepared p = queue.take ();
+      batch.push_back (queue.take ());
       st.data_wait_s += secondsSince (tw);
+      Prepared& p = batch.back ();
       Tensor& input = net.blob (kRPNInputBlob).data;
       if (cuda)
         I.gpu_volumes->buildInto (p.image.points.data (), p.image.camera, p.image.room_yaw, input, b);
       else
         rpn_detail::VolumeBuilder::copyInto (p.volume, input, b);
-      for (int l = 0; l < 2; ++l) {
-        const RpnLevelTargets& t = p.targets.level[l];
-        const std::size_t n = t.label.size (), m = t.bbox_target.size ();
-        for (std::size_t i = 0; i < n; ++i)
-          if (t.label_weight[i] > 0.f)
-            label[l][b * n + i] = t.label[i];
-        std::copy (t.bbox_target.begin (), t.bbox_target.end (), target[l].begin () + b * m);
-        std::copy (t.bbox_weight.begin (), t.bbox_weight.end (), bw[l].begin () + b * m);
+      // the sampled entries into the batch arrays (reset again after the copy below)
+      for (const SampledAnchor& s : p.sampled) {
+        const std::size_t n = per_image[s.level];
+        I.label[s.level][b * n + s.label_index] = s.label;
+        for (int k = 0; k < 6; ++k) {
+          const std::size_t i = b * 6 * n + (6 * s.a + k) * P + s.p;
+          I.target[s.level][i] = s.target[k];
+          I.bw[s.level][i] = s.weight;
+        }
       }
-      st.positives += static_cast<int> (p.targets.positives.size ());
-      st.negatives += static_cast<int> (p.targets.negatives.size ());
+      st.positives += p.positives;
+      st.negatives += p.negatives;
       st.removed_share += p.removed_share / B;
     }
     for (int l = 0; l < 2; ++l) {
       const std::string s = "_l" + std::to_string (l + 1);
-      for (auto& kv : {std::make_pair ("label" + s, &label[l]), std::make_pair ("target" + s, &target[l]),
-                       std::make_pair ("bw" + s, &bw[l])}) {
-        Tensor& t = net.blob (kv.first).data;
-        t.copyFrom (Tensor::fromVector (t.shape (), *kv.second));
-      }
+      copyToBlob (I.label[l], net.blob ("label" + s).data);
+      copyToBlob (I.target[l], net.blob ("target" + s).data);
+      copyToBlob (I.bw[l], net.blob ("bw" + s).data);
     }
+    for (int b = 0; b < B; ++b)
+      for (const SampledAnchor& s : batch[static_cast<std::size_t> (b)].sampled) {
+        const std::size_t n = per_image[s.level];
+        I.label[s.level][b * n + s.label_index] = -1.f;
+        for (int k = 0; k < 6; ++k) {
+          const std::size_t i = b * 6 * n + (6 * s.a + k) * P + s.p;
+          I.target[s.level][i] = 0.f;
+          I.bw[s.level][i] = 0.f;
+        }
+      }
     st.lr = I.solver->learningRate ();
     st.loss = I.solver->step ();
     for (int l = 0; l < 2; ++l) {
