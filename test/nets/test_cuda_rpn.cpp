@@ -14,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 
@@ -92,9 +93,12 @@ TEST (CudaRegionProposalNetwork, HalfStorageAgreesClosely)
   RegionProposalNetwork b (rpnModelSpec (), tinyRPNConfig (), gpu, 21);
   const RPNResult ra = a.compute (im.points.data (), im.camera, im.room_yaw);
   const RPNResult rb = b.compute (im.points.data (), im.camera, im.room_yaw);
-  ASSERT_EQ (ra.boxes.size (), rb.boxes.size ());
+  // half activations move scores by about 1e-3 and may flip an NMS decision: the counts agree within 5 %, and the
+  // k-th best score of one run is close to the k-th best of the other
+  ASSERT_FALSE (ra.boxes.empty ());
+  EXPECT_NEAR (static_cast<double> (rb.boxes.size ()), static_cast<double> (ra.boxes.size ()), 0.05 * ra.boxes.size ());
   double dscore = 0;
-  for (std::size_t i = 0; i < ra.boxes.size (); ++i)
+  for (std::size_t i = 0; i < std::min (ra.boxes.size (), rb.boxes.size ()); ++i)
     dscore = std::max (dscore, static_cast<double> (std::abs (ra.boxes[i].score - rb.boxes[i].score)));
   EXPECT_LT (dscore, 0.05);
 }
