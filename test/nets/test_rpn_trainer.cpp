@@ -172,6 +172,51 @@ TEST (RPNTrainer, WritesALoadableModelFolder)
   EXPECT_FALSE (r.boxes.empty ());
 }
 
+TEST (RPNTrainer, SplitCheckpointResumesExactly)
+{
+  const std::string dir = freshFolder ("split");
+  RPNTrainerOptions o = tinyOptions ();
+  o.checkpoint_part_bytes = 400000; // the tiny net's 1 MB of weights and momentum (largest tensor 360 kB)
+  RPNTrainer straight = makeTrainer (o);
+  straight.train (4);
+  RPNTrainer first = makeTrainer (o);
+  first.train (2);
+  const std::string ck = dir + "/ckpt.safetensors";
+  first.saveCheckpoint (ck);
+  ASSERT_TRUE (std::filesystem::exists (ck + ".part1"));
+  ASSERT_TRUE (std::filesystem::exists (ck + ".part2"));
+  for (const auto& e : std::filesystem::directory_iterator (dir))
+    if (e.path ().string ().rfind (ck, 0) == 0)
+      EXPECT_LE (std::filesystem::file_size (e.path ()), 400000u + 8192u) << e.path (); // data + header
+  RPNTrainer resumed = makeTrainer (o);
+  resumed.loadCheckpoint (ck);
+  resumed.train (4);
+  const WeightFile a = weightsOf (straight), b = weightsOf (resumed);
+  ASSERT_EQ (a.tensors.size (), b.tensors.size ());
+  for (std::size_t i = 0; i < a.tensors.size (); ++i)
+    EXPECT_TRUE (a.tensors[i].bytes == b.tensors[i].bytes) << a.tensors[i].name;
+  // a missing part is named; a part of another save fails the checksum
+  first.train (3);
+  first.saveCheckpoint (dir + "/other.safetensors");
+  std::filesystem::copy_file (dir + "/other.safetensors.part1", ck + ".part1",
+                              std::filesystem::copy_options::overwrite_existing);
+  RPNTrainer u = makeTrainer (o);
+  try {
+    u.loadCheckpoint (ck);
+    ADD_FAILURE () << "a checkpoint with a foreign part was accepted";
+  } catch (const IOError& e) {
+    EXPECT_NE (std::string (e.what ()).find ("checksum mismatch"), std::string::npos) << e.what ();
+  }
+  std::filesystem::remove (ck + ".part2");
+  try {
+    u.loadCheckpoint (ck);
+    ADD_FAILURE () << "a checkpoint with a missing part was accepted";
+  } catch (const IOError& e) {
+    EXPECT_NE (std::string (e.what ()).find (".part2"), std::string::npos) << e.what ();
+  }
+  EXPECT_EQ (u.iteration (), 0);
+}
+
 TEST (RPNTrainer, StopsWhenAsked)
 {
   RPNTrainer t = makeTrainer (tinyOptions ());

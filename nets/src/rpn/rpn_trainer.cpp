@@ -16,6 +16,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -56,12 +57,62 @@ checksum (const std::vector<std::uint8_t>& bytes)
   return s;
 }
 
-/** The checksum of \a f without its "checksum" entry. */
+/** The checksum of \a f without its "checksum" and "parts" entries. */
 std::string
 checkpointChecksum (WeightFile f)
 {
   f.metadata.erase ("checksum");
+  f.metadata.erase ("parts");
   return checksum (serializeSafetensors (f));
+}
+
+std::string
+partPath (const std::string& path, std::size_t i)
+{
+  return path + ".part" + std::to_string (i);
+}
+
+/** Write \a f as <path> (every metadata entry, "parts" = N, the first tensors) and <path>.part1 .. N-1 (the
+ * following tensors, in order), each at most \a limit bytes of tensor data; the parts first, the main file last. */
+void
+writeCheckpointParts (const std::string& path, const WeightFile& f, std::size_t limit)
+{
+  std::vector<WeightFile> parts (1);
+  std::size_t bytes = 0;
+  for (const WeightRecord& r : f.tensors) {
+    if (limit > 0 && bytes > 0 && bytes + r.bytes.size () > limit) {
+      parts.emplace_back ();
+      bytes = 0;
+    }
+    parts.back ().tensors.push_back (r);
+    bytes += r.bytes.size ();
+  }
+  for (std::size_t i = 1; i < parts.size (); ++i) {
+    parts[i].metadata["part_of"] = path.substr (path.find_last_of ('/') + 1);
+    parts[i].metadata["part"] = std::to_string (i);
+    writeSafetensors (partPath (path, i), parts[i]);
+  }
+  parts[0].metadata = f.metadata;
+  parts[0].metadata["parts"] = std::to_string (parts.size ());
+  writeSafetensors (path, parts[0]);
+}
+
+/** The checkpoint of writeCheckpointParts, its parts joined again (checksum not checked here). */
+WeightFile
+readCheckpointParts (const std::string& path)
+{
+  WeightFile f = readSafetensors (path);
+  const auto it = f.metadata.find ("parts");
+  const std::size_t n = it == f.metadata.end () ? 1 : std::strtoul (it->second.c_str (), nullptr, 10);
+  if (n < 1 || n > 10000)
+    throw IOError (path, "bad \"parts\" metadata '" + it->second + "'");
+  for (std::size_t i = 1; i < n; ++i) {
+    const std::string pp = partPath (path, i);
+    WeightFile p = readSafetensors (pp); // IOError naming the missing or damaged part
+    for (WeightRecord& r : p.tensors)
+      f.tensors.push_back (std::move (r));
+  }
+  return f;
 }
 
 /** One sampled anchor of an image: where it goes in the batch arrays of its level and what it holds. */
@@ -422,13 +473,13 @@ RPNTrainer::saveCheckpoint (const std::string& path, const nlohmann::json& extra
   f.metadata["rpn_trainer"] = impl_->trainerMeta (options_).dump ();
   f.metadata["rpn_trainer_extra"] = extra.dump ();
   f.metadata["checksum"] = checkpointChecksum (f);
-  writeSafetensors (path, f);
+  writeCheckpointParts (path, f, options_.checkpoint_part_bytes);
 }
 
 nlohmann::json
 RPNTrainer::loadCheckpoint (const std::string& path)
 {
-  const WeightFile f = readSafetensors (path);
+  const WeightFile f = readCheckpointParts (path);
   const auto sum = f.metadata.find ("checksum");
   if (sum == f.metadata.end ())
     throw IOError (path, "not an RPN training checkpoint (no checksum)");
@@ -455,7 +506,21 @@ RPNTrainer::loadCheckpoint (const std::string& path)
     extra = nlohmann::json::parse (ex->second, nullptr, false);
   if (extra.is_discarded ())
     throw IOError (path, "bad rpn_trainer_extra metadata (not JSON)");
-  impl_->solver->loadCheckpoint (path);
+  if (f.metadata.count ("parts") && f.metadata.at ("parts") != "1") {
+    // SGDSolver reads one file: the joined checkpoint goes through a temporary file next to the parts
+    const std::string tmp = temporaryPathFor (path);
+    try {
+      WeightFile joined = f;
+      joined.metadata.erase ("parts");
+      writeSafetensors (tmp, joined);
+      impl_->solver->loadCheckpoint (tmp);
+    } catch (...) {
+      std::remove (tmp.c_str ());
+      throw;
+    }
+    std::remove (tmp.c_str ());
+  } else
+    impl_->solver->loadCheckpoint (path);
   if (options_.log_path.empty ())
     return extra;
   std::ifstream in (options_.log_path);

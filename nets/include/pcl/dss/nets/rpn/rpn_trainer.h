@@ -102,6 +102,10 @@ struct RPNTrainerOptions
   int data_threads_inner = 1;   ///< OpenMP threads each of them uses
   int queue_capacity = 4;       ///< images prepared ahead of the training thread (a bounded queue)
   std::string log_path;         ///< JSON-lines log appended to each iteration ("": none)
+  /** Largest checkpoint file: a larger checkpoint is split into <path>, <path>.part1, ... of at most this many bytes
+   * each (a tensor larger than that alone in its part); 0: one file. Default 15 MiB, under the device's 16 MiB a file
+   * (the compact RPN's 12.4 MiB stay one file, the paper RPN's 64 MiB become five). */
+  std::size_t checkpoint_part_bytes = 15u << 20;
 };
 
 /** \brief What one iteration did (one line of the JSON log). */
@@ -166,13 +170,14 @@ public:
 
   /** \brief Write a checkpoint atomically: master weights, momentum, iteration, the solver's RNG and layer states
    * (SGDSolver::saveCheckpoint), the trainer's data settings, \a extra (the caller's, e.g. the commands of the
-   * run so far) and a checksum over all of it. */
+   * run so far) and a checksum over all of it; split into parts of options ().checkpoint_part_bytes. */
   void
   saveCheckpoint (const std::string& path, const nlohmann::json& extra = nlohmann::json::object ()) const;
 
-  /** \brief Continue from a checkpoint of saveCheckpoint. Throws IOError naming the file: a checksum mismatch
-   * (a damaged or truncated file), a checkpoint of another net, source or seed; nothing changes then. A log file
-   * (options.log_path) loses its lines after the checkpoint's iteration. Returns the \a extra saved with it. */
+  /** \brief Continue from a checkpoint of saveCheckpoint (its parts are read from beside \a path). Throws IOError
+   * naming the file: a missing part, a checksum mismatch (a damaged or truncated file, parts of another save), a
+   * checkpoint of another net, source or seed; nothing changes then. A log file (options.log_path) loses its lines
+   * after the checkpoint's iteration. Returns the \a extra saved with it. */
   nlohmann::json
   loadCheckpoint (const std::string& path);
 
