@@ -162,20 +162,24 @@ sparseSample (const AnchorSet& anchors, const RpnTargets& t, Prepared& out)
   out.negatives = static_cast<int> (t.negatives.size ());
 }
 
-/** Copy a host array into an input blob (same element count; converted when the blob is not float32). */
+/** Copy a host array into an input blob of the same element count, converted on the host (into \a scratch) when
+ * the blob is not float32: one conversion pass and one upload, whatever the blob's type and device. */
 void
-copyToBlob (const std::vector<float>& v, Tensor& t)
+copyToBlob (const std::vector<float>& v, Tensor& t, std::vector<std::uint8_t>& scratch)
 {
-  if (t.dtype () != DType::Float32) {
-    t.copyFrom (Tensor::fromVector (t.shape (), v));
-    return;
-  }
   if (static_cast<std::size_t> (t.numel ()) != v.size ())
     DSS_THROW (InvalidInput, "pcl::dss::RPNTrainer", "batch array does not match blob " + t.toString ());
-  if (t.device () == Device::CPU)
-    std::copy (v.begin (), v.end (), t.data<float> ());
-  else
-    device::copyToDevice (t.raw (), v.data (), v.size () * sizeof (float));
+  if (t.device () == Device::CPU) {
+    convertHost (v.data (), DType::Float32, t.raw (), t.dtype (), v.size ());
+    return;
+  }
+  const void* src = v.data ();
+  if (t.dtype () != DType::Float32) {
+    scratch.resize (v.size () * dtypeSize (t.dtype ()));
+    convertHost (v.data (), DType::Float32, scratch.data (), t.dtype (), v.size ());
+    src = scratch.data ();
+  }
+  device::copyToDevice (t.raw (), src, v.size () * dtypeSize (t.dtype ()));
 }
 
 } // namespace
@@ -249,6 +253,7 @@ struct RPNTrainer::Impl
   std::vector<std::unique_ptr<rpn_detail::VolumeBuilder>> volumes; ///< CPU training: one per data thread
   std::vector<RpnTargets> targets;               ///< per data thread: sampleRpnTargets' arrays, kept between images
   std::vector<float> label[2], target[2], bw[2]; ///< the batch's dense arrays; only sampled entries are non-default
+  std::vector<std::uint8_t> upload;              ///< their conversion to the blobs' type (half on CUDA)
   std::atomic<bool> stop{false};
 
   explicit Impl (const AnchorSet& a) : anchors (a) {}
@@ -416,9 +421,9 @@ RPNTrainer::train (std::int64_t until, const std::function<void (const RPNIterat
     }
     for (int l = 0; l < 2; ++l) {
       const std::string s = "_l" + std::to_string (l + 1);
-      copyToBlob (I.label[l], net.blob ("label" + s).data);
-      copyToBlob (I.target[l], net.blob ("target" + s).data);
-      copyToBlob (I.bw[l], net.blob ("bw" + s).data);
+      copyToBlob (I.label[l], net.blob ("label" + s).data, I.upload);
+      copyToBlob (I.target[l], net.blob ("target" + s).data, I.upload);
+      copyToBlob (I.bw[l], net.blob ("bw" + s).data, I.upload);
     }
     for (int b = 0; b < B; ++b)
       for (const SampledAnchor& s : batch[static_cast<std::size_t> (b)].sampled) {
