@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <iostream>
 
@@ -101,6 +102,61 @@ TEST (CudaRegionProposalNetwork, HalfStorageAgreesClosely)
   for (std::size_t i = 0; i < std::min (ra.boxes.size (), rb.boxes.size ()); ++i)
     dscore = std::max (dscore, static_cast<double> (std::abs (ra.boxes[i].score - rb.boxes[i].score)));
   EXPECT_LT (dscore, 0.05);
+}
+
+/** One full-size frame from depth to 2000 proposals on the GPU: the median of 5 runs after 2 warm-ups, per stage,
+ * and the nets allocator's peak (the issue's targets: under 15 ms, under 2 GB). Prints; asserts only sanity. */
+void
+timeFrame (const std::string& spec_name)
+{
+  SyntheticSceneGenerator::Params p = smallScenes ();
+  p.image_scale = 1.f;
+  SyntheticSceneGenerator gen (p);
+  SyntheticSceneInfo info;
+  const RGBDFrame f = gen.generate (0, &info);
+  RPNRunOptions gpu;
+  gpu.device = TSDFDevice::CUDA;
+  gpu.storage = DType::Float16;
+  RegionProposalNetwork rpn (rpnModelSpec (spec_name), RPNModelConfig (), gpu, 3);
+  resetCudaPeakMemory ();
+  std::vector<double> total, tsdf, net, dec, pts;
+  std::size_t boxes = 0;
+  for (int run = 0; run < 7; ++run) {
+    const auto t0 = std::chrono::steady_clock::now ();
+    const RPNTrainingImage im = rpnTrainingImage (f, info.room_yaw); // depth -> upright points
+    const double t_pts = std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now () - t0).count ();
+    const RPNResult r = rpn.compute (im.points.data (), im.camera, im.room_yaw);
+    const double t = std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now () - t0).count ();
+    boxes = r.boxes.size ();
+    if (run < 2)
+      continue;
+    total.push_back (t);
+    pts.push_back (t_pts);
+    tsdf.push_back (r.tsdf_ms);
+    net.push_back (r.net_ms);
+    dec.push_back (r.decode_ms);
+  }
+  auto med = [] (std::vector<double> v) {
+    std::sort (v.begin (), v.end ());
+    return v[v.size () / 2];
+  };
+  std::cout << "[ cuda rpn frame ] " << spec_name << ": " << boxes << " proposals, median " << med (total)
+            << " ms (depth to points " << med (pts) << ", TSDF " << med (tsdf) << ", net + heads download + softmax "
+            << med (net) << ", empty anchors + decoding on the CPU " << med (dec) << "), nets allocator peak "
+            << cudaMemoryStats ().peak / 1048576.0 << " MiB\n";
+  EXPECT_EQ (boxes, 2000u);
+}
+
+TEST (CudaRegionProposalNetwork, TimesAFullFrameCompact)
+{
+  SKIP_WITHOUT_GPU ();
+  timeFrame ("rpn_compact.json");
+}
+
+TEST (CudaRegionProposalNetwork, TimesAFullFramePaper)
+{
+  SKIP_WITHOUT_GPU ();
+  timeFrame ("rpn_paper.json");
 }
 
 TEST (CudaRPNTrainer, TrainsAndResumesOnTheGPU)
