@@ -20,6 +20,8 @@ launcher=()
 l=$(command -v jobslot || command -v ccache || true) # jobslot: ccache behind a machine-wide compile limit, where set up
 [ -n "$l" ] && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER="$l" -DCMAKE_CUDA_COMPILER_LAUNCHER="$l")
 b=$dir.build
+# a build folder configured from another source tree (a revision's worktree) cannot be reused
+if [ -f "$b/CMakeCache.txt" ] && ! grep -qx "CMAKE_HOME_DIRECTORY:INTERNAL=$src" "$b/CMakeCache.txt"; then rm -rf "$b"; fi
 mkdir -p "$b"
 cmake -S "$src" -B "$b" -G Ninja -DCMAKE_BUILD_TYPE=Release -DDSS_WITH_PCL=OFF -DDSS_WITH_OPENCV=OFF \
   -DDSS_WITH_ONEDNN=OFF -DCMAKE_CUDA_ARCHITECTURES=90 "${launcher[@]}" >"$b/configure.log"
