@@ -6,6 +6,7 @@
 #include "test_rpn_utils.h"
 
 #include <pcl/dss/common/iou.h>
+#include <pcl/dss/gpu/memory.h>
 #include <pcl/dss/nets/cuda_backend.h>
 #include <pcl/dss/nets/device_memory.h>
 #include <pcl/dss/nets/rpn/region_proposal_network.h>
@@ -118,7 +119,7 @@ timeFrame (const std::string& spec_name)
   gpu.device = TSDFDevice::CUDA;
   gpu.storage = DType::Float16;
   RegionProposalNetwork rpn (rpnModelSpec (spec_name), RPNModelConfig (), gpu, 3);
-  resetCudaPeakMemory ();
+  gpu::resetPeakMemory ();
   std::vector<double> total, tsdf, net, dec, pts;
   std::size_t boxes = 0;
   for (int run = 0; run < 7; ++run) {
@@ -143,7 +144,7 @@ timeFrame (const std::string& spec_name)
   std::cout << "[ cuda rpn frame ] " << spec_name << ": " << boxes << " proposals, median " << med (total)
             << " ms (depth to points " << med (pts) << ", TSDF " << med (tsdf) << ", net + heads download + softmax "
             << med (net) << ", empty anchors + decoding on the CPU " << med (dec) << "), nets allocator peak "
-            << cudaMemoryStats ().peak / 1048576.0 << " MiB\n";
+            << gpu::memoryStats ().peak / 1048576.0 << " MiB\n";
   EXPECT_EQ (boxes, 2000u);
 }
 

@@ -41,7 +41,10 @@ readJsonFile (const std::string& path)
 
 struct RegionProposalNetwork::Impl
 {
-  Impl (const RPNModelConfig& c, const RPNRunOptions& o) : volumes (c, o.device, o.threads) {}
+  Impl (const RPNModelConfig& c, const RPNRunOptions& o)
+      : context (rpn_detail::VolumeBuilder::contextFor (o)), volumes (c, o.device, o.threads, context)
+  {}
+  std::shared_ptr<gpu::Context> context; ///< CUDA: shared by the TSDF and the net
   rpn_detail::VolumeBuilder volumes;
 };
 
@@ -52,7 +55,7 @@ RegionProposalNetwork::RegionProposalNetwork (const nlohmann::json& spec, const 
   config_.validate ("RegionProposalNetwork");
   spec_ = rpnSpecWithInput (spec, config_.inputShape (1));
   impl_ = std::make_unique<Impl> (config_, options_);
-  Backend::Ptr backend = options_.device == TSDFDevice::CUDA ? makeCUDABackend (options_.storage, options_.device_index)
+  Backend::Ptr backend = options_.device == TSDFDevice::CUDA ? makeCUDABackend (options_.storage, impl_->context)
                                                              : makeCPUBackend (options_.threads);
   net_ = std::make_shared<Net> (spec_, backend, Phase::Test, seed);
   checkHeads ();

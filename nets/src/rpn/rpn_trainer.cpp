@@ -297,14 +297,16 @@ RPNTrainer::RPNTrainer (const nlohmann::json& spec, RPNTrainingSource::Ptr sourc
   impl_->targets.resize (static_cast<std::size_t> (options_.data_threads));
   impl_->base_spec = rpnSpecWithInput (spec, options_.model.inputShape (1));
   const RPNRunOptions& run = options_.run;
+  const std::shared_ptr<gpu::Context> context = rpn_detail::VolumeBuilder::contextFor (run);
   if (run.device == TSDFDevice::CUDA)
-    impl_->gpu_volumes = std::make_unique<rpn_detail::VolumeBuilder> (options_.model, TSDFDevice::CUDA, run.threads);
+    impl_->gpu_volumes
+        = std::make_unique<rpn_detail::VolumeBuilder> (options_.model, TSDFDevice::CUDA, run.threads, context);
   else
     for (int w = 0; w < options_.data_threads; ++w)
       impl_->volumes.push_back (
           std::make_unique<rpn_detail::VolumeBuilder> (options_.model, TSDFDevice::CPU, options_.data_threads_inner));
   Backend::Ptr backend
-      = run.device == TSDFDevice::CUDA ? makeCUDABackend (run.storage, run.device_index) : makeCPUBackend (run.threads);
+      = run.device == TSDFDevice::CUDA ? makeCUDABackend (run.storage, context) : makeCPUBackend (run.threads);
   impl_->net = std::make_shared<Net> (rpnTrainingSpec (spec, options_.model, options_.images_per_batch), backend,
                                       Phase::Train, options_.seed);
   SolverParams sp = options_.solver;

@@ -8,6 +8,10 @@
 #include <pcl/dss/nets/device_memory.h>
 #ifdef DSS_RPN_WITH_CUDA
 #include <pcl/dss/features/tsdf_cuda.h>
+#include <pcl/dss/gpu/context.h>
+#include <pcl/dss/gpu/device.h>
+
+#include <cuda_runtime_api.h>
 #endif
 
 #include <cstring>
@@ -36,6 +40,7 @@ slotOffset (const Tensor& input, int image, std::size_t n, const char* where)
 #ifdef DSS_RPN_WITH_CUDA
 struct VolumeBuilder::Cuda
 {
+  explicit Cuda (std::shared_ptr<gpu::Context> c) : ctx (std::move (c)) {}
   TSDFCudaContext ctx;
 };
 #else
@@ -44,14 +49,44 @@ struct VolumeBuilder::Cuda
 };
 #endif
 
-VolumeBuilder::VolumeBuilder (const RPNModelConfig& config, TSDFDevice device, int threads)
+namespace {
+void
+requireCuda ()
+{
+  if (!VolumeBuilder::cudaAvailable ())
+    DSS_THROW (InvalidInput, "pcl::dss::RegionProposalNetwork",
+               "device cuda requested, but this build has no CUDA TSDF or no GPU is usable");
+}
+} // namespace
+
+std::shared_ptr<gpu::Context>
+VolumeBuilder::contextFor (const RPNRunOptions& run)
+{
+  if (run.device != TSDFDevice::CUDA)
+    return nullptr;
+  requireCuda ();
+#ifdef DSS_RPN_WITH_CUDA
+  if (run.context)
+    return run.context;
+  gpu::ContextOptions o;
+  o.device = run.device_index;
+  return gpu::Context::create (o);
+#else
+  return nullptr;
+#endif
+}
+
+VolumeBuilder::VolumeBuilder (const RPNModelConfig& config, TSDFDevice device, int threads,
+                              std::shared_ptr<gpu::Context> context)
     : config_ (config), device_ (device), threads_ (threads)
 {
   if (device_ == TSDFDevice::CUDA) {
-    if (!cudaAvailable ())
-      DSS_THROW (InvalidInput, "pcl::dss::RegionProposalNetwork",
-                 "device cuda requested, but this build has no CUDA TSDF or no GPU is usable");
-    cuda_ = std::make_unique<Cuda> ();
+    requireCuda ();
+    if (!context)
+      DSS_THROW (InvalidInput, "pcl::dss::RegionProposalNetwork", "a CUDA volume builder needs the net's GPU context");
+#ifdef DSS_RPN_WITH_CUDA
+    cuda_ = std::make_unique<Cuda> (std::move (context));
+#endif
   }
 }
 
@@ -89,12 +124,16 @@ VolumeBuilder::buildInto (const float* upright_xyz, const CameraModel& camera, f
   const std::size_t offset = slotOffset (input, image, n, where);
   cuda_->ctx.upload (tsdfFrameFromUpright (upright_xyz, camera));
   cuda_->ctx.run (rpnSceneGrids (config_, room_yaw), config_.grid.dims, rpnTSDFOptions (config_, threads_, half));
-  const void* src = cuda_->ctx.deviceResult (); // waits for the TSDF; the copy below runs after it
+  // the TSDF, this copy and the net all run on the one stream of the shared context: no host wait in between
+  const void* src = cuda_->ctx.deviceResultAsync ();
   char* dst = static_cast<char*> (input.raw ()) + offset * dtypeSize (input.dtype ());
-  if (half || input.dtype () == DType::Float32)
-    device::copyDeviceToDevice (dst, src, n * dtypeSize (input.dtype ()));
-  else
+  if (half || input.dtype () == DType::Float32) {
+    gpu::checkCuda (cudaMemcpyAsync (dst, src, n * dtypeSize (input.dtype ()), cudaMemcpyDeviceToDevice,
+                                     cuda_->ctx.context ()->stream ()),
+                    where, "TSDF to the net's input");
+  } else { // bf16 storage: Tensor's conversion runs on the legacy stream, which waits for the context's stream
     device::convert (src, DType::Float32, dst, input.dtype (), n);
+  }
 #else
   DSS_THROW (InvalidInput, "pcl::dss::RegionProposalNetwork::compute", "built without the CUDA TSDF");
 #endif

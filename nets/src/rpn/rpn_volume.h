@@ -9,6 +9,7 @@
 
 #include <pcl/dss/features/tsdf_core.h>
 #include <pcl/dss/features/tsdf_volume.h>
+#include <pcl/dss/nets/rpn/region_proposal_network.h>
 #include <pcl/dss/nets/rpn/rpn_model.h>
 #include <pcl/dss/nets/tensor.h>
 
@@ -24,8 +25,15 @@ namespace rpn_detail {
 class VolumeBuilder
 {
 public:
-  VolumeBuilder (const RPNModelConfig& config, TSDFDevice device, int threads);
+  /** \a context: the GPU context of the net the volumes feed (CUDA; required there): the TSDF runs on its stream. */
+  VolumeBuilder (const RPNModelConfig& config, TSDFDevice device, int threads,
+                 std::shared_ptr<gpu::Context> context = nullptr);
   ~VolumeBuilder ();
+
+  /** The GPU context for \a run (CUDA): run.context, else a new one on run.device_index; null on the CPU. Throws
+   * InvalidInput when CUDA is asked for and this build has no CUDA TSDF or no usable GPU. */
+  static std::shared_ptr<gpu::Context>
+  contextFor (const RPNRunOptions& run);
 
   /** True when this build has the CUDA TSDF and a device is usable. */
   static bool

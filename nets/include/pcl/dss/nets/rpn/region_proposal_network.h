@@ -21,12 +21,19 @@
 namespace pcl {
 namespace dss {
 
+namespace gpu {
+class Context; // <pcl/dss/gpu/context.h> (pcl_dss_gpu, built with CUDA only)
+} // namespace gpu
+
 /** \brief Where and how an RPN runs. */
 struct RPNRunOptions
 {
   TSDFDevice device = TSDFDevice::CPU; ///< CPU (oneDNN or plain loops) or CUDA (TSDF and net on the GPU)
   DType storage = DType::Float16;      ///< activation storage on CUDA (the CPU always uses float32)
-  int device_index = 0;                ///< CUDA device
+  int device_index = 0;                ///< CUDA device (when no context is given)
+  /** \brief The GPU context the TSDF and the net share (CUDA): one stream, so the TSDF's result feeds the net in
+   * stream order with no host wait. Null: one is made on device_index. */
+  std::shared_ptr<gpu::Context> context;
   int threads = 0;                     ///< CPU threads of the TSDF, the backend, the anchors (0: all cores)
 };
 
