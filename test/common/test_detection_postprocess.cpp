@@ -8,6 +8,7 @@
 
 #include "common_test_utils.h"
 #include "dss_test_utils.h"
+#include "postprocess_test_utils.h"
 
 #include <gtest/gtest.h>
 
@@ -24,40 +25,6 @@ using namespace pcl::dss;
 namespace {
 
 constexpr int C = kNumOrnClasses;
-
-/** Expects \a f to throw \a E with \a needle in its message. */
-template <typename E, typename F>
-void
-expectThrowContains (F f, const std::string& needle)
-{
-  try {
-    f ();
-    ADD_FAILURE () << "no exception, expected one with: " << needle;
-  } catch (const E& e) {
-    EXPECT_NE (std::string (e.what ()).find (needle), std::string::npos) << e.what ();
-  }
-}
-
-/** Percentile by the textbook rule, written independently: rank r = p (n - 1) / 100 over the sorted values, then
- * the value at floor(r) plus (r - floor(r)) times the step to the next one (numpy's "linear"), in long double. */
-double
-referencePercentile (std::vector<double> v, double p)
-{
-  std::sort (v.begin (), v.end ());
-  const long double r = static_cast<long double> (p) * (v.size () - 1) / 100.0L;
-  const std::size_t lo = static_cast<std::size_t> (r);
-  const std::size_t hi = std::min (lo + 1, v.size () - 1);
-  return static_cast<double> (v[lo] + (r - lo) * (static_cast<long double> (v[hi]) - v[lo]));
-}
-
-/** Size features written out from the half sizes directly. */
-std::array<double, 5>
-referenceFeatures (const OrientedBox3D& b)
-{
-  const double a = 2.0 * b.half_size.x (), c = 2.0 * b.half_size.y (), h = 2.0 * b.half_size.z ();
-  const double l = a > c ? a : c, s = a > c ? c : a;
-  return {l, s, h, s / l, h / l};
-}
 
 /** The whole post-processing by its definition: softmax in long double, the decoded box from yaw / cos / sin,
  * the penalty, then the O(n^2) greedy NMS per class with iou3d and the cap. */
@@ -98,7 +65,7 @@ referencePostprocess (const OrientedBox3DVector& props, const std::vector<float>
       d.box = OrientedBox3D::fromYaw (centre, yaw, half, c);
       d.score = static_cast<float> (std::exp (static_cast<long double> (scores[i * C + c]) - m) / z);
       const ClassSizeRange& r = sizes.range (c);
-      const auto f = referenceFeatures (d.box);
+      const auto f = test::referenceFeatures (d.box);
       bool inside = true;
       for (int k = 0; k < 5; ++k)
         inside = inside && (r.count == 0 || (f[k] >= r.low[k] && f[k] <= r.high[k]));
@@ -165,181 +132,7 @@ randomNormalization (std::mt19937& rng)
   return n;
 }
 
-OrientedBox3DVector
-trainingBoxes (std::mt19937& rng, int per_class)
-{
-  OrientedBox3DVector v;
-  for (int c = 1; c <= kNumClasses; ++c)
-    for (int i = 0; i < per_class; ++i) {
-      OrientedBox3D b = test::randomBox (rng, 2.f, 1.f, 0.1f, 0.7f);
-      b.label = c;
-      v.push_back (b);
-    }
-  return v;
-}
-
 } // namespace
-
-TEST (BoxSizeFeatures, OrderIndependentOfAxes)
-{
-  const OrientedBox3D a = OrientedBox3D::fromYaw (Eigen::Vector3f::Zero (), 0.f, Eigen::Vector3f (0.3f, 0.8f, 0.4f));
-  const OrientedBox3D b = OrientedBox3D::fromYaw (Eigen::Vector3f::Zero (), 1.2f, Eigen::Vector3f (0.8f, 0.3f, 0.4f));
-  const auto fa = boxSizeFeatures (a), fb = boxSizeFeatures (b);
-  for (int k = 0; k < kNumSizeFeatures; ++k)
-    EXPECT_FLOAT_EQ (fa[k], fb[k]) << sizeFeatureNames ()[k];
-  EXPECT_FLOAT_EQ (fa[0], 1.6f);
-  EXPECT_FLOAT_EQ (fa[1], 0.6f);
-  EXPECT_FLOAT_EQ (fa[2], 0.8f);
-  EXPECT_FLOAT_EQ (fa[3], 0.6f / 1.6f);
-  EXPECT_FLOAT_EQ (fa[4], 0.8f / 1.6f);
-}
-
-TEST (ClassSizeStats, PercentilesMatchReference)
-{
-  std::mt19937 rng (7);
-  OrientedBox3DVector boxes = trainingBoxes (rng, 57);
-  boxes.push_back (OrientedBox3D::fromYaw (Eigen::Vector3f::Zero (), 0.f, Eigen::Vector3f (9.f, 9.f, 9.f), 0));
-  for (const auto& pr : std::vector<std::pair<float, float>>{{1.f, 99.f}, {0.f, 100.f}, {10.f, 90.f}, {50.f, 50.f}}) {
-    const ClassSizeStats s = ClassSizeStats::fromBoxes (boxes, pr.first, pr.second);
-    for (int c = 1; c <= kNumClasses; ++c) {
-      std::array<std::vector<double>, 5> vals;
-      for (const OrientedBox3D& b : boxes)
-        if (b.label == c) {
-          const auto f = referenceFeatures (b);
-          for (int k = 0; k < 5; ++k)
-            vals[k].push_back (f[k]);
-        }
-      const ClassSizeRange& r = s.range (c);
-      ASSERT_EQ (r.count, 57);
-      for (int k = 0; k < 5; ++k) {
-        EXPECT_NEAR (r.low[k], referencePercentile (vals[k], pr.first), 1e-5) << c << " " << k;
-        EXPECT_NEAR (r.high[k], referencePercentile (vals[k], pr.second), 1e-5) << c << " " << k;
-        if (pr.first == 0.f) {
-          EXPECT_FLOAT_EQ (r.low[k], *std::min_element (vals[k].begin (), vals[k].end ()));
-          EXPECT_FLOAT_EQ (r.high[k], *std::max_element (vals[k].begin (), vals[k].end ()));
-        }
-      }
-    }
-  }
-}
-
-TEST (ClassSizeStats, ContainsByEveryFeature)
-{
-  std::mt19937 rng (3);
-  const OrientedBox3DVector boxes = trainingBoxes (rng, 400);
-  const ClassSizeStats s = ClassSizeStats::fromBoxes (boxes);
-  // the training boxes themselves: only the tails beyond 1 % / 99 % of some feature fall outside
-  int outside = 0, total = 0;
-  for (const OrientedBox3D& b : boxes) {
-    ++total;
-    const ClassSizeRange& r = s.range (b.label);
-    const auto f = referenceFeatures (b);
-    bool in = true;
-    for (int k = 0; k < 5; ++k)
-      in = in && f[k] >= r.low[k] && f[k] <= r.high[k];
-    EXPECT_EQ (s.contains (b, b.label), in);
-    outside += in ? 0 : 1;
-  }
-  EXPECT_GT (outside, total / 50); // at least the 2 % tails of one feature
-  EXPECT_LT (outside, total / 5);  // at most the tails of all five
-  const OrientedBox3D huge = OrientedBox3D::fromYaw (Eigen::Vector3f::Zero (), 0.f, Eigen::Vector3f (5.f, 5.f, 5.f));
-  EXPECT_FALSE (s.contains (huge, 3));
-  EXPECT_TRUE (s.contains (huge, 0));                 // "other" is never pruned
-  EXPECT_TRUE (ClassSizeStats ().contains (huge, 3)); // no ranges: everything passes
-}
-
-TEST (ClassSizeStats, JsonRoundTripIsExact)
-{
-  std::mt19937 rng (11);
-  OrientedBox3DVector boxes = trainingBoxes (rng, 23);
-  boxes.erase (std::remove_if (boxes.begin (), boxes.end (), [] (const OrientedBox3D& b) { return b.label == 4; }),
-               boxes.end ());
-  const ClassSizeStats s = ClassSizeStats::fromBoxes (boxes, 2.5f, 97.5f);
-  const std::string dir = test::tempDir ("class_size_stats").string ();
-  const std::string path = dir + "/sizes.json";
-  s.save (path);
-  const ClassSizeStats t = ClassSizeStats::load (path);
-  EXPECT_EQ (t.lowPercentile (), 2.5f);
-  EXPECT_EQ (t.highPercentile (), 97.5f);
-  for (int c = 1; c <= kNumClasses; ++c) {
-    EXPECT_EQ (t.range (c).count, c == 4 ? 0 : 23);
-    for (int k = 0; k < kNumSizeFeatures; ++k) {
-      EXPECT_EQ (t.range (c).low[k], s.range (c).low[k]);
-      EXPECT_EQ (t.range (c).high[k], s.range (c).high[k]);
-    }
-  }
-  EXPECT_EQ (t.toJson (), s.toJson ());
-}
-
-TEST (ClassSizeStats, MalformedJsonNamesSourceAndField)
-{
-  std::mt19937 rng (5);
-  const std::string good = ClassSizeStats::fromBoxes (trainingBoxes (rng, 5)).toJson ();
-  auto expectError = [] (const std::string& text, const std::string& needle) {
-    try {
-      ClassSizeStats::fromJson (text, "model/sizes.json");
-      ADD_FAILURE () << "no error for " << text.substr (0, 80);
-    } catch (const IOError& e) {
-      const std::string m = e.what ();
-      EXPECT_EQ (m.rfind ("model/sizes.json: ", 0), 0u) << m;
-      EXPECT_NE (m.find (needle), std::string::npos) << m;
-    }
-  };
-  auto replaced = [&good] (const std::string& from, const std::string& to) {
-    std::string s = good;
-    const std::size_t at = s.find (from);
-    EXPECT_NE (at, std::string::npos) << from;
-    return s.replace (at, from.size (), to);
-  };
-  expectError ("{\"percentiles\": [1, 99", "not valid JSON");
-  expectError ("[1, 2]", "(top level)");
-  expectError (replaced ("\"percentiles\"", "\"pct\""), "'percentiles' missing");
-  expectError (replaced ("\"percentiles\": [\n    1.0,", "\"percentiles\": [\n    \"1\","), "'percentiles'");
-  expectError (replaced ("\"percentiles\": [\n    1.0,", "\"percentiles\": [\n    100.0,"), "'percentiles'");
-  expectError (replaced ("\"long_side\"", "\"longest\""), "'features'");
-  expectError (replaced ("\"bathtub\"", "\"spaceship\""), "'classes.spaceship' is not one of the 19");
-  expectError (replaced ("\"count\": 5", "\"count\": 0"), "'classes.bathtub.count'");
-  expectError (replaced ("\"count\": 5", "\"count\": 2.5"), "'classes.bathtub.count'");
-  expectError (replaced ("\"low\": [", "\"low\": [1,"), "'classes.bathtub.low' must be an array of 5 numbers");
-  expectError (replaced ("\"high\": [", "\"high\": [null, "), "'classes.bathtub.high'");
-  expectError (replaced ("\"high\": [", "\"high\": [1e300, "), "classes.bathtub.high");
-  {
-    // low above high
-    std::string s = good;
-    const std::size_t at = s.find ("\"low\": [") + 8;
-    s.insert (at, "50.0,");
-    s.erase (s.find (',', at + 5), 1);
-    s.erase (s.find ('\n', at + 5), s.find (',', at + 5) - s.find ('\n', at + 5) + 1);
-    expectError (s, "classes.bathtub");
-  }
-  EXPECT_THROW (ClassSizeStats::load ("/nonexistent/sizes.json"), IOError);
-}
-
-TEST (ClassSizeStats, BadInput)
-{
-  OrientedBox3DVector b (1, OrientedBox3D::fromYaw (Eigen::Vector3f::Zero (), 0.f, Eigen::Vector3f (1, 1, 1), 20));
-  EXPECT_THROW (ClassSizeStats::fromBoxes (b), InvalidInput);
-  b[0].label = 2;
-  b[0].half_size.x () = 0.f;
-  expectThrowContains<InvalidInput> ([&] { ClassSizeStats::fromBoxes (b); }, "box 0: sizes");
-  b[0].half_size.x () = std::numeric_limits<float>::quiet_NaN ();
-  EXPECT_THROW (ClassSizeStats::fromBoxes (b), InvalidInput);
-  b[0].half_size.x () = 1.f;
-  EXPECT_THROW (ClassSizeStats::fromBoxes (b, 60.f, 40.f), InvalidInput);
-  EXPECT_THROW (ClassSizeStats::fromBoxes (b, -1.f, 99.f), InvalidInput);
-  EXPECT_THROW (ClassSizeStats::fromBoxes (b, 1.f, 101.f), InvalidInput);
-  ClassSizeStats s;
-  EXPECT_THROW (s.range (0), InvalidInput);
-  EXPECT_THROW (s.range (20), InvalidInput);
-  ClassSizeRange r;
-  r.count = 3;
-  r.low[1] = 2.f;
-  r.high[1] = 1.f;
-  EXPECT_THROW (s.setRange (2, r), InvalidInput);
-  r.high[1] = 3.f;
-  s.setRange (2, r);
-  EXPECT_EQ (s.range (2).count, 3);
-}
 
 TEST (PostprocessDetections, MatchesBruteForceReference)
 {
@@ -349,7 +142,7 @@ TEST (PostprocessDetections, MatchesBruteForceReference)
     const int n = 20 + 15 * static_cast<int> (seed);
     const RandomOutputs r = randomOutputs (rng, n);
     const BoxRegressionNormalization norm = randomNormalization (rng);
-    const ClassSizeStats sizes = ClassSizeStats::fromBoxes (trainingBoxes (rng, 30), 5.f, 95.f);
+    const ClassSizeStats sizes = ClassSizeStats::fromBoxes (test::trainingBoxes (rng, 30), 5.f, 95.f);
     DetectionPostprocessOptions o;
     o.nms_iou = seed % 2 ? 0.1f : 0.3f;
     o.max_per_class = seed == 3 ? 7 : 300;
@@ -467,28 +260,28 @@ TEST (PostprocessDetections, BadInput)
   };
   RandomOutputs bad = r;
   bad.scores.pop_back ();
-  expectThrowContains<InvalidInput> ([&] { run (bad, id); }, "4 proposals need 80 scores (got 79)");
+  test::expectThrowContains<InvalidInput> ([&] { run (bad, id); }, "4 proposals need 80 scores (got 79)");
   bad = r;
   bad.offsets.resize (4 * C * 6 + 6);
-  expectThrowContains<InvalidInput> ([&] { run (bad, id); }, "need 480 box offsets (got 486)");
+  test::expectThrowContains<InvalidInput> ([&] { run (bad, id); }, "need 480 box offsets (got 486)");
   bad = r;
   bad.scores[2 * C + 7] = std::numeric_limits<float>::quiet_NaN ();
-  expectThrowContains<InvalidInput> ([&] { run (bad, id); }, "proposal 2, class 7: non-finite score");
+  test::expectThrowContains<InvalidInput> ([&] { run (bad, id); }, "proposal 2, class 7: non-finite score");
   bad = r;
   bad.scores[1 * C] = std::numeric_limits<float>::infinity ();
-  expectThrowContains<InvalidInput> ([&] { run (bad, id); }, "proposal 1, class 0: non-finite score");
+  test::expectThrowContains<InvalidInput> ([&] { run (bad, id); }, "proposal 1, class 0: non-finite score");
   bad = r;
   bad.offsets[(3 * C + 19) * 6 + 4] = -std::numeric_limits<float>::infinity ();
-  expectThrowContains<InvalidInput> ([&] { run (bad, id); }, "proposal 3, class 19, offset 4: not finite");
+  test::expectThrowContains<InvalidInput> ([&] { run (bad, id); }, "proposal 3, class 19, offset 4: not finite");
   bad = r;
   bad.proposals[1].half_size.y () = 0.f;
-  expectThrowContains<InvalidInput> ([&] { run (bad, id); }, "proposal 1: not a valid box");
+  test::expectThrowContains<InvalidInput> ([&] { run (bad, id); }, "proposal 1: not a valid box");
   BoxRegressionNormalization n = id;
   n.stddev[6 * 3 + 2] = 0.f;
-  expectThrowContains<InvalidInput> ([&] { run (r, n); }, "class 3, offset 2");
+  test::expectThrowContains<InvalidInput> ([&] { run (r, n); }, "class 3, offset 2");
   n = id;
   n.mean.pop_back ();
-  expectThrowContains<InvalidInput> ([&] { run (r, n); }, "needs 120 means and stddevs");
+  test::expectThrowContains<InvalidInput> ([&] { run (r, n); }, "needs 120 means and stddevs");
   DetectionPostprocessOptions o;
   o.nms_iou = -0.1f;
   EXPECT_THROW (run (r, id, o), InvalidInput);

@@ -1,0 +1,202 @@
+/*
+ * pcl_dss: tests of pcl/dss/common/class_size_stats.h.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#include <pcl/dss/common/class_size_stats.h>
+#include <pcl/dss/common/error.h>
+
+#include "common_test_utils.h"
+#include "dss_test_utils.h"
+#include "postprocess_test_utils.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
+using namespace pcl::dss;
+
+namespace {
+
+/** Percentile by the textbook rule, written independently: rank r = p (n - 1) / 100 over the sorted values, then
+ * the value at floor(r) plus (r - floor(r)) times the step to the next one (numpy's "linear"), in long double. */
+double
+referencePercentile (std::vector<double> v, double p)
+{
+  std::sort (v.begin (), v.end ());
+  const long double r = static_cast<long double> (p) * (v.size () - 1) / 100.0L;
+  const std::size_t lo = static_cast<std::size_t> (r);
+  const std::size_t hi = std::min (lo + 1, v.size () - 1);
+  return static_cast<double> (v[lo] + (r - lo) * (static_cast<long double> (v[hi]) - v[lo]));
+}
+
+} // namespace
+
+TEST (BoxSizeFeatures, OrderIndependentOfAxes)
+{
+  const OrientedBox3D a = OrientedBox3D::fromYaw (Eigen::Vector3f::Zero (), 0.f, Eigen::Vector3f (0.3f, 0.8f, 0.4f));
+  const OrientedBox3D b = OrientedBox3D::fromYaw (Eigen::Vector3f::Zero (), 1.2f, Eigen::Vector3f (0.8f, 0.3f, 0.4f));
+  const auto fa = boxSizeFeatures (a), fb = boxSizeFeatures (b);
+  for (int k = 0; k < kNumSizeFeatures; ++k)
+    EXPECT_FLOAT_EQ (fa[k], fb[k]) << sizeFeatureNames ()[k];
+  EXPECT_FLOAT_EQ (fa[0], 1.6f);
+  EXPECT_FLOAT_EQ (fa[1], 0.6f);
+  EXPECT_FLOAT_EQ (fa[2], 0.8f);
+  EXPECT_FLOAT_EQ (fa[3], 0.6f / 1.6f);
+  EXPECT_FLOAT_EQ (fa[4], 0.8f / 1.6f);
+}
+
+TEST (ClassSizeStats, PercentilesMatchReference)
+{
+  std::mt19937 rng (7);
+  OrientedBox3DVector boxes = test::trainingBoxes (rng, 57);
+  boxes.push_back (OrientedBox3D::fromYaw (Eigen::Vector3f::Zero (), 0.f, Eigen::Vector3f (9.f, 9.f, 9.f), 0));
+  for (const auto& pr : std::vector<std::pair<float, float>>{{1.f, 99.f}, {0.f, 100.f}, {10.f, 90.f}, {50.f, 50.f}}) {
+    const ClassSizeStats s = ClassSizeStats::fromBoxes (boxes, pr.first, pr.second);
+    for (int c = 1; c <= kNumClasses; ++c) {
+      std::array<std::vector<double>, 5> vals;
+      for (const OrientedBox3D& b : boxes)
+        if (b.label == c) {
+          const auto f = test::referenceFeatures (b);
+          for (int k = 0; k < 5; ++k)
+            vals[k].push_back (f[k]);
+        }
+      const ClassSizeRange& r = s.range (c);
+      ASSERT_EQ (r.count, 57);
+      for (int k = 0; k < 5; ++k) {
+        EXPECT_NEAR (r.low[k], referencePercentile (vals[k], pr.first), 1e-5) << c << " " << k;
+        EXPECT_NEAR (r.high[k], referencePercentile (vals[k], pr.second), 1e-5) << c << " " << k;
+        if (pr.first == 0.f) {
+          EXPECT_FLOAT_EQ (r.low[k], *std::min_element (vals[k].begin (), vals[k].end ()));
+          EXPECT_FLOAT_EQ (r.high[k], *std::max_element (vals[k].begin (), vals[k].end ()));
+        }
+      }
+    }
+  }
+}
+
+TEST (ClassSizeStats, ContainsByEveryFeature)
+{
+  std::mt19937 rng (3);
+  const OrientedBox3DVector boxes = test::trainingBoxes (rng, 400);
+  const ClassSizeStats s = ClassSizeStats::fromBoxes (boxes);
+  // the training boxes themselves: only the tails beyond 1 % / 99 % of some feature fall outside
+  int outside = 0, total = 0;
+  for (const OrientedBox3D& b : boxes) {
+    ++total;
+    const ClassSizeRange& r = s.range (b.label);
+    const auto f = test::referenceFeatures (b);
+    bool in = true;
+    for (int k = 0; k < 5; ++k)
+      in = in && f[k] >= r.low[k] && f[k] <= r.high[k];
+    EXPECT_EQ (s.contains (b, b.label), in);
+    outside += in ? 0 : 1;
+  }
+  EXPECT_GT (outside, total / 50); // at least the 2 % tails of one feature
+  EXPECT_LT (outside, total / 5);  // at most the tails of all five
+  const OrientedBox3D huge = OrientedBox3D::fromYaw (Eigen::Vector3f::Zero (), 0.f, Eigen::Vector3f (5.f, 5.f, 5.f));
+  EXPECT_FALSE (s.contains (huge, 3));
+  EXPECT_TRUE (s.contains (huge, 0));                 // "other" is never pruned
+  EXPECT_TRUE (ClassSizeStats ().contains (huge, 3)); // no ranges: everything passes
+}
+
+TEST (ClassSizeStats, JsonRoundTripIsExact)
+{
+  std::mt19937 rng (11);
+  OrientedBox3DVector boxes = test::trainingBoxes (rng, 23);
+  boxes.erase (std::remove_if (boxes.begin (), boxes.end (), [] (const OrientedBox3D& b) { return b.label == 4; }),
+               boxes.end ());
+  const ClassSizeStats s = ClassSizeStats::fromBoxes (boxes, 2.5f, 97.5f);
+  const std::string dir = test::tempDir ("class_size_stats").string ();
+  const std::string path = dir + "/sizes.json";
+  s.save (path);
+  const ClassSizeStats t = ClassSizeStats::load (path);
+  EXPECT_EQ (t.lowPercentile (), 2.5f);
+  EXPECT_EQ (t.highPercentile (), 97.5f);
+  for (int c = 1; c <= kNumClasses; ++c) {
+    EXPECT_EQ (t.range (c).count, c == 4 ? 0 : 23);
+    for (int k = 0; k < kNumSizeFeatures; ++k) {
+      EXPECT_EQ (t.range (c).low[k], s.range (c).low[k]);
+      EXPECT_EQ (t.range (c).high[k], s.range (c).high[k]);
+    }
+  }
+  EXPECT_EQ (t.toJson (), s.toJson ());
+}
+
+TEST (ClassSizeStats, MalformedJsonNamesSourceAndField)
+{
+  std::mt19937 rng (5);
+  const std::string good = ClassSizeStats::fromBoxes (test::trainingBoxes (rng, 5)).toJson ();
+  auto expectError = [] (const std::string& text, const std::string& needle) {
+    try {
+      ClassSizeStats::fromJson (text, "model/sizes.json");
+      ADD_FAILURE () << "no error for " << text.substr (0, 80);
+    } catch (const IOError& e) {
+      const std::string m = e.what ();
+      EXPECT_EQ (m.rfind ("model/sizes.json: ", 0), 0u) << m;
+      EXPECT_NE (m.find (needle), std::string::npos) << m;
+    }
+  };
+  auto replaced = [&good] (const std::string& from, const std::string& to) {
+    std::string s = good;
+    const std::size_t at = s.find (from);
+    EXPECT_NE (at, std::string::npos) << from;
+    return s.replace (at, from.size (), to);
+  };
+  expectError ("{\"percentiles\": [1, 99", "not valid JSON: line 1, column 23: expected ']'");
+  expectError ("{\"a\": 1,\n \"a\": 2}", "line 2, column 5: member \"a\" given twice");
+  expectError ("{\"a\": tru}", "unknown literal");
+  expectError ("{\"a\": 01}", "expected '}'");
+  expectError ("{\"a\": \"\\ud800\"}", "surrogate");
+  expectError (std::string (100, '[') + std::string (100, ']'), "nested more than 64 deep");
+  expectError ("{\"a\": 1e999}", "number out of range");
+  expectError (good + "x", "text after the end");
+  expectError ("[1, 2]", "(top level)");
+  expectError (replaced ("\"percentiles\"", "\"pct\""), "'percentiles' missing");
+  expectError (replaced ("\"percentiles\": [1,", "\"percentiles\": [\"1\","), "'percentiles'");
+  expectError (replaced ("\"percentiles\": [1,", "\"percentiles\": [100,"), "'percentiles' must satisfy");
+  expectError (replaced ("\"long_side\"", "\"longest\""), "'features'");
+  expectError (replaced ("\"bathtub\"", "\"spaceship\""), "'classes.spaceship' is not one of the 19");
+  expectError (replaced ("\"count\": 5", "\"count\": 0"), "'classes.bathtub.count'");
+  expectError (replaced ("\"count\": 5", "\"count\": 2.5"), "'classes.bathtub.count'");
+  expectError (replaced ("\"low\": [", "\"low\": [1,"), "'classes.bathtub.low' must be an array of 5 numbers");
+  expectError (replaced ("\"high\": [", "\"high\": [null, "), "'classes.bathtub.high'");
+  expectError (replaced ("\"high\": [", "\"high\": [1e300, "), "classes.bathtub.high");
+  {
+    // low above high in one feature
+    const std::size_t at = good.find ("\"low\": [") + 8;
+    std::string s = good;
+    s.insert (at, "50");
+    s.erase (at + 2, s.find_first_of (",]", at + 2) - (at + 2));
+    expectError (s, "'classes.bathtub' needs low <= high");
+  }
+  EXPECT_THROW (ClassSizeStats::load ("/nonexistent/sizes.json"), IOError);
+}
+
+TEST (ClassSizeStats, BadInput)
+{
+  OrientedBox3DVector b (1, OrientedBox3D::fromYaw (Eigen::Vector3f::Zero (), 0.f, Eigen::Vector3f (1, 1, 1), 20));
+  EXPECT_THROW (ClassSizeStats::fromBoxes (b), InvalidInput);
+  b[0].label = 2;
+  b[0].half_size.x () = 0.f;
+  test::expectThrowContains<InvalidInput> ([&] { ClassSizeStats::fromBoxes (b); }, "box 0: sizes");
+  b[0].half_size.x () = std::numeric_limits<float>::quiet_NaN ();
+  EXPECT_THROW (ClassSizeStats::fromBoxes (b), InvalidInput);
+  b[0].half_size.x () = 1.f;
+  EXPECT_THROW (ClassSizeStats::fromBoxes (b, 60.f, 40.f), InvalidInput);
+  EXPECT_THROW (ClassSizeStats::fromBoxes (b, -1.f, 99.f), InvalidInput);
+  EXPECT_THROW (ClassSizeStats::fromBoxes (b, 1.f, 101.f), InvalidInput);
+  ClassSizeStats s;
+  EXPECT_THROW (s.range (0), InvalidInput);
+  EXPECT_THROW (s.range (20), InvalidInput);
+  ClassSizeRange r;
+  r.count = 3;
+  r.low[1] = 2.f;
+  r.high[1] = 1.f;
+  EXPECT_THROW (s.setRange (2, r), InvalidInput);
+  r.high[1] = 3.f;
+  s.setRange (2, r);
+  EXPECT_EQ (s.range (2).count, 3);
+}
