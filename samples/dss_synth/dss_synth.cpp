@@ -4,7 +4,8 @@
  * SPDX-License-Identifier: BSD-3-Clause
  *
  * dss_synth --output DIR --count N [--seed S] [--start K] [--threads T] [--sensor mixed|kv1|kv2|xtion|realsense]
- *           [--split SHARE] [--stats] [--real DIR] [--preview N] [--montage PNG] [--quiet]
+ *           [--class-mix balanced|natural] [--split SHARE] [--stats] [--real DIR] [--preview N] [--montage PNG]
+ *           [--quiet]
  * dss_synth --stats --input DIR [--real DIR]            statistics of a folder of frames
  * dss_synth --stats --count N [--seed S] [--real DIR]   statistics of N scenes generated in memory
  */
@@ -167,7 +168,7 @@ main (int argc, char** argv)
   tools::addCommonFlags (app, flags, help);
   const std::string &output = flags.output, &input = flags.input;
   const std::uint64_t& seed = flags.seed;
-  std::string sensor = "mixed", real, stats_json, montage;
+  std::string sensor = "mixed", class_mix = "balanced", real, stats_json, montage;
   std::uint64_t start = 0;
   int count = 100, preview = 0, montage_width = 720;
   double split = 0.5;
@@ -182,6 +183,11 @@ main (int argc, char** argv)
                   "depth sensor: kv1 | kv2 | xtion | realsense, or mixed (per scene, about SUN RGB-D's shares: kv2 "
                   "35%, kv1 30%, xtion 20%, realsense 15%)")
       ->check (CLI::IsMember ({"mixed", "kv1", "kv2", "xtion", "realsense"}))
+      ->capture_default_str ();
+  app.add_option ("--class-mix", class_mix,
+                  "room types and furnishing rules: balanced (every class 2-15% of the boxes, for training) or "
+                  "natural (the rules' own mix, chairs about 30%; the scenes of the generator before balancing)")
+      ->check (CLI::IsMember ({"balanced", "natural"}))
       ->capture_default_str ();
   app.add_option ("--split", split, "share of scenes in the test split (hash of seed and index)")
       ->check (CLI::Range (0.0, 1.0))
@@ -245,6 +251,8 @@ main (int argc, char** argv)
       SyntheticSceneGenerator::Params p;
       p.seed = seed;
       p.sensor = parseSensor (sensor);
+      p.class_mix = class_mix == "natural" ? SyntheticSceneGenerator::ClassMix::NATURAL
+                                           : SyntheticSceneGenerator::ClassMix::BALANCED;
       p.image_scale = image_scale;
       p.sensor_effects = !ideal;
       const SyntheticSceneGenerator gen (p);
