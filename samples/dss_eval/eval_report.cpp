@@ -8,6 +8,7 @@
 
 #include "tool_support.h"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -27,11 +28,17 @@ thresholdText (float t)
   return buf;
 }
 
-/** A finite value, or null. */
+/** A finite value as the double nearest its shortest float text (0.456, not 0.45600000023841858), or null. */
 nlohmann::ordered_json
 numberOrNull (float v)
 {
-  return std::isfinite (v) ? nlohmann::ordered_json (v) : nlohmann::ordered_json ();
+  if (!std::isfinite (v))
+    return nlohmann::ordered_json ();
+  char buf[64];
+  const auto r = std::to_chars (buf, buf + sizeof (buf), v);
+  double d = 0.0;
+  std::from_chars (buf, r.ptr, d);
+  return d;
 }
 
 } // namespace
@@ -137,7 +144,7 @@ reportJson (const std::string& input, const std::vector<std::string>& frames, co
   j["frames"] = frames;
   j["iou_thresholds"] = ojson::array ();
   for (float t : kIouThresholds)
-    j["iou_thresholds"].push_back (t);
+    j["iou_thresholds"].push_back (numberOrNull (t));
   ojson layouts = ojson::object ();
   for (const ClassLayout& layout : classLayouts ()) {
     ojson names = ojson::array ();
@@ -162,7 +169,7 @@ reportJson (const std::string& input, const std::vector<std::string>& frames, co
     r["results"] = ojson::array ();
     for (std::size_t t = 0; t < kIouThresholds.size (); ++t) {
       ojson res;
-      res["iou"] = kIouThresholds[t];
+      res["iou"] = numberOrNull (kIouThresholds[t]);
       const std::vector<float> ap = apPerLabel (m, t);
       ojson maps = ojson::object ();
       for (const ClassLayout& layout : classLayouts ())

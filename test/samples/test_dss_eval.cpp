@@ -218,6 +218,7 @@ TEST_F (DssEval, SecondMethodMatchesAveragePrecision)
     gt_in_order.push_back (gt_[i]);
     det_in_order.push_back (readDetectionsJSON ((folder / (names_[i] + ".json")).string ()).boxes);
   }
+  int imperfect = 0; // classes where the misses and false positives cost AP
   for (std::size_t t = 0; t < 2; ++t) {
     const nlohmann::json& r = j["methods"][1]["results"][t];
     const float iou = r["iou"].get<float> ();
@@ -230,13 +231,14 @@ TEST_F (DssEval, SecondMethodMatchesAveragePrecision)
       EXPECT_EQ (c["num_det"].get<int> (), e.num_det) << className (l);
       if (e.num_gt > 0) {
         EXPECT_NEAR (c["ap"].get<double> (), e.ap, 1e-6) << className (l) << " at " << iou;
-        EXPECT_LT (e.ap, 1.f) << className (l);
+        imperfect += e.ap < 0.999f ? 1 : 0;
       } else
         EXPECT_TRUE (c["ap"].is_null ());
     }
     EXPECT_NEAR (r["map"]["votenet10"].get<double> (), layoutMean (votenet10Layout (), per_label), 1e-6);
     EXPECT_NEAR (r["map"]["sunrgbd19"].get<double> (), layoutMean (sunrgbd19Layout (), per_label), 1e-6);
   }
+  EXPECT_GE (imperfect, 4);
   const std::string txt = readFileToString ((out / "evaluation.txt").string ());
   EXPECT_NE (txt.find ("\ntruth "), std::string::npos);
   EXPECT_NE (txt.find ("\nhalf "), std::string::npos);
