@@ -1,11 +1,12 @@
-# dss_train: training of the DSS networks (rpn). Needs only pcl_dss_nets (PCL-free: it builds on the GPU machine);
-# with pcl_dss_io it also writes the loss-curve PNG (dss_train plot).
+# dss_train: training of the DSS networks (rpn) and their held-out evaluation (eval-rpn). Needs only pcl_dss_nets
+# and the tools' support library (PCL-free: it builds on the GPU machine); with pcl_dss_io it also writes the
+# loss-curve PNG (dss_train plot).
 if(TARGET pcl_dss_nets)
-  set(_srcs dss_train.cpp)
+  set(_srcs dss_train.cpp eval_rpn.cpp)
   if(TARGET pcl_dss_io)
     list(APPEND _srcs loss_plot.cpp)
   endif()
-  dss_add_sample(dss_train SOURCES ${_srcs} DEPS pcl_dss::nets nlohmann_json::nlohmann_json Threads::Threads)
+  dss_add_sample(dss_train SOURCES ${_srcs} DEPS pcl_dss::nets dss_tool_support nlohmann_json::nlohmann_json Threads::Threads)
   if(TARGET pcl_dss_io)
     target_link_libraries(dss_train PRIVATE pcl_dss::io)
     target_include_directories(dss_train SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})

@@ -1,7 +1,8 @@
 #!/bin/sh
 # The CI training test of dss_train rpn (ctest dss_train.rpn_tiny_cpu): a tiny CPU configuration (models/rpn_tiny.json
 # on a 0.2 m grid, quarter-size synthetic scenes). Trains 8 iterations straight and 4 + resume + 4, checks that the
-# loss falls, that both runs end with byte-identical weights, and that the model folder is complete.
+# loss falls, that both runs end with byte-identical weights, that the model folder is complete, and that
+# eval-rpn reports on it.
 # usage: ci_train_test.sh <dss_train> <source dir> <work dir>
 set -e
 tool=$1
@@ -26,4 +27,8 @@ grep -q '"commands"' "$work/resumed/model.json" || { echo "model.json records no
 losses=$(sed -n 's/.*"loss":\([-0-9.eE+]*\).*/\1/p' "$work/straight/train_log.jsonl")
 echo "$losses" | awk 'NR<=2{a+=$1} NR>=7{b+=$1} END{printf "loss first %.4f last %.4f\n", a/2, b/2; exit !(b < a)}' ||
   { echo "the loss did not fall"; exit 1; }
+# the held-out evaluation of the trained model (another seed's test split)
+$tool eval-rpn --model "$work/straight" --output "$work/eval.json" --synthetic 2 --seed 1000 --image-scale 0.25 \
+  --threads 1 --top 2000 300 --quiet >/dev/null
+grep -q '"recall_25"' "$work/eval.json" && grep -q '"top": 300' "$work/eval.json" || { echo "eval-rpn wrote no report"; exit 1; }
 echo "ci_train_test: ok"

@@ -6,6 +6,10 @@
  * pcl_dss_io is built). docs/rpn.md describes the commands and the files.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include "eval_rpn.h"
+
+#include <tool_support.h>
+
 #include <pcl/dss/common/atomic_file.h>
 #include <pcl/dss/common/error.h>
 #include <pcl/dss/nets/cuda_backend.h>
@@ -226,7 +230,8 @@ runRpn (const RpnArgs& a, const std::string& command)
 int
 main (int argc, char** argv)
 {
-  CLI::App app{"dss_train: train the Deep Sliding Shapes networks (rpn: the 3D Region Proposal Network)"};
+  CLI::App app{"dss_train: train the Deep Sliding Shapes networks (rpn: the 3D Region Proposal Network) and evaluate "
+               "them on held-out synthetic scenes (eval-rpn)"};
   app.require_subcommand (1);
   RpnArgs a;
   CLI::App* rpn = app.add_subcommand ("rpn", "train the RPN on synthetic scenes made in memory");
@@ -289,8 +294,44 @@ main (int argc, char** argv)
   plot->add_option ("--log", plot_log, "JSON-lines training log")->required ()->check (CLI::ExistingFile);
   plot->add_option ("-o,--output", plot_out, "PNG to write")->required ();
 
+  dss_train::EvalRpnArgs ev;
+  CLI::App* eval = app.add_subcommand (
+      "eval-rpn", "proposals of a trained RPN on held-out synthetic scenes (the test split of a seed it was not "
+                  "trained on): recall at IoU 0.25 / 0.5, ABO, per class, recall-vs-IoU, per proposal budget (JSON)");
+  eval->add_option ("--model", ev.model, "model folder (dss_train rpn --model-out)")
+      ->required ()
+      ->check (CLI::ExistingDirectory);
+  eval->add_option ("--output", ev.output, "JSON report to write")->required ();
+  eval->add_option ("--synthetic", ev.synthetic, "held-out scenes to evaluate")
+      ->check (CLI::PositiveNumber)
+      ->capture_default_str ();
+  eval->add_option ("--seed", ev.seed, "seed of the scenes (never one used in training)")->capture_default_str ();
+  eval->add_option ("--class-mix", ev.class_mix, "class mix of the scenes")
+      ->check (CLI::IsMember ({"balanced", "natural"}))
+      ->capture_default_str ();
+  eval->add_option ("--top", ev.tops, "proposal budgets (e.g. --top 2000 300)")->capture_default_str ();
+  eval->add_option ("--device", ev.device, "where the TSDF and the net run")
+      ->check (CLI::IsMember ({"cpu", "cuda"}))
+      ->capture_default_str ();
+  eval->add_option ("--storage", ev.storage, "activation storage on CUDA")
+      ->check (CLI::IsMember ({"float32", "float16", "bfloat16"}))
+      ->capture_default_str ();
+  eval->add_option ("--threads", ev.threads, "CPU threads making scenes (0: all)")->capture_default_str ();
+  eval->add_option ("--image-scale", ev.image_scale, "image scale of the scenes (1 = sensor size)")
+      ->check (CLI::Range (0.1f, 2.f))
+      ->capture_default_str ();
+  eval->add_flag ("--keep-empty", ev.keep_empty, "decode every anchor (the empty-anchor removal ablation)");
+  eval->add_flag ("--quiet", ev.quiet, "no progress lines");
+
   CLI11_PARSE (app, argc, argv);
   try {
+    if (*eval) {
+      pcl::dss::tools::setToolName ("dss_train eval-rpn");
+      pcl::dss::tools::setQuiet (ev.quiet);
+      if (ev.device == "cuda" && !cudaBackendBuilt ())
+        throw InvalidInput ("[dss_train eval-rpn] --device cuda: this build has no CUDA backend");
+      return dss_train::runEvalRpn (ev);
+    }
     if (*rpn) {
       if (a.device == "cuda" && !cudaBackendBuilt ())
         throw InvalidInput ("[dss_train rpn] --device cuda: this build has no CUDA backend");

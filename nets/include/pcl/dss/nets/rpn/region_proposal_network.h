@@ -107,6 +107,13 @@ public:
   {
     config_.proposals = options;
   }
+  /** \brief Whether empty anchors are dropped before decoding (the model's setting by default; off: the paper's
+   * ablation, every anchor decoded). */
+  void
+  setEmptyAnchorRemoval (bool remove)
+  {
+    config_.remove_empty = remove;
+  }
   /** \brief The inference spec (input of one volume). */
   const nlohmann::json&
   spec () const
