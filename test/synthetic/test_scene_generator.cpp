@@ -127,20 +127,21 @@ TEST (SyntheticSceneGenerator, SameScenesUnderEveryCompiler)
   // generator draws one random number per statement so it does not depend on it. These hashes come from the GCC 12
   // build; the clang build of CI (ASan + UBSan) checks them too. A deliberate change of the generator changes them:
   // then the documented synthetic numbers have to be measured again. NATURAL: the scenes of the generator before
-  // the balanced class mix, whose hashes these were; BALANCED (the default): below.
+  // the balanced class mix; BALANCED (the default): below. Both sets changed last with the sensor model's correlated
+  // holes and border bands (docs/sensor_model.md).
   SyntheticSceneGenerator::Params p = smallParams (11);
   p.class_mix = SyntheticSceneGenerator::ClassMix::NATURAL;
   const SyntheticSceneGenerator gen (p);
   const std::pair<std::uint64_t, std::uint64_t> expected[] = {
-      {0u, 3173855020363255924ull},   // kitchen, RealSense
-      {1u, 15810390809862846015ull},  // bathroom, Kinect v2
-      {2u, 10796631035586092248ull},  // bedroom, Kinect v1
-      {4u, 10722076931197004161ull},  // dining room
-      {7u, 3735443144656932134ull},   // bathroom with a door (test_selective_search_3d's door test)
-      {11u, 12567642480521125943ull}, // living room
-      {13u, 13614919973443018090ull}, // office
-      {15u, 927733934732990100ull},   // conference room, Xtion
-      {41u, 12402857202673037265ull}, // classroom
+      {0u, 16789375072609854520ull},  // kitchen, RealSense
+      {1u, 10355914019206942194ull},  // bathroom, Kinect v2
+      {2u, 18416881311283169820ull},  // bedroom, Kinect v1
+      {4u, 4291468541985333313ull},   // dining room
+      {7u, 12732827096166206736ull},  // bathroom with a door (test_selective_search_3d's door test)
+      {11u, 11577106429453401751ull}, // living room
+      {13u, 886329533831881827ull},   // office
+      {15u, 2145842629112350780ull},  // conference room, Xtion
+      {41u, 2518300130859818062ull},  // classroom
   };
   for (const auto& [k, hash] : expected) {
     const RGBDFrame f = gen.generate (k);
@@ -148,12 +149,12 @@ TEST (SyntheticSceneGenerator, SameScenesUnderEveryCompiler)
   }
   const SyntheticSceneGenerator balanced (smallParams (11));
   const std::pair<std::uint64_t, std::uint64_t> expected_balanced[] = {
-      {0u, 13383710793206799582ull},  // kitchen, RealSense
-      {1u, 5424330841316240296ull},   // bathroom, Kinect v2
-      {2u, 11513945029789799419ull},  // bedroom, Kinect v1
-      {11u, 10453913440662604881ull}, // living room
-      {14u, 12406730926710408004ull}, // office
-      {15u, 6501745076833768233ull},  // dining room, Xtion
+      {0u, 8807963609195815355ull},   // kitchen, RealSense
+      {1u, 8685134204238762442ull},   // bathroom, Kinect v2
+      {2u, 1431095261718046904ull},   // bedroom, Kinect v1
+      {11u, 10896302823715111964ull}, // living room
+      {14u, 14352000601048276790ull}, // office
+      {15u, 18194781814975521391ull}, // dining room, Xtion
   };
   for (const auto& [k, hash] : expected_balanced) {
     const RGBDFrame f = balanced.generate (k);

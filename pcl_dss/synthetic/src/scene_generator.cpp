@@ -299,6 +299,7 @@ senseDepth (const SyntheticSceneGenerator::Params& P, const DepthSensorModel& mo
     in.cos_incidence = rb.cos_incidence.data ();
     in.ir_absorption = ir.data ();
     in.shadow = rb.projector_shadow.data ();
+    in.surface = rb.entity.data (); // each surface gets its own share of blob holes
     simulateDepthSensor (model, in, noise_seed, depth);
   } else {
     depth = rb.depth;
