@@ -3,17 +3,18 @@
 # the device, for sm_90 (H100 / H200), in <folder>.build, and copies the executables alone into <folder> (what a
 # device call carries: a few MB):
 #   bench/build_prebuilt.sh <folder> [<git revision>]
-# With a revision, a temporary worktree of it is built (the baseline of bench/ab_prebuilt.sh).
+# With a revision, a worktree of it beside the checkout (kept for the next build) is built: a baseline for
+# bench/ab_prebuilt.sh, or this tree's HEAD while the working tree is being edited.
 # Extra targets: DSS_PREBUILT_TARGETS (default: dss_bench test_gpu test_features_cuda test_nets_cuda).
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 dir=${1:?build folder}
 rev=${2:-}
 src=$ROOT
-if [ -n "$rev" ]; then
-  src=$(mktemp -d)/tree
-  git -C "$ROOT" worktree add -q --detach "$src" "$rev"
-  trap 'git -C "$ROOT" worktree remove --force "$src"' EXIT
+if [ -n "$rev" ]; then # a kept worktree beside the checkout, moved to the revision: later builds are incremental
+  src=$(dirname "$ROOT")/.$(basename "$ROOT")-prebuilt-src
+  [ -e "$src/.git" ] || git -C "$ROOT" worktree add -q --detach "$src" "$rev"
+  git -C "$src" checkout -q --detach "$rev"
 fi
 case $dir in /*) ;; *) dir=$ROOT/$dir ;; esac
 launcher=()
