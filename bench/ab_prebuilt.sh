@@ -36,7 +36,7 @@ if [ "${AB_TESTS:-1}" != 0 ]; then
     grep -E '^\[  FAILED  \]' "$OUT/$n.log" | head -10
   done
   if [ "${AB_SANITIZE:-1}" != 0 ]; then
-    for spec in "racecheck test_features_cuda *Context*:*Thread*" \
+    for spec in "racecheck test_features_cuda *Context*:*Thread*:*Consumer*" \
                 "racecheck test_nets_cuda *Context*:*Thread*" \
                 "memcheck test_gpu -*Impossible*"; do
       set -- $spec
