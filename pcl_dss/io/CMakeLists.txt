@@ -7,3 +7,9 @@ dss_add_library(io
   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
 target_include_directories(pcl_dss_io SYSTEM PUBLIC ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(pcl_dss_io PUBLIC ${PCL_DEFINITIONS})
+# libjpeg (the one OpenCV decodes with): a check pass that turns its corrupt-data warnings into errors
+find_package(JPEG QUIET)
+if(JPEG_FOUND)
+  target_link_libraries(pcl_dss_io PRIVATE JPEG::JPEG)
+  target_compile_definitions(pcl_dss_io PRIVATE DSS_HAVE_LIBJPEG=1)
+endif()

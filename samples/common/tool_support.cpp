@@ -4,16 +4,21 @@
  */
 #include "tool_support.h"
 
+#include <pcl/dss/common/atomic_file.h>
 #include <pcl/dss/common/error.h>
 
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <exception>
+#include <filesystem>
 #include <iostream>
 #include <limits>
 #include <mutex>
@@ -172,6 +177,166 @@ parallelFor (std::size_t n, int threads, const std::function<void (std::size_t)>
     std::rethrow_exception (error);
 }
 
+namespace {
+
+/** "1e+30" style text of a bound */
+std::string
+boundText (double v)
+{
+  char buf[32];
+  std::snprintf (buf, sizeof (buf), "%g", v);
+  return buf;
+}
+
+} // namespace
+
+CLI::Validator
+finiteIn (double lo, double hi)
+{
+  const std::string range = "[" + boundText (lo) + ", " + boundText (hi) + "]";
+  return CLI::Validator (
+      [lo, hi, range] (std::string& s) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod (s.c_str (), &end);
+        if (s.empty () || end != s.c_str () + s.size ())
+          return s + " is not a number";
+        if (!std::isfinite (v))
+          return s + " is not a finite number";
+        if (v < lo || v > hi)
+          return s + " is outside " + range;
+        return std::string ();
+      },
+      "FINITE in " + range);
+}
+
+CLI::Validator
+integerIn (long long lo, long long hi)
+{
+  const std::string range = "[" + std::to_string (lo) + ", " + std::to_string (hi) + "]";
+  return CLI::Validator (
+      [lo, hi, range] (std::string& s) -> std::string {
+        char* end = nullptr;
+        errno = 0;
+        const long long v = std::strtoll (s.c_str (), &end, 10);
+        if (s.empty () || end != s.c_str () + s.size ())
+          return s + " is not an integer";
+        if (errno == ERANGE || v < lo || v > hi)
+          return s + " is outside " + range;
+        return std::string ();
+      },
+      "INT in " + range);
+}
+
+namespace fs = std::filesystem;
+
+OutputFolder::OutputFolder (const std::string& folder)
+{
+  fs::path target (folder);
+  if (folder.empty ())
+    throw IOError ("(empty path)", "no output folder given");
+  if (!target.has_filename ()) // "a/b/" -> "a/b"
+    target = target.parent_path ();
+  final_ = target.string ();
+  std::error_code ec;
+  const fs::file_status st = fs::status (target, ec);
+  if (fs::exists (st)) {
+    if (!fs::is_directory (st))
+      throw IOError (final_, "cannot write the output folder: a file of that name exists");
+    const bool marked = fs::is_regular_file (target / kMarker, ec);
+    if (!marked && !fs::is_empty (target, ec))
+      throw IOError (final_, "the output folder exists, is not empty and is no earlier output of a pcl_dss tool (no "
+                                 + std::string (kMarker) + "): choose another folder or empty it");
+  }
+  const fs::path parent = target.has_parent_path () ? target.parent_path () : fs::path (".");
+  createFolder (parent.string ());
+  if (::access (parent.c_str (), W_OK) != 0)
+    throw IOError (final_, "cannot write into " + parent.string () + ": " + std::strerror (errno));
+  tmp_ = (parent / ("." + target.filename ().string () + ".tmp-" + std::to_string (::getpid ()))).string ();
+  fs::remove_all (tmp_, ec);
+  fs::create_directory (tmp_, ec);
+  if (ec)
+    throw IOError (final_, "cannot create the temporary output folder " + tmp_ + ": " + ec.message ());
+}
+
+OutputFolder::~OutputFolder ()
+{
+  if (committed_)
+    return;
+  std::error_code ec;
+  fs::remove_all (tmp_, ec);
+}
+
+void
+OutputFolder::commit ()
+{
+  if (committed_)
+    return;
+  atomicWriteString ((fs::path (tmp_) / kMarker).string (), toolName () + "\n");
+  std::error_code ec;
+  fs::path old;
+  if (fs::exists (final_, ec)) {
+    old = fs::path (final_).parent_path ()
+          / ("." + fs::path (final_).filename ().string () + ".old-" + std::to_string (::getpid ()));
+    fs::remove_all (old, ec);
+    fs::rename (final_, old, ec);
+    if (ec)
+      throw IOError (final_, "cannot move the earlier output aside: " + ec.message ());
+  }
+  fs::rename (tmp_, final_, ec);
+  if (ec) {
+    std::error_code ec2;
+    if (!old.empty ())
+      fs::rename (old, final_, ec2); // the earlier output stays
+    throw IOError (final_, "cannot rename the temporary output folder into place: " + ec.message ());
+  }
+  committed_ = true;
+  if (!old.empty ())
+    fs::remove_all (old, ec);
+}
+
+OutputFiles::OutputFiles (const std::vector<std::string>& paths) : final_ (paths)
+{
+  for (const std::string& p : paths) {
+    if (p.empty ())
+      throw IOError ("(empty path)", "no output file given");
+    std::error_code ec;
+    if (fs::is_directory (p, ec))
+      throw IOError (p, "cannot write the output file: a folder of that name exists");
+    const fs::path parent = fs::path (p).has_parent_path () ? fs::path (p).parent_path () : fs::path (".");
+    createFolder (parent.string ());
+    if (::access (parent.c_str (), W_OK) != 0)
+      throw IOError (p, "cannot write into " + parent.string () + ": " + std::strerror (errno));
+    tmp_.push_back (temporaryPathFor (p));
+  }
+}
+
+OutputFiles::~OutputFiles ()
+{
+  if (committed_)
+    return;
+  std::error_code ec;
+  for (const std::string& t : tmp_)
+    fs::remove (t, ec);
+}
+
+void
+OutputFiles::commit ()
+{
+  for (std::size_t i = 0; i < final_.size (); ++i) {
+    std::error_code ec;
+    if (fs::exists (tmp_[i], ec)) {
+      fs::rename (tmp_[i], final_[i], ec);
+      if (ec)
+        throw IOError (final_[i], "cannot rename the temporary file into place: " + ec.message ());
+    } else if (fs::exists (final_[i], ec)) {
+      fs::remove (final_[i], ec); // an earlier run's file of the set that this run did not write
+      if (ec)
+        throw IOError (final_[i], "cannot remove the earlier run's file: " + ec.message ());
+    }
+  }
+  committed_ = true;
+}
+
 void
 addCommonFlags (CLI::App& app, CommonFlags& flags, const CommonFlagHelp& help)
 {
@@ -203,14 +368,16 @@ addCommonFlags (CLI::App& app, CommonFlags& flags, const CommonFlagHelp& help)
               } catch (const std::exception& e) { // CLI11 names the option itself
                 const std::string m = e.what ();
                 const auto colon = m.find (": ");
-                return colon == std::string::npos ? m : m.substr (colon + 2);
+                return s + ": " + (colon == std::string::npos ? m : m.substr (colon + 2));
               }
               return std::string ();
             },
             "0..4 x cores"))
         ->capture_default_str ();
   if (!help.seed.empty ())
-    app.add_option ("--seed", flags.seed, help.seed)->capture_default_str ();
+    app.add_option ("--seed", flags.seed, help.seed)
+        ->check (integerIn (0, std::numeric_limits<long long>::max ()))
+        ->capture_default_str ();
   if (!help.quiet.empty ())
     app.add_flag_callback (
         "--quiet",

@@ -88,6 +88,105 @@ resolveThreads (int requested);
 void
 parallelFor (std::size_t n, int threads, const std::function<void (std::size_t)>& job);
 
+// ---- checked numeric flags --------------------------------------------------------------------------------------
+
+/** \brief CLI11 check of a real flag: a finite number in [\a lo, \a hi], else a one-line reason ("nan is not a
+ * finite number", "1e+30 is outside [-6.3, 6.3]"); CLI11 puts the flag's name in front. */
+CLI::Validator
+finiteIn (double lo, double hi);
+
+/** \brief CLI11 check of an integer flag: a whole number in [\a lo, \a hi] ("-1 is outside [0, 1e+08]", "1.5 is not
+ * an integer"). Checked before conversion, so "-1" never wraps to a huge unsigned value. */
+CLI::Validator
+integerIn (long long lo, long long hi);
+
+// ---- outputs ----------------------------------------------------------------------------------------------------
+
+/** \brief Check, before any work, that the file \a path can be written: its folder exists (or \a create_parent and
+ * it can be made) and is writable, and \a path is no folder. \throws IOError naming the path and the system's
+ * reason (errno text: "Permission denied", "Read-only file system"). */
+void
+checkOutputFile (const std::string& path, bool create_parent = false);
+
+/** \brief The output folder of a run, staged: the run writes into a temporary sibling folder (\ref path), which
+ * \ref commit renames into place, so a failed or killed run leaves any earlier output as it was and a finished one
+ * replaces it whole: old and new files are never mixed. An existing folder is replaced only if it is empty or an
+ * earlier output of a pcl_dss tool (it holds the marker file \ref kMarker); anything else is refused up front. The
+ * checks run in the constructor, before any work. Without commit the temporary folder is removed. */
+class OutputFolder
+{
+public:
+  /** \brief Marker file in every committed output folder (names the tool). */
+  static constexpr const char* kMarker = ".dss_output";
+
+  /** \brief Check \a folder and make the temporary folder beside it.
+   * \throws IOError naming the folder and the reason (a file of that name, a folder that is not a tool's output,
+   * a parent that cannot be made or written, with the system's errno text). */
+  explicit OutputFolder (const std::string& folder);
+  ~OutputFolder ();
+  OutputFolder (const OutputFolder&) = delete;
+  OutputFolder&
+  operator= (const OutputFolder&)
+      = delete;
+
+  /** \brief Where the run writes (the temporary folder until \ref commit, then the final one). */
+  const std::string&
+  path () const
+  {
+    return committed_ ? final_ : tmp_;
+  }
+
+  /** \brief The folder given. */
+  const std::string&
+  finalPath () const
+  {
+    return final_;
+  }
+
+  /** \brief Write the marker and rename the temporary folder into place (an earlier output is replaced).
+   * \throws IOError with the reason. */
+  void
+  commit ();
+
+private:
+  std::string final_, tmp_;
+  bool committed_ = false;
+};
+
+/** \brief Output files of a run (not a folder), staged: each is written under a temporary name beside it
+ * (\ref staged), and \ref commit renames those written into place together at the end and removes an earlier file of
+ * the set that this run did not write, so a rerun never leaves old and new files mixed and a failed run leaves the
+ * earlier ones as they were. The constructor makes missing folders and checks that they are writable, before any
+ * work. Without commit the temporary files are removed. */
+class OutputFiles
+{
+public:
+  /** \throws IOError naming the file and the reason (a folder of that name, a folder that cannot be made or written,
+   * with the system's errno text). */
+  explicit OutputFiles (const std::vector<std::string>& paths);
+  ~OutputFiles ();
+  OutputFiles (const OutputFiles&) = delete;
+  OutputFiles&
+  operator= (const OutputFiles&)
+      = delete;
+
+  /** \brief The temporary name to write file \a i under. */
+  const std::string&
+  staged (std::size_t i) const
+  {
+    return tmp_.at (i);
+  }
+
+  /** \brief Rename the files written into place; remove the earlier version of each one not written.
+   * \throws IOError with the reason. */
+  void
+  commit ();
+
+private:
+  std::vector<std::string> final_, tmp_;
+  bool committed_ = false;
+};
+
 // ---- common flags -----------------------------------------------------------------------------------------------
 
 /** \brief The flags every tool spells and means the same way. */

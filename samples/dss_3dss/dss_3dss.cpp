@@ -288,18 +288,24 @@ main (int argc, char** argv)
 #ifdef DSS_HAVE_SYNTHETIC
   app.add_option ("--synthetic", synthetic,
                   "instead of --input: the first N held-out (test split) synthetic scenes, generated in memory")
-      ->check (CLI::PositiveNumber);
+      ->check (tools::integerIn (1, 1000000));
   app.add_option ("--synthetic-scale", synthetic_scale, "image scale of the synthetic scenes (1 = sensor size)")
-      ->check (CLI::Range (0.1f, 2.f));
+      ->check (tools::finiteIn (0.1, 2));
 #endif
   app.add_option ("--max-proposals", max_proposals, "proposals kept (and evaluated) per frame")
-      ->check (CLI::PositiveNumber);
-  app.add_option ("--top", top, "proposals drawn in the pictures")->check (CLI::NonNegativeNumber);
-  app.add_option ("--pictures", pictures, "pictures for the first N frames (0: none, -1: all)");
+      ->check (tools::integerIn (1, 1000000));
+  app.add_option ("--top", top, "proposals drawn in the pictures")->check (tools::integerIn (0, 1000000));
+  app.add_option ("--pictures", pictures, "pictures for the first N frames (0: none, -1: all)")
+      ->check (tools::integerIn (-1, 1000000000));
   app.add_option ("--segments-strategy", segments_strategy,
                   "which strategy's initial segmentation <frame>_segments.png shows (index into the strategies)")
-      ->check (CLI::NonNegativeNumber);
-  app.add_option ("--room-yaw", yaw, "room yaw in radians (default: estimated per frame)");
+      ->check (tools::integerIn (0, 1000));
+  app.add_option ("--room-yaw", yaw, "room yaw in radians (default: estimated per frame)")
+      ->check (tools::finiteIn (-2 * M_PI, 2 * M_PI));
+  bool strict = false;
+  app.add_flag ("--strict", strict,
+                "stop at the first frame that cannot be read (default: skip it, go on, and list it in the summary "
+                "and <output>/skipped.txt)");
   app.add_flag ("--evaluate", evaluate, "evaluate the proposals against the frames' ground truth");
   app.add_option ("--name", method_name, "name of this run's row in the table");
   app.add_option ("--proposals", extra,
@@ -347,7 +353,7 @@ main (int argc, char** argv)
       for (std::size_t i = 0; i < frames->size (); ++i)
         sources.push_back ({true, i, 0});
     }
-    const std::size_t nf = sources.size ();
+    std::size_t nf = sources.size ();
     say (std::to_string (nf) + " frame(s)");
 
     std::vector<Method> methods;
@@ -361,9 +367,11 @@ main (int argc, char** argv)
       if (!fs::is_directory (methods.back ().folder))
         throw IOError (methods.back ().folder, "not a folder (--proposals " + e + ")");
     }
-    createFolder (output); // once the inputs are known to be there
+    // once the inputs are known to be there; written to a temporary folder, renamed into place at the end
+    tools::OutputFolder staged (output);
+    const fs::path out (staged.path ());
     BoxesPerImage ground_truth (nf);
-    std::vector<std::string> names (nf);
+    std::vector<std::string> names (nf), skipped (nf);
 
     // ---- run
     std::atomic<std::size_t> done{0};
@@ -374,9 +382,18 @@ main (int argc, char** argv)
       const double tf = now ();
       InputFrame in;
       if (sources[i].from_input) {
-        in = frames->load (sources[i].item);
-        if (in.frame.depth.empty ())
-          throw IOError (in.source, "not an RGB-D frame (3D Selective Search needs depth, colour and camera)");
+        try { // a frame that cannot be read is skipped and reported (--strict: the run stops)
+          in = frames->load (sources[i].item);
+          if (in.frame.depth.empty ())
+            throw IOError (in.source, "not an RGB-D frame (3D Selective Search needs depth, colour and camera)");
+        } catch (const IOError& e) {
+          if (strict)
+            throw;
+          skipped[i] = e.what ();
+          say ("skipped " + frames->getItemPath (sources[i].item) + ": " + e.what ());
+          ++done;
+          return;
+        }
       }
 #ifdef DSS_HAVE_SYNTHETIC
       else {
@@ -399,16 +416,15 @@ main (int argc, char** argv)
         ss.setInputCloud (cloud);
         ss.compute (methods[0].boxes[i]);
         np = methods[0].boxes[i].size ();
-        writeDetectionsJSON ((fs::path (output) / (frame.name + ".json")).string (), frame.name, methods[0].boxes[i],
-                             "proposals");
+        writeDetectionsJSON ((out / (frame.name + ".json")).string (), frame.name, methods[0].boxes[i], "proposals");
         if (pictures < 0 || static_cast<int> (i) < pictures) {
           const OrientedBox3DVector shown (methods[0].boxes[i].begin (),
                                            methods[0].boxes[i].begin ()
                                                + std::min<std::size_t> (np, static_cast<std::size_t> (top)));
           RenderOptions ro;
           ro.draw_labels = false;
-          writeOverlayPNG ((fs::path (output) / (frame.name + "_top.png")).string (), frame, shown, &frame.boxes, ro);
-          writePNG ((fs::path (output) / (frame.name + "_segments.png")).string (),
+          writeOverlayPNG ((out / (frame.name + "_top.png")).string (), frame, shown, &frame.boxes, ro);
+          writePNG ((out / (frame.name + "_segments.png")).string (),
                     segmentsPicture (ss.getResult ().strategy_segments[static_cast<std::size_t> (segments_strategy)]));
         }
         const SelectiveSearchResult& r = ss.getResult ();
@@ -433,12 +449,46 @@ main (int argc, char** argv)
       say ("[" + std::to_string (k) + "/" + std::to_string (nf) + "] " + frame.name + ": " + std::to_string (np)
            + " proposals" + detail + ", " + fmt (now () - tf, 2) + " s; ETA " + fmt (el / k * (nf - k), 0) + " s");
     });
+    // ---- frames skipped: listed, and left out of everything below
+    std::string skipped_text;
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < nf; ++i) {
+      if (!skipped[i].empty ()) {
+        skipped_text += skipped[i] + "\n";
+        continue;
+      }
+      if (kept != i) { // (a self-move would empty them)
+        for (Method& m : methods)
+          m.boxes[kept] = std::move (m.boxes[i]);
+        ground_truth[kept] = std::move (ground_truth[i]);
+        names[kept] = std::move (names[i]);
+      }
+      ++kept;
+    }
+    const std::size_t n_skipped = nf - kept;
+    if (kept == 0)
+      throw IOError (input, "no frame could be read (" + std::to_string (n_skipped)
+                                + " skipped; the first: " + skipped_text.substr (0, skipped_text.find ('\n')) + ")");
+    for (Method& m : methods)
+      m.boxes.resize (kept);
+    ground_truth.resize (kept);
+    names.resize (kept);
+    if (n_skipped > 0) {
+      atomicWriteString ((out / "skipped.txt").string (), skipped_text);
+      std::cerr << "dss_3dss: skipped " << n_skipped << " of " << nf << " frames that cannot be read (listed in "
+                << (fs::path (output) / "skipped.txt").string () << "):\n"
+                << skipped_text;
+    }
+    const std::size_t nf_all = nf;
+    nf = kept;
     if (!no_compute)
       say ("3D-SS: " + fmt ((seg_s + group_s) / nf, 2) + " s per frame (segmentation " + fmt (seg_s / nf, 2)
            + " s, grouping " + fmt (group_s / nf, 2) + " s), " + fmt (now () - t0, 1) + " s in all");
 
-    if (!evaluate)
+    if (!evaluate) {
+      staged.commit ();
       return 0;
+    }
     // ---- evaluation
     std::vector<std::string> row_names;
     std::vector<ProposalStats> s25, s50;
@@ -458,8 +508,10 @@ main (int argc, char** argv)
     if (s25.front ().num_gt == 0)
       throw InvalidInput ("--evaluate: the frames have no ground truth of the 19 classes");
     std::ostringstream rep;
-    rep << "Proposal recall at 3D IoU 0.25 per class (" << nf << " frames, " << s25.front ().num_gt
-        << " ground-truth boxes, at most " << max_proposals << " proposals per frame)\n";
+    rep << "Proposal recall at 3D IoU 0.25 per class (" << nf << " frames";
+    if (n_skipped > 0)
+      rep << " of " << nf_all << ", " << n_skipped << " skipped: skipped.txt";
+    rep << ", " << s25.front ().num_gt << " ground-truth boxes, at most " << max_proposals << " proposals per frame)\n";
     rep << proposalTable (row_names, s25) << '\n';
     rep << "Proposal recall at 3D IoU 0.5 per class\n" << proposalTable (row_names, s50) << '\n';
     {
@@ -477,9 +529,10 @@ main (int argc, char** argv)
         rep << ' ' << className (l) << ' ' << s25.front ().class_num_gt[static_cast<std::size_t> (l)];
     rep << '\n';
     std::cout << rep.str ();
-    atomicWriteString ((fs::path (output) / "evaluation.txt").string (), rep.str ());
+    atomicWriteString ((out / "evaluation.txt").string (), rep.str ());
     nlohmann::json j;
     j["frames"] = nf;
+    j["skipped"] = n_skipped;
     j["max_proposals"] = max_proposals;
     j["thresholds"] = thresholds;
     for (std::size_t m = 0; m < methods.size (); ++m) {
@@ -501,8 +554,9 @@ main (int argc, char** argv)
       r["per_class"] = pc;
       j["methods"].push_back (r);
     }
-    atomicWriteString ((fs::path (output) / "evaluation.json").string (), j.dump (2) + "\n");
-    writePNG ((fs::path (output) / "recall_curve.png").string (), plotRecallCurves (row_names, curves, thresholds));
+    atomicWriteString ((out / "evaluation.json").string (), j.dump (2) + "\n");
+    writePNG ((out / "recall_curve.png").string (), plotRecallCurves (row_names, curves, thresholds));
+    staged.commit ();
     say ("wrote " + (fs::path (output) / "evaluation.txt").string () + ", evaluation.json, recall_curve.png");
   } catch (const std::exception& e) {
     std::cerr << "dss_3dss: " << e.what () << std::endl;

@@ -202,6 +202,9 @@ evalSynthetic (int n, int first, std::uint64_t seed, float image_scale, int thre
   gp.seed = seed;
   gp.image_scale = image_scale;
   const SyntheticSceneGenerator gen (gp);
+  std::unique_ptr<tools::OutputFolder> staged; // checked before the work, renamed into place at the end
+  if (!output.empty ())
+    staged = std::make_unique<tools::OutputFolder> (output);
   std::vector<SceneResult> res (static_cast<std::size_t> (n));
   std::atomic<std::size_t> done{0};
   std::mutex progress_mutex;
@@ -305,8 +308,8 @@ evalSynthetic (int n, int first, std::uint64_t seed, float image_scale, int thre
   const bool pass = failed == 0 && st.median < 1.0 && st.p95 < 3.0 && sy.median < 2.0 && sf.median < 3.0;
   std::cout << (pass ? "targets met\n" : "targets NOT met\n");
 
-  if (!output.empty ()) {
-    createFolder (output);
+  if (staged) {
+    const fs::path out (staged->path ());
     std::ostringstream csv;
     csv << "name,status,failed,tilt_deg,yaw_deg,yaw_true_tilt_deg,floor_cm,yaw_valid,floor_from_plane,"
            "true_pitch_deg,true_roll_deg,true_yaw_deg,true_height_m,ms,cpu_ms,gravity_floor_cm,room_floor_inliers,true_"
@@ -319,8 +322,9 @@ evalSynthetic (int n, int first, std::uint64_t seed, float image_scale, int thre
                      r.cpu_ms, r.gravity_floor_cm, r.room_floor_inliers, r.true_floor_share);
       csv << buf;
     }
-    atomicWriteString ((fs::path (output) / "eval_synthetic.csv").string (), csv.str ());
-    atomicWriteString ((fs::path (output) / "eval_synthetic.md").string (), md.str ());
+    atomicWriteString ((out / "eval_synthetic.csv").string (), csv.str ());
+    atomicWriteString ((out / "eval_synthetic.md").string (), md.str ());
+    staged->commit ();
     say ("wrote " + (fs::path (output) / "eval_synthetic.csv").string () + " and eval_synthetic.md");
   }
   return pass ? 0 : 3;
@@ -355,10 +359,11 @@ main (int argc, char** argv)
   bool use_dataset = false, no_fallback = false;
   app.add_option ("--intrinsics", fo.intrinsics_file,
                   "depth PNG: intrinsics file, 3x3 K row-major (SUN RGB-D intrinsics.txt)");
-  app.add_option ("--fx", fo.fx, "depth PNG: focal length x (pixels)");
-  app.add_option ("--fy", fo.fy, "depth PNG: focal length y (pixels)");
-  app.add_option ("--cx", fo.cx, "depth PNG: principal point x (pixels)");
-  app.add_option ("--cy", fo.cy, "depth PNG: principal point y (pixels)");
+  // coarse bounds here; against the image size once it is read (checkIntrinsicsForImage)
+  app.add_option ("--fx", fo.fx, "depth PNG: focal length x (pixels)")->check (tools::finiteIn (0, 1e5));
+  app.add_option ("--fy", fo.fy, "depth PNG: focal length y (pixels)")->check (tools::finiteIn (0, 1e5));
+  app.add_option ("--cx", fo.cx, "depth PNG: principal point x (pixels)")->check (tools::finiteIn (-1e5, 1e5));
+  app.add_option ("--cy", fo.cy, "depth PNG: principal point y (pixels)")->check (tools::finiteIn (-1e5, 1e5));
   app.add_option ("--depth-format", depth_format,
                   "depth PNG encoding: mm (value / 1000), tum (value / 5000), sunrgbd (3-bit rotation, mm)")
       ->check (CLI::IsMember ({"mm", "tum", "sunrgbd"}))
@@ -366,8 +371,11 @@ main (int argc, char** argv)
   app.add_option ("--color", fo.color_file, "depth PNG: colour image for the cloud (optional)");
   app.add_option ("--pixel-offset", fo.pixel_offset,
                   "depth PNG: added to 0-based pixel indices before back-projection (1 = SUN RGB-D toolbox)")
+      ->check (tools::finiteIn (-1, 1))
       ->capture_default_str ();
-  app.add_option ("--max-depth", fo.max_depth, "depths beyond this (m) are ignored")->capture_default_str ();
+  app.add_option ("--max-depth", fo.max_depth, "depths beyond this (m) are ignored")
+      ->check (tools::finiteIn (0.1, 100))
+      ->capture_default_str ();
   app.add_flag ("--use-dataset-rtilt", use_dataset,
                 "rotate with the frame's own Rtilt (SUN RGB-D extrinsics) instead of the estimate; the room yaw "
                 "and floor are still estimated");
@@ -376,12 +384,12 @@ main (int argc, char** argv)
 #if DSS_HAVE_SYNTHETIC
   app.add_option ("--eval-synthetic", eval_n,
                   "evaluate on N synthetic scenes (SyntheticSceneGenerator) instead of aligning --input")
-      ->check (CLI::PositiveNumber);
+      ->check (tools::integerIn (1, 1000000));
   app.add_option ("--eval-first", eval_first, "index of the first synthetic scene evaluated")
-      ->check (CLI::NonNegativeNumber)
+      ->check (tools::integerIn (0, 1000000000))
       ->capture_default_str ();
   app.add_option ("--image-scale", image_scale, "synthetic image scale (1 = the sensors' full resolution)")
-      ->check (CLI::Range (0.1f, 1.f))
+      ->check (tools::finiteIn (0.1, 1))
       ->capture_default_str ();
 #endif
   CLI11_PARSE (app, argc, argv);
@@ -411,20 +419,22 @@ main (int argc, char** argv)
     const InputFrame in = loadInputFrame (input, fo);
     if (use_dataset && !in.has_rtilt)
       throw InvalidInput ("[dss_align] --use-dataset-rtilt: " + input + " has no extrinsics (no dataset Rtilt)");
-    createFolder (output);
+    tools::OutputFolder staged (output); // checked before the work, renamed into place at the end
     Cloud upright;
     const PreprocessingResult o
         = align (in.cloud, upright, use_dataset ? &in.frame.camera.Rtilt : nullptr, !no_fallback, flags.threads);
     const json j = outcomeJSON (in, o, use_dataset);
-    const fs::path stem = fs::path (output) / in.frame.name;
-    const std::string json_path = stem.string () + "_align.json";
-    atomicWriteString (json_path, j.dump (2) + "\n");
+    const fs::path stem = fs::path (staged.path ()) / in.frame.name;
+    const std::string json_path = (fs::path (output) / in.frame.name).string () + "_align.json";
+    atomicWriteString (stem.string () + "_align.json", j.dump (2) + "\n");
     if (!o.gravity_ok) {
+      staged.commit (); // the JSON records the failure
       std::cerr << "dss_align: " << input << ": " << o.error << " (status in " << json_path << ")" << std::endl;
       return 2;
     }
     writeCloudPCD (stem.string () + "_upright.pcd", upright);
     writeCloudPLY (stem.string () + "_upright.ply", upright);
+    staged.commit ();
     char buf[400];
     std::snprintf (buf, sizeof (buf), "%s: %s, tilt %.2f deg, room yaw %.2f deg%s, floor %.3f m%s",
                    in.frame.name.c_str (), toString (o.gravity.status), j["tilt_deg"].get<double> (),
@@ -439,8 +449,8 @@ main (int argc, char** argv)
     if (o.gravity.status == GravityStatus::FALLBACK)
       line += " [FALLBACK: " + o.gravity.message + "]";
     say (line);
-    std::snprintf (buf, sizeof (buf), "wrote %s_{upright.pcd,upright.ply,align.json} in %.2f s", stem.c_str (),
-                   tools::now () - t0);
+    std::snprintf (buf, sizeof (buf), "wrote %s_{upright.pcd,upright.ply,align.json} in %.2f s",
+                   (fs::path (output) / in.frame.name).c_str (), tools::now () - t0);
     say (buf);
     return 0;
   } catch (const std::exception& e) {

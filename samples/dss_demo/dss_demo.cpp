@@ -48,6 +48,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <limits>
+#include <memory>
 
 namespace fs = std::filesystem;
 using namespace pcl::dss;
@@ -109,7 +111,9 @@ main (int argc, char** argv)
   app.get_option ("--output")->capture_default_str ();
   std::uint64_t scene = 0;
   bool estimate_tilt = false;
-  app.add_option ("--scene", scene, "synthetic scenes: scene index")->capture_default_str ();
+  app.add_option ("--scene", scene, "synthetic scenes: scene index")
+      ->check (tools::integerIn (0, std::numeric_limits<long long>::max ()))
+      ->capture_default_str ();
   app.add_flag ("--estimate-tilt", estimate_tilt,
                 "use the estimated Rtilt downstream even where the frame has its own (default: the frame's, as "
                 "Deep Sliding Shapes does; the estimate is always computed and compared)");
@@ -121,7 +125,8 @@ main (int argc, char** argv)
   nlohmann::json summary;
   summary["stages"] = nlohmann::json::array ();
   try {
-    const fs::path out (output);
+    std::unique_ptr<tools::OutputFolder> staged; // written to a temporary folder, renamed into place at the end
+    fs::path out;
     double t = now ();
 
     // ---- input: a frame in the SUN RGB-D layout, read (and so checked) before the output folder is made
@@ -131,9 +136,11 @@ main (int argc, char** argv)
       frame = loadInputFrame (input, cloudless ()).frame;
       if (frame.depth.empty ())
         throw IOError (input, "not an RGB-D frame (the demo needs depth and a camera)");
-      createFolder (output);
+      staged = std::make_unique<tools::OutputFolder> (output);
+      out = staged->path ();
     } else {
-      createFolder (output);
+      staged = std::make_unique<tools::OutputFolder> (output);
+      out = staged->path ();
       SyntheticSceneGenerator::Params params;
       params.seed = seed;
       SyntheticSceneGenerator gen (params);
@@ -294,6 +301,7 @@ main (int argc, char** argv)
 
     const std::string text = summary.dump (2) + "\n";
     atomicWriteString ((out / "summary.json").string (), text);
+    staged->commit ();
     if (!tools::isQuiet ())
       std::fprintf (stderr,
                     "dss_demo: wrote %s/{summary.json, cloud_upright.pcd/.ply, gt_boxes.ply, gt_overlay.png, "

@@ -24,15 +24,22 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <signal.h>
+#include <unistd.h>
+
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <iostream>
 #include <mutex>
 #include <sstream>
+#include <tuple>
 
 namespace fs = std::filesystem;
 using namespace pcl::dss;
@@ -132,6 +139,61 @@ parseSensor (const std::string& s)
   return M::MIXED;
 }
 
+/** Set by SIGINT / SIGTERM: no new scene is started, those in flight finish, the index is written. */
+volatile std::sig_atomic_t stop_requested = 0;
+
+extern "C" void
+onStopSignal (int sig)
+{
+  stop_requested = 1;
+  std::signal (sig, SIG_DFL); // a second signal ends the process at once
+}
+
+/** Remove what a killed run left in \a root: hidden temporary frame folders and files ".<name>.tmp-<pid>-<n>..." of
+ * processes that no longer run (the atomic writes' leftovers; the visible frames are complete). */
+void
+removeStaleTemporaries (const std::string& root)
+{
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator (root, ec)) {
+    const std::string name = entry.path ().filename ().string ();
+    const std::size_t t = name.find (".tmp-");
+    if (name.empty () || name[0] != '.' || t == std::string::npos)
+      continue;
+    const long pid = std::strtol (name.c_str () + t + 5, nullptr, 10);
+    if (pid <= 0 || pid == static_cast<long> (::getpid ()))
+      continue;
+    if (::kill (static_cast<pid_t> (pid), 0) == 0 || errno != ESRCH)
+      continue; // a run still going (or a process we may not signal): leave it
+    std::error_code ec2;
+    fs::remove_all (entry.path (), ec2);
+  }
+}
+
+/** The records of the frame folders \a frames. A frame that cannot be read (IOError) is skipped and listed in
+ * \a skipped as "folder: reason", unless \a strict (then the error is passed on). */
+std::vector<SceneRecord>
+readRecords (const std::vector<std::string>& frames, const DatasetCodec& codec, bool strict,
+             std::vector<std::string>& skipped)
+{
+  std::vector<SceneRecord> records;
+  Progress bar (frames.size (), "frames");
+  for (std::size_t k = 0; k < frames.size (); ++k) {
+    try {
+      records.push_back (readSceneRecord (frames[k], codec));
+    } catch (const IOError& e) {
+      if (strict)
+        throw;
+      skipped.push_back (e.what ());
+    }
+    bar.update (k + 1, k + 1 == frames.size ());
+  }
+  if (records.empty () && !frames.empty ())
+    throw IOError (frames.front (), "no frame could be read (" + std::to_string (skipped.size ())
+                                        + " skipped; the first: " + skipped.front () + ")");
+  return records;
+}
+
 /** The frame folders of --input or --real, as the tools' loader finds them: one frame folder, a dataset (its
  * train.txt / test.txt) or a folder of frames. \throws IOError naming the path (missing, no frames). */
 std::vector<std::string>
@@ -174,9 +236,10 @@ main (int argc, char** argv)
   float image_scale = 1.f;
   bool stats = false, jpg = false, instances = false, ideal = false;
   app.add_option ("--count", count, "number of scenes to generate")
-      ->check (CLI::Range (1, 100000000))
+      ->check (tools::integerIn (1, 100000000))
       ->capture_default_str ();
   app.add_option ("--start", start, "index of the first scene (to generate a dataset in several runs)")
+      ->check (tools::integerIn (0, 1000000000000LL))
       ->capture_default_str ();
   app.add_option ("--sensor", sensor,
                   "depth sensor: kv1 | kv2 | xtion | realsense, or mixed (per scene, about SUN RGB-D's shares: kv2 "
@@ -184,7 +247,7 @@ main (int argc, char** argv)
       ->check (CLI::IsMember ({"mixed", "kv1", "kv2", "xtion", "realsense"}))
       ->capture_default_str ();
   app.add_option ("--split", split, "share of scenes in the test split (hash of seed and index)")
-      ->check (CLI::Range (0.0, 1.0))
+      ->check (tools::finiteIn (0, 1))
       ->capture_default_str ();
   app.add_flag ("--stats", stats,
                 "print statistics (per-class counts, sizes vs anchors, occluded / truncated shares, missing depth) "
@@ -195,17 +258,21 @@ main (int argc, char** argv)
   app.add_option ("--stats-json", stats_json, "with --stats: also write the statistics as JSON to this file");
   app.add_option ("--preview", preview,
                   "write <output>/preview/<name>.png (colour with ground-truth boxes | depth) for the first N scenes")
-      ->check (CLI::NonNegativeNumber);
+      ->check (tools::integerIn (0, 100000000));
   app.add_option ("--montage", montage, "write the previews of the first (up to 4) scenes stacked into one PNG");
   app.add_option ("--montage-width", montage_width, "width of the --montage picture (pixels)")
-      ->check (CLI::Range (64, 4096))
+      ->check (tools::integerIn (64, 4096))
       ->capture_default_str ();
   app.add_flag ("--jpg", jpg, "colour as image/<name>.jpg (quality 95) like real SUN RGB-D frames; default PNG");
   app.add_flag ("--instances", instances, "also write instances/<name>.png (uint16 instance ids of synth_info.json)");
   app.add_option ("--image-scale", image_scale, "scale of the sensors' image size and intrinsics (for quick tests)")
-      ->check (CLI::Range (0.1, 2.0))
+      ->check (tools::finiteIn (0.1, 2))
       ->capture_default_str ();
   app.add_flag ("--ideal-depth", ideal, "no depth sensor model (exact depth, no holes)");
+  bool strict = false;
+  app.add_flag ("--strict", strict,
+                "with --stats over folders: stop at the first frame that cannot be read (default: skip it and list "
+                "it after the statistics)");
   CLI11_PARSE (app, argc, argv);
 
   try {
@@ -224,9 +291,9 @@ main (int argc, char** argv)
 
     const DatasetCodec codec = sunrgbdDatasetCodec ();
     std::vector<SceneRecord> real_records;
+    std::vector<std::string> skipped; // frames of --input / --real that cannot be read
     if (!real.empty ()) {
-      for (const std::string& f : frameFolders (real))
-        real_records.push_back (readSceneRecord (f, codec));
+      real_records = readRecords (frameFolders (real), codec, strict, skipped);
       say ("read " + std::to_string (real_records.size ()) + " real frames from " + real);
     }
 
@@ -235,11 +302,7 @@ main (int argc, char** argv)
     if (!input.empty ()) { // ---- statistics of a folder
       const std::vector<std::string> frames = frameFolders (input);
       say ("reading " + std::to_string (frames.size ()) + " frames from " + input);
-      Progress bar (frames.size (), "frames");
-      for (std::size_t k = 0; k < frames.size (); ++k) {
-        records.push_back (readSceneRecord (frames[k], codec));
-        bar.update (k + 1, k + 1 == frames.size ());
-      }
+      records = readRecords (frames, codec, strict, skipped);
       title = input;
     } else { // ---- generate
       SyntheticSceneGenerator::Params p;
@@ -261,7 +324,14 @@ main (int argc, char** argv)
       if (write) {
         createFolder (output);
         checkDatasetDescription (output, desc);
+        removeStaleTemporaries (output);
+        // the description and an index of the frames already there come first: a run killed at any moment leaves
+        // its parameters behind (a resume with others is refused) and an index of every complete frame
+        const auto listed = rebuildSplitFiles (output, gen, split);
+        writeDatasetDescription (output, desc, listed.first, listed.second);
       }
+      std::signal (SIGINT, onStopSignal);
+      std::signal (SIGTERM, onStopSignal);
       const int nthreads = std::min (count, tools::resolveThreads (flags.threads));
       say (std::string (write ? "generating " : "generating in memory ") + std::to_string (count)
            + " scenes from index " + std::to_string (start) + ", seed " + std::to_string (seed) + ", sensor " + sensor
@@ -275,6 +345,8 @@ main (int argc, char** argv)
       Progress bar (count, "scenes");
       const double t0 = now ();
       tools::parallelFor (static_cast<std::size_t> (count), nthreads, [&] (std::size_t job) {
+        if (stop_requested)
+          return; // interrupted: no new scene
         const int k = static_cast<int> (job);
         const std::uint64_t index = start + static_cast<std::uint64_t> (k);
         SyntheticSceneInfo info;
@@ -294,12 +366,25 @@ main (int argc, char** argv)
         bar.update (static_cast<std::size_t> (d));
       });
       bar.update (done, true);
+      if (stop_requested) {
+        std::size_t listed_train = 0, listed_test = 0;
+        if (write) {
+          std::tie (listed_train, listed_test) = rebuildSplitFiles (output, gen, split);
+          writeDatasetDescription (output, desc, listed_train, listed_test);
+        }
+        std::cerr << "dss_synth: interrupted: " << done << " of " << count << " scenes finished"
+                  << (write ? "; train.txt / test.txt list all " + std::to_string (listed_train + listed_test)
+                                  + " complete frames in " + output + "; the same command again finishes the rest"
+                            : std::string ())
+                  << std::endl;
+        return 130;
+      }
       const double dt = now () - t0;
       say (std::to_string (count) + " scenes in " + tools::formatDuration (dt) + " ("
            + std::to_string (dt / count).substr (0, 5) + " s per scene, " + std::to_string (nthreads) + " threads)");
 
       if (write) { // ---- split files (merged with those of earlier runs into the same folder) and dataset.json
-        const auto counts = updateSplitFiles (output, gen, start, static_cast<std::size_t> (count), split);
+        const auto counts = rebuildSplitFiles (output, gen, split); // every frame in the folder, earlier runs too
         writeDatasetDescription (output, desc, counts.first, counts.second);
         say ("split: " + std::to_string (counts.first) + " train, " + std::to_string (counts.second)
              + " test frames listed in train.txt / test.txt");
@@ -317,6 +402,11 @@ main (int argc, char** argv)
       std::cout << formatStats (s, title, real_records) << std::flush;
       if (!stats_json.empty ())
         atomicWriteString (stats_json, statsJSON (s, real_records));
+    }
+    if (!skipped.empty ()) {
+      std::cerr << "dss_synth: skipped " << skipped.size () << " frames that cannot be read:\n";
+      for (const std::string& k : skipped)
+        std::cerr << "  " << k << "\n";
     }
     return 0;
   } catch (const std::exception& e) {

@@ -88,9 +88,11 @@ main (int argc, char** argv)
   app.add_option ("--encoding", encoding, "directional | projective | single | directional_rgb")
       ->check (CLI::IsMember ({"directional", "projective", "single", "directional_rgb"}))
       ->capture_default_str ();
-  app.add_option ("--room-yaw", room_yaw,
-                  "room yaw in radians: the scene grid's x axis direction in the upright frame");
-  app.add_option ("--truncation", truncation, "truncation in voxels")->capture_default_str ();
+  app.add_option ("--room-yaw", room_yaw, "room yaw in radians: the scene grid's x axis direction in the upright frame")
+      ->check (tools::finiteIn (-2 * M_PI, 2 * M_PI));
+  app.add_option ("--truncation", truncation, "truncation in voxels")
+      ->check (tools::finiteIn (0.1, 100))
+      ->capture_default_str ();
   app.add_flag ("--half", half, "store IEEE half values in the .tsdf file");
   app.add_flag ("--gt-boxes", gt_boxes,
                 "volumes over the frame's annotated boxes (padded x1.25, 30^3) instead of the scene grid");
@@ -110,6 +112,12 @@ main (int argc, char** argv)
     Cloud::Ptr cloud = loadInput (input, cam, frame, boxes);
     say ("cloud " + std::to_string (cloud->width) + "x" + std::to_string (cloud->height) + " ("
          + tools::fixed (tools::now () - t0, 2) + " s)");
+    if (gt_boxes && boxes.empty ())
+      throw InvalidInput ("[dss_tsdf] --gt-boxes: the input has no annotated boxes");
+    // the outputs are checked (folder made, writable) before the work and renamed into place together after it
+    const fs::path stem = fs::path (output).parent_path () / fs::path (output).stem ();
+    const std::string ply = stem.string () + "_tsdf.ply", png = stem.string () + "_tsdf.png";
+    tools::OutputFiles outs ({output, ply, png});
 
     TSDFEstimation<pcl::PointXYZRGB> est;
     est.setInputCloud (cloud);
@@ -122,8 +130,6 @@ main (int argc, char** argv)
     est.setDevice (device == "cuda" ? TSDFDevice::CUDA : TSDFDevice::CPU);
     TSDFVolume vol;
     if (gt_boxes) {
-      if (boxes.empty ())
-        throw InvalidInput ("[dss_tsdf] --gt-boxes: the input has no annotated boxes");
       est.setBoxes (boxes);
       say ("computing " + encoding + " TSDF of " + std::to_string (boxes.size ()) + " boxes x 30^3 on " + device);
       est.compute (vol);
@@ -165,16 +171,18 @@ main (int argc, char** argv)
     }
 
     if (ext == ".tsdf")
-      saveTSDFVolume (output, vol);
+      saveTSDFVolume (outs.staged (0), vol);
     else
-      saveTSDFNpy (output, vol, 0);
-    const fs::path stem = fs::path (output).parent_path () / fs::path (output).stem ();
+      saveTSDFNpy (outs.staged (0), vol, 0);
     const Cloud near = samples::nearSurfaceCloud (vol);
     if (!near.empty ())
-      writeCloudPLY (stem.string () + "_tsdf.ply", near);
-    writePNG (stem.string () + "_tsdf.png", samples::renderSplats (near, *cloud, cam));
-    say ("wrote " + output + ", " + stem.string () + "_tsdf.ply (" + std::to_string (near.size ())
-         + " near-surface voxels), " + stem.string () + "_tsdf.png");
+      writeCloudPLY (outs.staged (1), near);
+    writePNG (outs.staged (2), samples::renderSplats (near, *cloud, cam));
+    outs.commit ();
+    say ("wrote " + output + ", "
+         + (near.empty () ? "no PLY (no voxel has a surface point within the truncation distance)"
+                          : ply + " (" + std::to_string (near.size ()) + " near-surface voxels)")
+         + ", " + png);
   } catch (const pcl::dss::Exception& e) {
     std::cerr << "dss_tsdf: " << e.what () << std::endl;
     return 1;

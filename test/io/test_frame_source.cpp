@@ -327,6 +327,7 @@ TEST (FrameSource, BadInputsNameTheFileAndTheProblem)
   test::writeBytes (dir / "broken.png", "\x89PNG\r\n\x1a\n garbage");
   FrameSource broken ((dir / "broken.png").string (), o); // recognised by its name, read on load
   test::expectIOError ([&] { broken.load (0); }, "broken.png", "");
+  atomicWriteString (o.intrinsics_file, "10 0 4 0 12 3 0 0 1"); // K of the 8x6 image: the colour is next
   o.color_file = (dir / "no_colour.jpg").string ();
   test::expectIOError ([&] { loadInputFrame ((dir / "d.png").string (), o); }, "no_colour.jpg", "");
   EXPECT_THROW (parseDepthEncoding ("inches"), InvalidInput);
@@ -336,5 +337,65 @@ TEST (FrameSource, BadInputsNameTheFileAndTheProblem)
   for (const auto& e : fs::directory_iterator (dir / "frame" / "depth"))
     test::writeBytes (e.path (), "not a png");
   test::expectIOError ([&] { loadInputFrame ((dir / "frame").string ()); }, "frame", "");
+  fs::remove_all (dir);
+}
+
+TEST (FrameSource, IntrinsicsAndColourMustFitTheDepthImage)
+{
+  const fs::path dir = test::tempDir ("fs_fit");
+  const RGBDFrame f = smallFrame ("d", 80, 60);
+  writeMillimetrePNG (f, dir / "d.png");
+  FrameSourceOptions o;
+  o.fx = o.fy = 70.f;
+  o.cx = 39.5f, o.cy = 29.5f;
+  EXPECT_EQ (loadInputFrame ((dir / "d.png").string (), o).frame.camera.width, 80);
+  auto expectRejected = [&] (const FrameSourceOptions& bad, const std::string& what) {
+    try {
+      loadInputFrame ((dir / "d.png").string (), bad);
+      ADD_FAILURE () << "accepted: " << what;
+    } catch (const InvalidInput& e) {
+      EXPECT_NE (std::string (e.what ()).find ("d.png"), std::string::npos) << e.what ();
+      EXPECT_NE (std::string (e.what ()).find (what), std::string::npos) << e.what ();
+    }
+  };
+  FrameSourceOptions bad = o;
+  bad.fx = bad.fy = 1e30f;
+  expectRejected (bad, "focal length 1e+30 outside [0.1, 10] x 80 pixels");
+  bad = o;
+  bad.cx = 79.f, bad.cy = 59.f; // the K of an image twice the size: the principal point at the corner
+  expectRejected (bad, "principal point (79, 59) outside the central half of a 80x60 image");
+  bad = o;
+  bad.fy = 20.f;
+  expectRejected (bad, "differ by more than a factor 2");
+  // a K file with skew is refused by the parser
+  bad = FrameSourceOptions ();
+  bad.intrinsics_file = (dir / "K.txt").string ();
+  atomicWriteString (bad.intrinsics_file, "70 2 39.5\n0 70 29.5\n0 0 1\n");
+  test::expectIOError ([&] { loadInputFrame ((dir / "d.png").string (), bad); }, "K.txt", "skew K(0,1) = 2");
+  // colour: another size of the same aspect is registered, another aspect is refused
+  o.color_file = (dir / "c.png").string ();
+  cv::imwrite (o.color_file, cv::Mat (120, 160, CV_8UC3, cv::Scalar (1, 2, 3)));
+  EXPECT_EQ (loadInputFrame ((dir / "d.png").string (), o).frame.color_width, 160);
+  cv::imwrite (o.color_file, cv::Mat (60, 100, CV_8UC3, cv::Scalar (1, 2, 3)));
+  test::expectIOError ([&] { loadInputFrame ((dir / "d.png").string (), o); }, "c.png",
+                       "colour is 100x60 but the depth");
+  fs::remove_all (dir);
+}
+
+TEST (FrameSource, ADatasetIndexNamesFramesInsideItOnlyAndEachOnce)
+{
+  const fs::path dir = test::tempDir ("fs_index");
+  saveSUNRGBDFrame (smallFrame ("a"), (dir / "ds" / "a").string ());
+  saveSUNRGBDFrame (smallFrame ("b"), (dir / "outside").string ());
+  atomicWriteString ((dir / "ds" / "train.txt").string (), "a\n./a\na/\n");
+  const FrameSource once ((dir / "ds").string ());
+  ASSERT_EQ (once.size (), 1u); // one frame, however it is spelled
+  EXPECT_EQ (fs::path (once.getItemPath (0)), dir / "ds" / "a");
+  for (const std::string& name :
+       {std::string ("../outside"), (dir / "outside").string (), std::string ("a/../../outside")}) {
+    atomicWriteString ((dir / "ds" / "train.txt").string (), "a\n" + name + "\n");
+    test::expectIOError ([&] { FrameSource s ((dir / "ds").string ()); }, "train.txt",
+                         "names '" + name + "', which is not a folder inside");
+  }
   fs::remove_all (dir);
 }

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <random>
 
@@ -252,4 +253,29 @@ TEST (Image, OversizedEmptyAndUnsupportedImagesAreRejectedBeforeDecoding)
   test::expectIOError ([&] { decodeColorImage (std::string (bmp.begin (), bmp.end ()), "c.bmp"); }, "c.bmp",
                        "not a PNG, JPEG or PNM file");
   test::expectIOError ([&] { decodeColorImage ("", "e.png"); }, "e.png", "empty file");
+}
+
+TEST (Image, CorruptJPEGDataIsAnErrorNotGarbageColours)
+{
+  const fs::path dir = test::tempDir ("image_corrupt");
+  cv::Mat col (96, 128, CV_8UC3);
+  cv::randu (col, 0, 255);
+  cv::GaussianBlur (col, col, cv::Size (9, 9), 3.0);
+  std::vector<uchar> jpg;
+  cv::imencode (".jpg", col, jpg);
+  const std::string good (jpg.begin (), jpg.end ());
+  EXPECT_EQ (decodeColorImage (good, "good.jpg").width, 128);
+  // garbage in the middle of the scan data, the end-of-image marker intact: OpenCV alone decodes it, with the
+  // damaged blocks' colours changed; libjpeg warns, and that is an error here
+  std::string bad = good;
+  const std::string junk = "\xff\xd4garbage-garbage-garbage-garbage-garbage-garbag";
+  bad.replace (bad.size () / 2, junk.size (), junk);
+  test::writeBytes (dir / "bad.jpg", bad);
+  test::expectIOError ([&] { loadColorImage ((dir / "bad.jpg").string ()); }, "bad.jpg", "corrupt JPEG (libjpeg: ");
+  // an image file larger than the readers' limit is refused before it is read (a sparse file)
+  test::writeBytes (dir / "huge.png", "");
+  fs::resize_file (dir / "huge.png", (1ull << 30) + 1);
+  test::expectIOError ([&] { loadColorImage ((dir / "huge.png").string ()); }, "huge.png",
+                       "larger than this reader's limit of 1073741824 bytes");
+  fs::remove_all (dir);
 }

@@ -20,6 +20,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <random>
 
@@ -56,8 +57,9 @@ randomFrame (std::mt19937& rng, int w, int h)
   std::uniform_real_distribution<float> U (0.f, 1.f);
   RGBDFrame f;
   f.name = "synthetic_" + std::to_string (rng () % 1000);
-  f.camera = CameraModel (400.f + 200.f * U (rng), 400.f + 200.f * U (rng), w / 2.f + 10.f * U (rng),
-                          h / 2.f - 10.f * U (rng), w, h, 1.f);
+  // intrinsics that fit the image (checkIntrinsicsForImage): focal lengths about the image width, as a Kinect's
+  f.camera = CameraModel ((0.7f + 0.4f * U (rng)) * w, (0.7f + 0.4f * U (rng)) * w, w / 2.f + 0.1f * w * U (rng),
+                          h / 2.f - 0.1f * h * U (rng), w, h, 1.f);
   const Eigen::Vector3f axis = Eigen::Vector3f (U (rng) - 0.5f, U (rng) - 0.5f, 0.f).normalized ();
   f.camera.Rtilt = Eigen::AngleAxisf (0.3f * U (rng), axis).toRotationMatrix ();
   f.depth.resize (static_cast<std::size_t> (w) * h);
@@ -551,5 +553,65 @@ TEST (SUNRGBDBadInput, MalformedAndEmptyAnnotation)
   EXPECT_EQ (r.boxes[0].label, classLabel ("chair"));
   test::writeBytes (a, R"({"objects": []})");
   EXPECT_TRUE (loadSUNRGBDFrame (f.string ()).boxes.empty ());
+  fs::remove_all (f.parent_path ());
+}
+
+TEST (SUNRGBDBadInput, IntrinsicsWithSkewOrOfAnotherImageSize)
+{
+  // the parser: skew is refused (the back-projection has none)
+  test::expectIOError ([] { parseSUNRGBDIntrinsics ("520 4 280\n0 520 214\n0 0 1\n", "K.txt"); }, "K.txt",
+                       "skew K(0,1) = 4 is not supported");
+  // against the image: focal lengths, their ratio, the principal point
+  const CameraModel good (520.f, 520.f, 280.f, 214.f, 561, 427, 1.f);
+  checkIntrinsicsForImage (good, "good");
+  struct Case
+  {
+    CameraModel cam;
+    const char* what;
+  };
+  const Case cases[] = {
+      {CameraModel (1e30f, 1e30f, 280.f, 214.f, 561, 427, 1.f), "focal length 1e+30 outside [0.1, 10] x 561 pixels"},
+      {CameraModel (20.f, 20.f, 280.f, 214.f, 561, 427, 1.f), "focal length 20 outside"},
+      {CameraModel (520.f, 200.f, 280.f, 214.f, 561, 427, 1.f), "differ by more than a factor 2"},
+      // the depth downsampled to 280 x 213, K left at full size: the principal point lands at the corner
+      {CameraModel (520.f, 520.f, 280.f, 214.f, 280, 213, 1.f), "principal point (280, 214) outside the central half"},
+      {CameraModel (520.f, 520.f, -5.f, 214.f, 561, 427, 1.f), "principal point (-5, 214)"},
+      {CameraModel (520.f, 520.f, std::nanf (""), 214.f, 561, 427, 1.f), "non-finite intrinsics"}};
+  for (const Case& c : cases) {
+    try {
+      checkIntrinsicsForImage (c.cam, "K.txt");
+      ADD_FAILURE () << "accepted: " << c.what;
+    } catch (const InvalidInput& e) {
+      EXPECT_NE (std::string (e.what ()).find ("K.txt: "), std::string::npos) << e.what ();
+      EXPECT_NE (std::string (e.what ()).find (c.what), std::string::npos) << e.what ();
+    }
+  }
+  // a frame folder with such intrinsics: an IOError naming intrinsics.txt
+  SKIP_WITHOUT_REAL_FRAME ();
+  const fs::path f = copyRealFrame ("sunK");
+  test::writeBytes (f / "intrinsics.txt", "1041.064 0 555.85\n0 1041.489 430.23\n0 0 1\n");
+  test::expectIOError ([&] { loadSUNRGBDFrame (f.string ()); }, "intrinsics.txt",
+                       "principal point (555.85, 430.23) outside the central half of a 561x427 image");
+  test::writeBytes (f / "intrinsics.txt", "520.532 3 277.9258\n0 520.7444 215.115\n0 0 1\n");
+  test::expectIOError ([&] { loadSUNRGBDFrame (f.string ()); }, "intrinsics.txt", "skew");
+  fs::remove_all (f.parent_path ());
+}
+
+TEST (SUNRGBDBadInput, AnAnnotationOfAMillionObjectsIsRefusedQuickly)
+{
+  std::string many = "{\"objects\": [";
+  for (int i = 0; i < 1000000; ++i)
+    many += "{},";
+  many += "{}]}";
+  const auto t0 = std::chrono::steady_clock::now ();
+  test::expectIOError ([&] { parseSUNRGBDAnnotation (many, "index.json"); }, "index.json",
+                       "1000001 objects: more than the limit of 10000 in one frame");
+  EXPECT_LT (std::chrono::duration<double> (std::chrono::steady_clock::now () - t0).count (), 20.0);
+  // a file larger than the annotation limit is refused before it is parsed (a sparse file: nothing is written)
+  SKIP_WITHOUT_REAL_FRAME ();
+  const fs::path f = copyRealFrame ("sunbig");
+  const fs::path a = f / "annotation3Dfinal" / "index.json";
+  fs::resize_file (a, 1ull << 30);
+  test::expectIOError ([&] { loadSUNRGBDFrame (f.string ()); }, "index.json", "larger than this reader's limit");
   fs::remove_all (f.parent_path ());
 }

@@ -25,6 +25,7 @@ if(DEFINED ENV{DSS_TEST_DATA_DIR})
 else()
   set(_data ${PROJECT_SOURCE_DIR}/../shared/data)
 endif()
+include(${CMAKE_CURRENT_LIST_DIR}/bad_inputs.cmake)
 if(TARGET dss_align)
   dss_add_bad_input_test(NAME dss_align.bad_input_leaves_no_output TOOL dss_align INPUT ${CMAKE_CURRENT_LIST_FILE}
                          EXPECT "CMakeLists\\.txt: not a SUN RGB-D frame folder")

@@ -5,11 +5,16 @@
  */
 #include "tool_support.h"
 
+#include <pcl/dss/common/atomic_file.h>
 #include <pcl/dss/common/error.h>
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <atomic>
+#include <cstdint>
+#include <filesystem>
 #include <mutex>
 #include <set>
 #include <stdexcept>
@@ -112,4 +117,132 @@ TEST (ToolSupport, DurationsAndNumbers)
   EXPECT_EQ (tools::formatDuration (3720), "1h02m");
   EXPECT_EQ (tools::formatDuration (-1), "--");
   EXPECT_EQ (tools::fixed (3.14159, 2), "3.14");
+}
+
+namespace {
+
+/** the message CLI11 gives for \a value of a flag checked with \a check, "" if accepted */
+std::string
+checkMessage (const CLI::Validator& check, const std::string& value)
+{
+  std::string v = value;
+  return check (v);
+}
+
+} // namespace
+
+TEST (ToolSupport, NumericFlagChecksNameTheProblem)
+{
+  const CLI::Validator real = tools::finiteIn (0, 1);
+  EXPECT_EQ (checkMessage (real, "0.5"), "");
+  EXPECT_EQ (checkMessage (real, "0"), "");
+  EXPECT_EQ (checkMessage (real, "1"), "");
+  EXPECT_EQ (checkMessage (real, "nan"), "nan is not a finite number");
+  EXPECT_EQ (checkMessage (real, "-inf"), "-inf is not a finite number");
+  EXPECT_EQ (checkMessage (real, "1.5"), "1.5 is outside [0, 1]");
+  EXPECT_EQ (checkMessage (real, "1e30"), "1e30 is outside [0, 1]");
+  EXPECT_EQ (checkMessage (real, "0.5x"), "0.5x is not a number");
+  EXPECT_EQ (checkMessage (real, ""), " is not a number");
+  const CLI::Validator whole = tools::integerIn (0, 100);
+  EXPECT_EQ (checkMessage (whole, "7"), "");
+  EXPECT_EQ (checkMessage (whole, "-1"), "-1 is outside [0, 100]");
+  EXPECT_EQ (checkMessage (whole, "101"), "101 is outside [0, 100]");
+  EXPECT_EQ (checkMessage (whole, "2.5"), "2.5 is not an integer");
+  EXPECT_EQ (checkMessage (whole, "99999999999999999999999"), "99999999999999999999999 is outside [0, 100]");
+  // on a flag: CLI11 rejects before the value is converted (an unsigned never sees -1 wrap around)
+  CLI::App app;
+  std::uint64_t start = 0;
+  float split = 0.5f;
+  app.add_option ("--start", start)->check (tools::integerIn (0, 1000));
+  app.add_option ("--split", split)->check (tools::finiteIn (0, 1));
+  const char* neg[] = {"tool", "--start", "-1"};
+  EXPECT_THROW (app.parse (3, const_cast<char**> (neg)), CLI::ValidationError);
+  const char* nan[] = {"tool", "--split", "nan"};
+  EXPECT_THROW (app.parse (3, const_cast<char**> (nan)), CLI::ValidationError);
+  const char* ok[] = {"tool", "--start", "12", "--split", "0.25"};
+  app.parse (5, const_cast<char**> (ok));
+  EXPECT_EQ (start, 12u);
+  EXPECT_FLOAT_EQ (split, 0.25f);
+}
+
+TEST (ToolSupport, AStagedOutputFolderReplacesOnlyAnEarlierOutputAndOnlyWhenCommitted)
+{
+  namespace fs = std::filesystem;
+  const fs::path root = fs::temp_directory_path () / ("dss_outfolder_" + std::to_string (::getpid ()));
+  fs::remove_all (root);
+  const fs::path out = root / "out";
+  {
+    tools::OutputFolder f (out.string ()); // a new folder: made only on commit
+    EXPECT_FALSE (fs::exists (out));
+    atomicWriteString ((fs::path (f.path ()) / "a.txt").string (), "first\n");
+    f.commit ();
+    EXPECT_EQ (f.path (), out.string ());
+  }
+  EXPECT_EQ (readFileToString ((out / "a.txt").string ()), "first\n");
+  EXPECT_TRUE (fs::is_regular_file (out / tools::OutputFolder::kMarker));
+  {
+    tools::OutputFolder f (out.string ()); // a failed rerun: no commit, the earlier output stays whole
+    atomicWriteString ((fs::path (f.path ()) / "b.txt").string (), "second\n");
+  }
+  EXPECT_TRUE (fs::exists (out / "a.txt"));
+  EXPECT_FALSE (fs::exists (out / "b.txt"));
+  {
+    tools::OutputFolder f (out.string ()); // a finished rerun: the new output replaces the old, nothing mixed
+    atomicWriteString ((fs::path (f.path ()) / "b.txt").string (), "second\n");
+    f.commit ();
+  }
+  EXPECT_FALSE (fs::exists (out / "a.txt"));
+  EXPECT_TRUE (fs::exists (out / "b.txt"));
+  for (const auto& e : fs::directory_iterator (root)) // no temporary folder left
+    EXPECT_EQ (e.path (), out);
+  // a folder that is not a tool's output, or a file, is refused before any work
+  const fs::path mine = root / "mine";
+  fs::create_directories (mine);
+  atomicWriteString ((mine / "notes.txt").string (), "keep\n");
+  try {
+    tools::OutputFolder f (mine.string ());
+    ADD_FAILURE () << "a foreign folder was accepted";
+  } catch (const IOError& e) {
+    EXPECT_NE (std::string (e.what ()).find ("is not empty and is no earlier output"), std::string::npos) << e.what ();
+  }
+  EXPECT_THROW (tools::OutputFolder ((mine / "notes.txt").string ()), IOError);
+  EXPECT_THROW (tools::OutputFolder ((mine / "notes.txt" / "sub").string ()), IOError);
+  EXPECT_EQ (readFileToString ((mine / "notes.txt").string ()), "keep\n");
+  fs::remove_all (root);
+}
+
+TEST (ToolSupport, StagedOutputFilesAreRenamedTogetherAndStaleOnesRemoved)
+{
+  namespace fs = std::filesystem;
+  const fs::path root = fs::temp_directory_path () / ("dss_outfiles_" + std::to_string (::getpid ()));
+  fs::remove_all (root);
+  const std::string a = (root / "sub" / "v.npy").string (), b = (root / "sub" / "v_tsdf.ply").string ();
+  {
+    tools::OutputFiles f ({a, b}); // the folder is made (before the work); the files only on commit
+    EXPECT_TRUE (fs::is_directory (root / "sub"));
+    atomicWriteString (f.staged (0), "vol1");
+    atomicWriteString (f.staged (1), "ply1");
+    EXPECT_FALSE (fs::exists (a));
+    f.commit ();
+  }
+  EXPECT_EQ (readFileToString (a), "vol1");
+  EXPECT_EQ (readFileToString (b), "ply1");
+  {
+    tools::OutputFiles f ({a, b}); // failed: nothing changes
+    atomicWriteString (f.staged (0), "vol2");
+  }
+  EXPECT_EQ (readFileToString (a), "vol1");
+  {
+    tools::OutputFiles f ({a, b}); // this run writes no PLY: the old one goes, so the set stays one run's
+    atomicWriteString (f.staged (0), "vol3");
+    f.commit ();
+  }
+  EXPECT_EQ (readFileToString (a), "vol3");
+  EXPECT_FALSE (fs::exists (b));
+  std::size_t n = 0;
+  for (const auto& e : fs::directory_iterator (root / "sub"))
+    n += e.is_regular_file ();
+  EXPECT_EQ (n, 1u);
+  EXPECT_THROW (tools::OutputFiles ({(root / "sub").string ()}), IOError); // a folder of that name
+  fs::remove_all (root);
 }

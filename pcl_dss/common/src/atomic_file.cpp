@@ -2,13 +2,15 @@
  * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include <pcl/dss/common/error.h>
 #include <pcl/dss/common/atomic_file.h>
+#include <pcl/dss/common/error.h>
 
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -35,11 +37,32 @@ ensureParent (const fs::path& p)
     return;
   std::error_code ec;
   fs::create_directories (parent, ec);
-  if (ec || !fs::is_directory (parent))
+  std::error_code ec2;
+  if (ec || !fs::is_directory (parent, ec2))
     throw IOError (p.string (),
                    "cannot create parent folder " + parent.string () + (ec ? " (" + ec.message () + ")" : ""));
 }
+
+std::string
+withReason (const std::string& what, const std::string& reason)
+{
+  return reason.empty () ? what : what + ": " + reason;
+}
 } // namespace
+
+std::string
+writeProblem (const std::string& path)
+{
+  const fs::path p (path);
+  const fs::path parent = p.has_parent_path () ? p.parent_path () : fs::path (".");
+  if (::access (parent.c_str (), W_OK) != 0)
+    return std::strerror (errno);
+  std::error_code ec;
+  const fs::space_info sp = fs::space (parent, ec);
+  if (!ec && sp.available == 0)
+    return std::strerror (ENOSPC);
+  return "";
+}
 
 std::string
 temporaryPathFor (const std::string& path)
@@ -69,7 +92,7 @@ atomicWrite (const std::string& path, const std::function<void (const std::strin
   std::error_code ec;
   if (!fs::is_regular_file (tmp, ec)) {
     fs::remove (tmp, ec);
-    throw IOError (path, "writing failed (no output was produced)");
+    throw IOError (path, withReason ("writing failed (no output was produced)", writeProblem (path)));
   }
   fs::rename (tmp, path, ec);
   if (ec) {
@@ -83,13 +106,17 @@ void
 atomicWriteString (const std::string& path, const std::string& data)
 {
   atomicWrite (path, [&] (const std::string& tmp) {
+    errno = 0;
     std::ofstream f (tmp, std::ios::binary | std::ios::trunc);
     if (!f)
-      throw IOError (path, "cannot open for writing");
+      throw IOError (path, withReason ("cannot open for writing", errno ? std::strerror (errno) : writeProblem (path)));
     f.write (data.data (), static_cast<std::streamsize> (data.size ()));
     f.flush ();
     if (!f)
-      throw IOError (path, "write failed (disk full?)");
+      throw IOError (path, withReason ("write failed", errno ? std::strerror (errno) : writeProblem (path)));
+    f.close ();
+    if (!f)
+      throw IOError (path, withReason ("write failed on close", errno ? std::strerror (errno) : writeProblem (path)));
   });
 }
 
@@ -151,7 +178,8 @@ createFolder (const std::string& folder)
   if (fs::exists (folder, ec) && !fs::is_directory (folder, ec))
     throw IOError (folder, "cannot create the folder: a file of that name exists");
   fs::create_directories (folder, ec);
-  if (!fs::is_directory (folder, ec))
+  std::error_code ec2; // a second call must not replace the reason of the first
+  if (!fs::is_directory (folder, ec2))
     throw IOError (folder, "cannot create the folder" + (ec ? ": " + ec.message () : std::string ()));
 }
 
@@ -172,6 +200,19 @@ readFileToString (const std::string& path)
   if (f.bad ())
     throw IOError (path, "read error");
   return ss.str ();
+}
+
+std::string
+readFileToString (const std::string& path, std::uintmax_t max_bytes)
+{
+  std::error_code ec;
+  if (fs::is_regular_file (path, ec)) {
+    const std::uintmax_t size = fs::file_size (path, ec);
+    if (!ec && size > max_bytes)
+      throw IOError (path, "file of " + std::to_string (size) + " bytes is larger than this reader's limit of "
+                               + std::to_string (max_bytes) + " bytes");
+  }
+  return readFileToString (path); // reports a missing or irregular file
 }
 
 } // namespace dss

@@ -11,6 +11,8 @@
 #include <pcl/dss/io/rgbd_pairs.h>
 #include <pcl/dss/io/sunrgbd.h>
 
+#include "image_codec.h"
+
 #include <algorithm>
 #include <filesystem>
 #include <set>
@@ -61,7 +63,7 @@ std::vector<std::string>
 indexLines (const std::string& path)
 {
   std::vector<std::string> lines;
-  std::istringstream in (readFileToString (path));
+  std::istringstream in (readFileToString (path, detail::kMaxJSONBytes));
   std::string line;
   while (std::getline (in, line)) {
     while (!line.empty () && (line.back () == '\r' || line.back () == ' ' || line.back () == '\t'))
@@ -112,7 +114,8 @@ cameraFromOptions (const FrameSourceOptions& o, const std::string& source)
   if (!o.intrinsics_file.empty ()) {
     if (numbers)
       throw InvalidInput ("[FrameSource] " + source + ": give the intrinsics as a file or as fx/fy/cx/cy, not both");
-    const Eigen::Matrix3f K = parseSUNRGBDIntrinsics (readFileToString (o.intrinsics_file), o.intrinsics_file);
+    const Eigen::Matrix3f K
+        = parseSUNRGBDIntrinsics (readFileToString (o.intrinsics_file, detail::kMaxSmallTextBytes), o.intrinsics_file);
     cam.fx = K (0, 0), cam.fy = K (1, 1), cam.cx = K (0, 2), cam.cy = K (1, 2);
   } else {
     if (!(o.fx > 0.f) || !(o.fy > 0.f))
@@ -177,11 +180,20 @@ FrameSource::listDataset ()
       continue;
     }
     for (const std::string& name : indexLines (index.string ())) {
-      const fs::path f = root / name;
+      const fs::path rel (name);
+      bool inside = !rel.is_absolute () && !rel.has_root_name ();
+      for (const fs::path& part : rel)
+        inside = inside && part != "..";
+      if (!inside) // an index names frames of its own dataset only
+        throw IOError (index.string (), "names '" + name.substr (0, 200) + "', which is not a folder inside " + path_);
+      fs::path key = rel.lexically_normal (); // "a/", "./a" and "a" are one frame
+      if (!key.has_filename ())
+        key = key.parent_path ();
+      const fs::path f = root / key;
       if (!isFrameFolder (f))
-        throw IOError (index.string (),
-                       "names '" + name + "', which is no frame folder (intrinsics.txt + depth/) in " + path_);
-      if (seen.insert (name).second)
+        throw IOError (index.string (), "names '" + name.substr (0, 200)
+                                            + "', which is no frame folder (intrinsics.txt + depth/) in " + path_);
+      if (seen.insert (key.string ()).second)
         items_.push_back ({f.string (), InputKind::SUNRGBD_FRAME});
     }
   }
@@ -288,12 +300,17 @@ FrameSource::loadDepthImage (const std::string& path) const
   }
   cam.width = depth.width;
   cam.height = depth.height;
+  checkIntrinsicsForImage (cam, path
+                                    + (options_.intrinsics_file.empty ()
+                                           ? std::string (" (--fx/--fy/--cx/--cy)")
+                                           : " (intrinsics " + options_.intrinsics_file + ")"));
   RGBDFrame& f = in.frame;
   f.name = fs::path (path).stem ().string ();
   f.camera = cam;
   f.depth = std::move (depth.data);
   if (!options_.color_file.empty () && options_.load_color) {
     ColorImage c = loadColorImage (options_.color_file);
+    checkColorRegistration (c.width, c.height, cam.width, cam.height, options_.color_file, path);
     f.color_width = c.width;
     f.color_height = c.height;
     f.rgb = std::move (c.rgb);

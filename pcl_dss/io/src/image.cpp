@@ -11,8 +11,16 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <vector>
+
+#ifdef DSS_HAVE_LIBJPEG
+#include <csetjmp>
+#include <cstdio> // jpeglib.h needs FILE
+#include <jpeglib.h>
+#endif
 
 namespace pcl {
 namespace dss {
@@ -115,6 +123,70 @@ pnmSize (const std::string& b, long long& w, long long& h)
   h = v[1];
   return true;
 }
+#ifdef DSS_HAVE_LIBJPEG
+struct JpegErrors
+{
+  jpeg_error_mgr mgr;
+  std::jmp_buf jump;
+  char error[JMSG_LENGTH_MAX] = {0};
+  char first_warning[JMSG_LENGTH_MAX] = {0};
+};
+
+void
+jpegErrorExit (j_common_ptr c)
+{
+  JpegErrors* e = reinterpret_cast<JpegErrors*> (c->err);
+  (*c->err->format_message) (c, e->error);
+  std::longjmp (e->jump, 1);
+}
+
+void
+jpegEmitMessage (j_common_ptr c, int level)
+{
+  if (level >= 0) // trace messages
+    return;
+  JpegErrors* e = reinterpret_cast<JpegErrors*> (c->err);
+  if (c->err->num_warnings++ == 0)
+    (*c->err->format_message) (c, e->first_warning);
+}
+
+/** libjpeg's first warning or error decoding \a b ("Corrupt JPEG data: bad Huffman code"), "" if none. OpenCV
+ * decodes through such warnings and fills the damaged blocks with garbage; this pass sees them (at 1/8 scale: the
+ * entropy decoding, where corruption shows, is complete, the inverse DCT cheap). */
+std::string
+jpegProblem (const std::string& b)
+{
+  jpeg_decompress_struct cinfo;
+  JpegErrors err;
+  cinfo.err = jpeg_std_error (&err.mgr);
+  err.mgr.error_exit = jpegErrorExit;
+  err.mgr.emit_message = jpegEmitMessage;
+  std::vector<JSAMPLE> row;
+  if (setjmp (err.jump)) {
+    jpeg_destroy_decompress (&cinfo);
+    return err.error;
+  }
+  jpeg_create_decompress (&cinfo);
+  jpeg_mem_src (&cinfo, reinterpret_cast<unsigned char*> (const_cast<char*> (b.data ())),
+                static_cast<unsigned long> (b.size ()));
+  jpeg_read_header (&cinfo, TRUE);
+  cinfo.scale_num = 1;
+  cinfo.scale_denom = 8;
+  cinfo.dct_method = JDCT_IFAST;
+  cinfo.do_fancy_upsampling = FALSE;
+  jpeg_start_decompress (&cinfo);
+  row.resize (static_cast<std::size_t> (cinfo.output_width) * cinfo.output_components);
+  while (cinfo.output_scanline < cinfo.output_height && err.mgr.num_warnings == 0) {
+    JSAMPROW r = row.data ();
+    jpeg_read_scanlines (&cinfo, &r, 1);
+  }
+  if (err.mgr.num_warnings == 0)
+    jpeg_finish_decompress (&cinfo);
+  jpeg_destroy_decompress (&cinfo);
+  return err.first_warning;
+}
+#endif
+
 } // namespace
 
 cv::Mat
@@ -151,6 +223,13 @@ decodeImage (const std::string& buffer, const std::string& source, int flags)
   if (w > kMaxImagePixels || h > kMaxImagePixels || w * h > kMaxImagePixels)
     throw IOError (source, "image of " + std::to_string (w) + "x" + std::to_string (h) + " pixels is too large (limit "
                                + std::to_string (kMaxImagePixels) + " pixels)");
+#ifdef DSS_HAVE_LIBJPEG
+  if (jpeg) {
+    const std::string problem = jpegProblem (buffer);
+    if (!problem.empty ())
+      throw IOError (source, "corrupt JPEG (libjpeg: " + oneLine (problem) + ")");
+  }
+#endif
   cv::Mat img;
   try {
     const cv::Mat raw (1, static_cast<int> (buffer.size ()), CV_8UC1,
@@ -174,13 +253,20 @@ encodeImageFile (const std::string& path, const cv::Mat& image)
     throw InvalidInput ("[pcl::dss::writePNG] " + path + ": empty image");
   atomicWrite (path, [&] (const std::string& tmp) {
     bool ok = false;
+    errno = 0;
     try {
       ok = cv::imwrite (tmp, image);
     } catch (const cv::Exception& e) {
       throw IOError (path, "cannot encode image: " + oneLine (e.err));
     }
-    if (!ok)
-      throw IOError (path, "cannot write image (unsupported extension or folder not writable)");
+    if (!ok) {
+      const std::string why = errno != 0 ? std::strerror (errno) : writeProblem (path); // errno: the failed write
+      throw IOError (path,
+                     "cannot write image: "
+                         + (why.empty () ? std::string ("the encoder failed (extension ")
+                                               + (cv::haveImageWriter (path) ? "supported" : "not supported") + ")"
+                                         : why));
+    }
   });
 }
 
@@ -244,7 +330,7 @@ loadDepthPNG (const std::string& path, float scale, float max_depth)
 {
   if (!(scale > 0.f) || !std::isfinite (scale))
     throw InvalidInput ("[pcl::dss::loadDepthPNG] " + path + ": scale must be positive");
-  return decodeDepthPNG (readFileToString (path), path, scale, max_depth);
+  return decodeDepthPNG (readFileToString (path, detail::kMaxImageFileBytes), path, scale, max_depth);
 }
 
 DepthImage
@@ -267,7 +353,7 @@ decodeSUNRGBDDepthPNG (const std::string& buffer, const std::string& source, flo
 DepthImage
 loadSUNRGBDDepthPNG (const std::string& path, float max_depth)
 {
-  return decodeSUNRGBDDepthPNG (readFileToString (path), path, max_depth);
+  return decodeSUNRGBDDepthPNG (readFileToString (path, detail::kMaxImageFileBytes), path, max_depth);
 }
 
 void
@@ -291,7 +377,7 @@ saveSUNRGBDDepthPNG (const DepthImage& depth, const std::string& path)
 ColorImage
 loadColorImage (const std::string& path)
 {
-  return decodeColorImage (readFileToString (path), path);
+  return decodeColorImage (readFileToString (path, detail::kMaxImageFileBytes), path);
 }
 
 ColorImage

@@ -7,11 +7,20 @@
 #include <opencv2/core.hpp>
 
 #include <cctype>
+#include <cstdint>
 #include <string>
 
 namespace pcl {
 namespace dss {
 namespace detail {
+
+// size limits of the readers: a file larger than these is refused before it is read (no reader loads without bound)
+constexpr std::uintmax_t kMaxImageFileBytes = 1ull << 30;  ///< images (a 16384^2 PPM is 768 MiB)
+constexpr std::uintmax_t kMaxSmallTextBytes = 1ull << 20;  ///< intrinsics.txt, extrinsics, scene.txt, K files
+constexpr std::uintmax_t kMaxJSONBytes = 64ull << 20;      ///< detections, dataset indexes
+constexpr std::uintmax_t kMaxAnnotationBytes = 4ull << 20; ///< annotation3Dfinal/index.json (SUN RGB-D: < 200 KiB)
+constexpr std::uintmax_t kMaxPCDBytes = 4ull << 30;        ///< PCD clouds
+constexpr std::size_t kMaxAnnotationObjects = 10000;       ///< objects in one annotation (SUN RGB-D: < 100)
 
 /** \brief \a text on one line: newlines and tabs become spaces, trailing blanks removed (for error messages). */
 inline std::string

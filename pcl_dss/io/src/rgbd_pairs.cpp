@@ -245,7 +245,7 @@ parseNYUDepthPGM (const std::string& b, const std::string& source)
 DepthImage
 loadNYUDepthPGM (const std::string& path)
 {
-  return parseNYUDepthPGM (readFileToString (path), path);
+  return parseNYUDepthPGM (readFileToString (path, detail::kMaxImageFileBytes), path);
 }
 
 RGBDFrame
@@ -435,7 +435,7 @@ pcl::PointCloud<pcl::PointXYZRGB>::Ptr
 loadPCD (const std::string& path)
 {
   // validate first: PCL 1.13's PCDReader crashes on some malformed files
-  const PCDHeaderInfo header = parsePCDHeader (readFileToString (path), path);
+  const PCDHeaderInfo header = parsePCDHeader (readFileToString (path, detail::kMaxPCDBytes), path);
   pcl::PCLPointCloud2 blob;
   pcl::PCDReader reader;
   int res = -1;

@@ -2,10 +2,10 @@
  * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include <pcl/dss/common/atomic_file.h>
 #include <pcl/dss/common/classes.h>
 #include <pcl/dss/common/error.h>
 #include <pcl/dss/common/strings.h>
-#include <pcl/dss/common/atomic_file.h>
 #include <pcl/dss/io/image.h>
 #include <pcl/dss/io/sunrgbd.h>
 
@@ -142,7 +142,58 @@ parseSUNRGBDIntrinsics (const std::string& text, const std::string& source)
                                + ", fy = " + fmtFloat (K (1, 1)) + ")");
   if (K (1, 0) != 0.f || K (2, 0) != 0.f || K (2, 1) != 0.f || std::abs (K (2, 2) - 1.f) > 1e-6f)
     throw IOError (source, "not an intrinsics matrix [fx 0 cx; 0 fy cy; 0 0 1]");
+  if (K (0, 1) != 0.f)
+    throw IOError (source,
+                   "skew K(0,1) = " + fmtFloat (K (0, 1)) + " is not supported (expected [fx 0 cx; 0 fy cy; 0 0 1])");
   return K;
+}
+
+namespace {
+
+/** What is wrong with the intrinsics of \a c for its image size (see checkIntrinsicsForImage), "" if nothing. */
+std::string
+intrinsicsProblem (const CameraModel& c)
+{
+  const double w = c.width, h = c.height, side = std::max (w, h);
+  const std::string image = " for a " + std::to_string (c.width) + "x" + std::to_string (c.height) + " image";
+  if (!(c.width > 0 && c.height > 0))
+    return "no image size";
+  if (!std::isfinite (c.fx) || !std::isfinite (c.fy) || !std::isfinite (c.cx) || !std::isfinite (c.cy))
+    return "non-finite intrinsics";
+  for (const float f : {c.fx, c.fy})
+    if (!(f >= 0.1 * side && f <= 10.0 * side))
+      return "focal length " + fmtFloat (f) + " outside [0.1, 10] x " + std::to_string (static_cast<int> (side))
+             + " pixels" + image;
+  if (!(c.fx <= 2.f * c.fy && c.fy <= 2.f * c.fx))
+    return "fx = " + fmtFloat (c.fx) + " and fy = " + fmtFloat (c.fy) + " differ by more than a factor 2";
+  // the principal point in 0-based pixels (the toolbox's 1-based cx is one more)
+  const double px = c.cx - c.pixel_offset, py = c.cy - c.pixel_offset;
+  if (std::abs (px + 0.5 - w / 2) > w / 4 || std::abs (py + 0.5 - h / 2) > h / 4)
+    return "principal point (" + fmtFloat (c.cx) + ", " + fmtFloat (c.cy) + ") outside the central half of a "
+           + std::to_string (c.width) + "x" + std::to_string (c.height) + " image (intrinsics of another image size?)";
+  return "";
+}
+
+} // namespace
+
+void
+checkIntrinsicsForImage (const CameraModel& c, const std::string& source)
+{
+  const std::string problem = intrinsicsProblem (c);
+  if (!problem.empty ())
+    throw InvalidInput ("[pcl::dss::checkIntrinsicsForImage] " + source + ": " + problem);
+}
+
+void
+checkColorRegistration (int cw, int ch, int dw, int dh, const std::string& color_source,
+                        const std::string& depth_source)
+{
+  if ((cw != dw || ch != dh)
+      && std::abs (static_cast<double> (cw) * dh - static_cast<double> (ch) * dw)
+             > static_cast<double> (std::max (dw, dh)) * std::max (1.0, double (cw) / dw))
+    throw IOError (color_source, "colour is " + std::to_string (cw) + "x" + std::to_string (ch) + " but the depth "
+                                     + depth_source + " is " + std::to_string (dw) + "x" + std::to_string (dh)
+                                     + " (different aspect ratio: colour and depth cannot be registered)");
 }
 
 Eigen::Matrix3f
@@ -230,6 +281,9 @@ parseSUNRGBDAnnotation (const std::string& text, const std::string& source)
   const auto it = doc.find ("objects");
   if (it == doc.end () || !it->is_array ())
     throw IOError (source, "no \"objects\" array");
+  if (it->size () > detail::kMaxAnnotationObjects)
+    throw IOError (source, std::to_string (it->size ()) + " objects: more than the limit of "
+                               + std::to_string (detail::kMaxAnnotationObjects) + " in one frame");
   OrientedBox3DVector boxes;
   std::size_t idx = 0;
   for (const json& obj : *it) {
@@ -349,8 +403,12 @@ loadSUNRGBDFrame (const std::string& folder_in, const SUNRGBDReadOptions& option
 
   // intrinsics
   const fs::path kpath = folder / "intrinsics.txt";
-  const Eigen::Matrix3f K = parseSUNRGBDIntrinsics (readFileToString (kpath.string ()), kpath.string ());
+  const Eigen::Matrix3f K
+      = parseSUNRGBDIntrinsics (readFileToString (kpath.string (), detail::kMaxSmallTextBytes), kpath.string ());
   frame.camera = CameraModel::fromK (K, depth.width, depth.height, 1.f);
+  const std::string k_problem = intrinsicsProblem (frame.camera);
+  if (!k_problem.empty ()) // a frame file's problem: IOError, as every other problem of the folder
+    throw IOError (kpath.string (), k_problem);
 
   // extrinsics: the last file by name (the toolbox takes filename(end))
   const fs::path edir = folder / "extrinsics";
@@ -358,7 +416,8 @@ loadSUNRGBDFrame (const std::string& folder_in, const SUNRGBDReadOptions& option
     const std::vector<fs::path> ext = filesWithExt (edir, {".txt"});
     if (ext.empty ())
       throw IOError (edir.string (), "no extrinsics file (extrinsics/*.txt)");
-    const Eigen::Matrix3f E = parseSUNRGBDExtrinsics (readFileToString (ext.back ().string ()), ext.back ().string ());
+    const Eigen::Matrix3f E = parseSUNRGBDExtrinsics (
+        readFileToString (ext.back ().string (), detail::kMaxSmallTextBytes), ext.back ().string ());
     frame.camera.Rtilt = CameraModel::rtiltFromExtrinsics (E);
   }
   frame.depth = std::move (depth.data);
@@ -370,14 +429,8 @@ loadSUNRGBDFrame (const std::string& folder_in, const SUNRGBDReadOptions& option
       ColorImage c = loadColorImage (imgs.front ().string ());
       // another resolution is registered by scaling pixel coordinates; that needs the same field of view, i.e. the
       // same aspect ratio (within a pixel of rounding)
-      const int dw = frame.camera.width, dh = frame.camera.height;
-      if ((c.width != dw || c.height != dh)
-          && std::abs (static_cast<double> (c.width) * dh - static_cast<double> (c.height) * dw)
-                 > static_cast<double> (std::max (dw, dh)) * std::max (1.0, double (c.width) / dw))
-        throw IOError (imgs.front ().string (),
-                       "colour is " + std::to_string (c.width) + "x" + std::to_string (c.height) + " but the depth "
-                           + depths.front ().string () + " is " + std::to_string (dw) + "x" + std::to_string (dh)
-                           + " (different aspect ratio: colour and depth cannot be registered)");
+      checkColorRegistration (c.width, c.height, frame.camera.width, frame.camera.height, imgs.front ().string (),
+                              depths.front ().string ());
       frame.color_width = c.width;
       frame.color_height = c.height;
       frame.rgb = std::move (c.rgb);
@@ -387,13 +440,14 @@ loadSUNRGBDFrame (const std::string& folder_in, const SUNRGBDReadOptions& option
   // scene type (optional)
   const fs::path spath = folder / "scene.txt";
   if (fs::exists (spath, ec))
-    frame.scene_type = trim (readFileToString (spath.string ()));
+    frame.scene_type = trim (readFileToString (spath.string (), detail::kMaxSmallTextBytes));
 
   // boxes
   const fs::path apath = folder / "annotation3Dfinal" / "index.json";
   if (options.load_boxes || options.require_boxes) {
     if (fs::exists (apath, ec))
-      frame.boxes = parseSUNRGBDAnnotation (readFileToString (apath.string ()), apath.string ());
+      frame.boxes
+          = parseSUNRGBDAnnotation (readFileToString (apath.string (), detail::kMaxAnnotationBytes), apath.string ());
     else if (options.require_boxes)
       throw IOError (apath.string (), "annotation file not found");
   }

@@ -2,9 +2,9 @@
  * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include <pcl/dss/common/atomic_file.h>
 #include <pcl/dss/common/classes.h>
 #include <pcl/dss/common/error.h>
-#include <pcl/dss/common/atomic_file.h>
 #include <pcl/dss/io/writers.h>
 
 #include "image_codec.h"
@@ -14,9 +14,11 @@
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -81,14 +83,14 @@ std::string
 formatDetectionsJSON (const std::string& frame_name, const OrientedBox3DVector& boxes, const std::string& kind)
 {
   if (kind != "detections" && kind != "proposals" && kind != "ground_truth")
-    throw InvalidInput ("[pcl::dss::formatDetectionsJSON] kind must be detections, proposals or ground_truth, not '" +
-                        kind + "'");
+    throw InvalidInput ("[pcl::dss::formatDetectionsJSON] kind must be detections, proposals or ground_truth, not '"
+                        + kind + "'");
   json arr = json::array ();
   std::size_t i = 0;
   for (const OrientedBox3D& b : boxes) {
     if (!b.isValid ())
-      throw InvalidInput ("[pcl::dss::formatDetectionsJSON] frame " + frame_name + ": box " + std::to_string (i) +
-                          " is invalid (non-finite value, negative size or non-orthonormal basis)");
+      throw InvalidInput ("[pcl::dss::formatDetectionsJSON] frame " + frame_name + ": box " + std::to_string (i)
+                          + " is invalid (non-finite value, negative size or non-orthonormal basis)");
     json basis = json::array ();
     for (int r = 0; r < 3; ++r)
       basis.push_back ({jfloat (b.basis (r, 0)), jfloat (b.basis (r, 1)), jfloat (b.basis (r, 2))});
@@ -104,8 +106,8 @@ formatDetectionsJSON (const std::string& frame_name, const OrientedBox3DVector& 
     arr.push_back (std::move (jb));
     ++i;
   }
-  json doc = {{"format", "pcl_dss.detections"}, {"version", 1},           {"frame", frame_name},
-              {"kind", kind},                   {"coordinate_frame", "upright"}, {"boxes", arr}};
+  json doc = {{"format", "pcl_dss.detections"}, {"version", 1}, {"frame", frame_name}, {"kind", kind},
+              {"coordinate_frame", "upright"},  {"boxes", arr}};
   return doc.dump (1) + "\n";
 }
 
@@ -124,8 +126,7 @@ parseDetectionsJSON (const std::string& text, const std::string& source)
   json doc;
   try {
     doc = json::parse (text);
-  }
-  catch (const json::exception& e) {
+  } catch (const json::exception& e) {
     throw IOError (source, "malformed JSON: " + detail::oneLine (e.what ()));
   }
   if (!doc.is_object ())
@@ -180,17 +181,15 @@ parseDetectionsJSON (const std::string& text, const std::string& source)
         if (!row.is_array () || row.size () != 3)
           throw IOError (source, where + ": \"basis\" must be 3 rows of 3 numbers");
         for (int c = 0; c < 3; ++c)
-          b.basis (r, c) = getFloat (row[c], source, where + " basis[" + std::to_string (r) + "][" +
-                                                         std::to_string (c) + "]");
+          b.basis (r, c)
+              = getFloat (row[c], source, where + " basis[" + std::to_string (r) + "][" + std::to_string (c) + "]");
       }
       if ((b.basis * b.basis.transpose () - Eigen::Matrix3f::Identity ()).cwiseAbs ().maxCoeff () > 1e-3f)
         throw IOError (source, where + ": \"basis\" is not orthonormal");
-    }
-    else if (yw != jb.end ()) {
+    } else if (yw != jb.end ()) {
       const float yaw = getFloat (*yw, source, where + " yaw");
       b = OrientedBox3D::fromYaw (b.centroid, yaw, b.half_size);
-    }
-    else
+    } else
       throw IOError (source, where + ": needs \"basis\" or \"yaw\"");
     const auto lb = jb.find ("label");
     const auto cl = jb.find ("class");
@@ -205,19 +204,17 @@ parseDetectionsJSON (const std::string& text, const std::string& source)
         throw IOError (source, where + ": \"label\" is not an integer");
       const long long l = lb->get<long long> ();
       if (l < 0 || l > kNumClasses)
-        throw IOError (source, where + ": \"label\" " + std::to_string (l) + " outside 0.." +
-                                   std::to_string (kNumClasses));
+        throw IOError (source,
+                       where + ": \"label\" " + std::to_string (l) + " outside 0.." + std::to_string (kNumClasses));
       b.label = static_cast<int> (l);
-    }
-    else
+    } else
       b.label = classLabel (cname);
     const auto nm = jb.find ("name");
     if (nm != jb.end ()) {
       if (!nm->is_string ())
         throw IOError (source, where + ": \"name\" is not a string");
       b.name = nm->get<std::string> ();
-    }
-    else
+    } else
       b.name = b.label > 0 ? className (b.label) : cname;
     const auto sc = jb.find ("score");
     if (sc != jb.end ())
@@ -230,7 +227,7 @@ parseDetectionsJSON (const std::string& text, const std::string& source)
 DetectionsFile
 readDetectionsJSON (const std::string& path)
 {
-  return parseDetectionsJSON (readFileToString (path), path);
+  return parseDetectionsJSON (readFileToString (path, detail::kMaxJSONBytes), path);
 }
 
 // ------------------------------------------------------------------------------------------------------------------
@@ -246,13 +243,17 @@ writePCDImpl (const std::string& path, const pcl::PointCloud<PointT>& cloud)
   atomicWrite (path, [&] (const std::string& tmp) {
     int res = -1;
     try {
+      errno = 0;
       res = pcl::io::savePCDFileBinary (tmp, cloud);
+    } catch (const std::exception& e) {
+      const std::string why = writeProblem (path); // PCL's own text often names another errno
+      throw IOError (path, "cannot write PCD: " + (why.empty () ? detail::oneLine (e.what ()) : why));
     }
-    catch (const std::exception& e) {
-      throw IOError (path, "cannot write PCD: " + detail::oneLine (e.what ()));
+    if (res < 0) {
+      const std::string why = errno != 0 ? std::strerror (errno) : writeProblem (path);
+      throw IOError (path,
+                     "cannot write PCD" + (why.empty () ? " (PCL error " + std::to_string (res) + ")" : ": " + why));
     }
-    if (res < 0)
-      throw IOError (path, "cannot write PCD (PCL error " + std::to_string (res) + ")");
   });
 }
 
@@ -274,13 +275,17 @@ writePLYImpl (const std::string& path, const pcl::PointCloud<PointT>& cloud)
     pcl::PLYWriter w;
     int res = -1;
     try {
+      errno = 0;
       res = w.write (tmp, finite, true /*binary*/, false /*no camera element*/);
+    } catch (const std::exception& e) {
+      const std::string why = writeProblem (path); // PCL's own text often names another errno
+      throw IOError (path, "cannot write PLY: " + (why.empty () ? detail::oneLine (e.what ()) : why));
     }
-    catch (const std::exception& e) {
-      throw IOError (path, "cannot write PLY: " + detail::oneLine (e.what ()));
+    if (res < 0) {
+      const std::string why = errno != 0 ? std::strerror (errno) : writeProblem (path);
+      throw IOError (path,
+                     "cannot write PLY" + (why.empty () ? " (PCL error " + std::to_string (res) + ")" : ": " + why));
     }
-    if (res < 0)
-      throw IOError (path, "cannot write PLY (PCL error " + std::to_string (res) + ")");
   });
 }
 } // namespace
@@ -317,18 +322,18 @@ writeCloudPLY (const std::string& path, const pcl::PointCloud<pcl::PointXYZ>& cl
 std::array<std::uint8_t, 3>
 classColor (int label)
 {
-  static const std::uint8_t table[kNumClasses + 1][3] = {
-      {160, 160, 160}, {31, 119, 180},  {255, 127, 14},  {44, 160, 44},   {214, 39, 40},  {148, 103, 189},
-      {140, 86, 75},   {227, 119, 194}, {188, 189, 34},  {23, 190, 207},  {174, 199, 232}, {255, 187, 120},
-      {152, 223, 138}, {255, 152, 150}, {197, 176, 213}, {196, 156, 148}, {247, 182, 210}, {219, 219, 141},
-      {158, 218, 229}, {57, 59, 121}};
+  static const std::uint8_t table[kNumClasses + 1][3]
+      = {{160, 160, 160}, {31, 119, 180},  {255, 127, 14},  {44, 160, 44},   {214, 39, 40},
+         {148, 103, 189}, {140, 86, 75},   {227, 119, 194}, {188, 189, 34},  {23, 190, 207},
+         {174, 199, 232}, {255, 187, 120}, {152, 223, 138}, {255, 152, 150}, {197, 176, 213},
+         {196, 156, 148}, {247, 182, 210}, {219, 219, 141}, {158, 218, 229}, {57, 59, 121}};
   const int l = (label >= 0 && label <= kNumClasses) ? label : 0;
   return {table[l][0], table[l][1], table[l][2]};
 }
 
 namespace {
-const int kBoxEdges[12][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6},
-                              {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+const int kBoxEdges[12][2]
+    = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6}, {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
 }
 
 void
@@ -401,7 +406,7 @@ drawBoxProjected (cv::Mat& img, const CameraModel& cam, const OrientedBox3D& box
   }
   if (any && !text.empty ()) {
     const cv::Point org (std::clamp (static_cast<int> (top.x), 0, std::max (0, img.cols - 60)),
-                        std::clamp (static_cast<int> (top.y) - 4, 12, std::max (12, img.rows - 2)));
+                         std::clamp (static_cast<int> (top.y) - 4, 12, std::max (12, img.rows - 2)));
     cv::putText (img, text, org, cv::FONT_HERSHEY_SIMPLEX, 0.45, color, 1, cv::LINE_AA);
   }
 }
@@ -429,21 +434,20 @@ renderOverlay (const RGBDFrame& frame, const OrientedBox3DVector& boxes, const O
     throw InvalidInput ("[pcl::dss::renderOverlay] frame " + frame.name + ": invalid camera model");
   cv::Mat img;
   if (!frame.rgb.empty ()) {
-    if (frame.rgb.size () != static_cast<std::size_t> (frame.color_width) * frame.color_height * 3 ||
-        frame.color_width <= 0 || frame.color_height <= 0)
+    if (frame.rgb.size () != static_cast<std::size_t> (frame.color_width) * frame.color_height * 3
+        || frame.color_width <= 0 || frame.color_height <= 0)
       throw InvalidInput ("[pcl::dss::renderOverlay] frame " + frame.name + ": rgb size disagrees with colour size");
     const cv::Mat rgb (frame.color_height, frame.color_width, CV_8UC3, const_cast<std::uint8_t*> (frame.rgb.data ()));
     cv::cvtColor (rgb, img, cv::COLOR_RGB2BGR);
-  }
-  else {
+  } else {
     if (frame.depth.size () != static_cast<std::size_t> (cam.width) * cam.height)
       throw InvalidInput ("[pcl::dss::renderOverlay] frame " + frame.name + ": no colour and no depth image");
     cv::Mat grey (cam.height, cam.width, CV_8UC1);
     for (int v = 0; v < cam.height; ++v)
       for (int u = 0; u < cam.width; ++u) {
         const float d = frame.depth[static_cast<std::size_t> (v) * cam.width + u];
-        grey.at<std::uint8_t> (v, u) =
-            d > 0.f ? static_cast<std::uint8_t> (std::clamp (255.f - d * 30.f, 30.f, 255.f)) : 0;
+        grey.at<std::uint8_t> (v, u)
+            = d > 0.f ? static_cast<std::uint8_t> (std::clamp (255.f - d * 30.f, 30.f, 255.f)) : 0;
       }
     cv::cvtColor (grey, img, cv::COLOR_GRAY2BGR);
   }
@@ -479,9 +483,7 @@ renderBirdsEye (const pcl::PointCloud<pcl::PointXYZRGB>& points, const OrientedB
   const int H = std::max (1, static_cast<int> (std::lround (hpx)));
   cv::Mat img (H, W, CV_8UC3, cv::Scalar (0, 0, 0));
   const float ppm = o.pixels_per_metre;
-  auto px = [&] (float x, float y) {
-    return cv::Point2d ((x - o.xy_min.x ()) * ppm, (o.xy_max.y () - y) * ppm);
-  };
+  auto px = [&] (float x, float y) { return cv::Point2d ((x - o.xy_min.x ()) * ppm, (o.xy_max.y () - y) * ppm); };
   // points: grey, brighter = higher (z in [-1.5, 1.0] as the scene volume)
   for (const auto& p : points.points) {
     if (!std::isfinite (p.x) || !std::isfinite (p.y) || !std::isfinite (p.z))

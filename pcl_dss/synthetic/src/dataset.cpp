@@ -22,6 +22,8 @@ namespace dataset {
 
 namespace {
 
+constexpr std::uintmax_t kMaxIndexBytes = 64ull << 20; ///< train.txt, test.txt, dataset.json, synth_info.json
+
 using detail::ojson;
 using detail::r6;
 using detail::vec3;
@@ -171,7 +173,7 @@ readSceneRecord (const std::string& folder, const DatasetCodec& codec)
     r.objects[b].label = f.boxes[b].label;
     r.objects[b].size = f.boxes[b].size ();
   }
-  const std::string text = readFileToString (info_path.string ());
+  const std::string text = readFileToString (info_path.string (), kMaxIndexBytes);
   try {
     const nlohmann::json j = nlohmann::json::parse (text);
     r.sensor = j.at ("sensor").get<std::string> ();
@@ -213,12 +215,46 @@ readSplitFile (const std::string& path)
   std::error_code ec;
   if (!fs::exists (path, ec))
     return out;
-  std::istringstream in (readFileToString (path));
+  std::istringstream in (readFileToString (path, kMaxIndexBytes));
   std::string line;
   while (std::getline (in, line))
     if (!line.empty ())
       out.push_back (line);
   return out;
+}
+
+std::pair<std::size_t, std::size_t>
+rebuildSplitFiles (const std::string& root, const SyntheticSceneGenerator& generator, double test_share)
+{
+  std::set<std::string> train, test;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator (root, ec)) {
+    const std::string name = entry.path ().filename ().string ();
+    const std::size_t us = name.rfind ('_');
+    if (name.rfind ("synth_", 0) != 0 || us == std::string::npos || us + 1 == name.size ()
+        || name.size () - us - 1 > 18)
+      continue;
+    std::uint64_t index = 0;
+    bool digits = true;
+    for (std::size_t i = us + 1; i < name.size (); ++i) {
+      digits = digits && name[i] >= '0' && name[i] <= '9';
+      index = index * 10 + static_cast<std::uint64_t> (name[i] - '0');
+    }
+    std::error_code ec2;
+    if (!digits || generator.frameName (index) != name || !fs::is_regular_file (entry.path () / "intrinsics.txt", ec2))
+      continue;
+    (generator.isTestScene (index, test_share) ? test : train).insert (name);
+  }
+  if (ec)
+    throw IOError (root, "cannot list the dataset folder: " + ec.message ());
+  std::string tr, te;
+  for (const auto& s : train)
+    tr += s + "\n";
+  for (const auto& s : test)
+    te += s + "\n";
+  atomicWriteString ((fs::path (root) / "train.txt").string (), tr);
+  atomicWriteString ((fs::path (root) / "test.txt").string (), te);
+  return {train.size (), test.size ()};
 }
 
 std::pair<std::size_t, std::size_t>
@@ -270,21 +306,40 @@ checkDatasetDescription (const std::string& root, const DatasetDescription& desc
 {
   const fs::path dj = fs::path (root) / "dataset.json";
   std::error_code ec;
-  if (!fs::exists (dj, ec))
+  if (!fs::exists (dj, ec)) {
+    for (const auto& entry : fs::directory_iterator (root, ec))
+      if (entry.path ().filename ().string ().rfind ('.', 0) != 0)
+        throw InvalidInput (root + " holds files (" + entry.path ().filename ().string ()
+                            + ") but no dataset.json: the parameters of its frames are unknown; write into a new or "
+                              "empty folder");
     return;
+  }
   ojson old;
   try {
-    old = ojson::parse (readFileToString (dj.string ()));
+    old = ojson::parse (readFileToString (dj.string (), kMaxIndexBytes));
   } catch (const nlohmann::json::exception& e) {
     throw IOError (dj.string (), std::string ("malformed: ") + e.what ());
   }
+  if (!old.is_object ())
+    throw IOError (dj.string (), "malformed: not a JSON object");
   old.erase ("frames");
   old.erase ("train");
   old.erase ("test");
-  if (old != descriptionJSON (description))
-    throw InvalidInput (dj.string ()
-                        + " describes frames of other parameters (seed, sensor, split, scale, format); write into "
-                          "another folder");
+  const ojson now = descriptionJSON (description);
+  if (old != now) {
+    std::string diff;
+    for (auto it = now.begin (); it != now.end (); ++it) {
+      const auto o = old.find (it.key ());
+      if (o == old.end () || *o != it.value ())
+        diff += std::string (diff.empty () ? "" : "; ") + it.key () + ": " + it.value ().dump () + " given, "
+                + (o == old.end () ? std::string ("none") : o->dump ()) + " in dataset.json";
+    }
+    for (auto it = old.begin (); it != old.end (); ++it)
+      if (now.find (it.key ()) == now.end ())
+        diff += std::string (diff.empty () ? "" : "; ") + it.key () + ": in dataset.json, unknown here";
+    throw InvalidInput (dj.string () + " describes frames of other parameters (" + diff
+                        + "); write into another folder");
+  }
 }
 
 void

@@ -4,6 +4,7 @@
  */
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <string>
 
@@ -43,6 +44,16 @@ createFolder (const std::string& folder);
 /** \brief The whole content of a file. Throws IOError if it is missing, not a regular file or unreadable. */
 std::string
 readFileToString (const std::string& path);
+
+/** \brief As \ref readFileToString, but a file larger than \a max_bytes is refused before it is read (IOError naming
+ * its size and the limit), so that no reader loads an unbounded amount. */
+std::string
+readFileToString (const std::string& path, std::uintmax_t max_bytes);
+
+/** \brief Why a file cannot be written at \a path, as the system says it for its folder ("Permission denied",
+ * "Read-only file system", "No space left on device"), or "" if nothing is seen to be wrong. For error messages. */
+std::string
+writeProblem (const std::string& path);
 
 } // namespace dss
 } // namespace pcl

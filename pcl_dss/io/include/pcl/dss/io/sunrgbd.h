@@ -5,6 +5,7 @@
 #pragma once
 
 #include <pcl/dss/common/box.h>
+#include <pcl/dss/common/camera.h>
 #include <pcl/dss/common/frame.h>
 
 #include <Eigen/Core>
@@ -18,11 +19,11 @@ namespace dss {
 /** \brief What \ref loadSUNRGBDFrame reads. */
 struct SUNRGBDReadOptions
 {
-  float max_depth = 8.f;       ///< depths beyond this (m) become missing (DESIGN.md: ignore > 8 m)
+  float max_depth = 8.f;        ///< depths beyond this (m) become missing (DESIGN.md: ignore > 8 m)
   bool clamp_far_depth = false; ///< true: depths beyond max_depth become max_depth instead (toolbox read3dPoints)
-  bool load_color = true;      ///< read image/*.jpg|png (a frame without image/ is accepted; rgb stays empty)
-  bool load_boxes = true;      ///< read annotation3Dfinal/index.json when present
-  bool require_boxes = false;  ///< throw IOError if annotation3Dfinal/index.json is absent
+  bool load_color = true;       ///< read image/*.jpg|png (a frame without image/ is accepted; rgb stays empty)
+  bool load_boxes = true;       ///< read annotation3Dfinal/index.json when present
+  bool require_boxes = false;   ///< throw IOError if annotation3Dfinal/index.json is absent
 };
 
 /** \brief Load one SUN RGB-D frame folder (depth/, image/, intrinsics.txt, extrinsics/, scene.txt,
@@ -41,8 +42,8 @@ loadSUNRGBDFrame (const std::string& folder, const SUNRGBDReadOptions& options =
 /** \brief How \ref saveSUNRGBDFrame writes colour. */
 struct SUNRGBDWriteOptions
 {
-  bool color_png = true;   ///< true: image/<name>.png (lossless); false: image/<name>.jpg like real SUN frames
-  int jpeg_quality = 95;   ///< JPEG quality when color_png is false
+  bool color_png = true; ///< true: image/<name>.png (lossless); false: image/<name>.jpg like real SUN frames
+  int jpeg_quality = 95; ///< JPEG quality when color_png is false
 };
 
 /** \brief Write \a frame in the SUN RGB-D layout, atomically (a temporary sibling folder, then rename; an existing
@@ -60,11 +61,26 @@ saveSUNRGBDFrame (const RGBDFrame& frame, const std::string& folder, const SUNRG
 std::vector<std::string>
 listSUNRGBDFrames (const std::string& dataset_root);
 
+/** \brief Check that the intrinsics of \a camera fit its image size (camera.width x camera.height): focal lengths
+ * between 0.1 and 10 times the larger side (a field of view of about 6 to 160 degrees), fx / fy within [0.5, 2], the
+ * principal point in the central half of the image (|cx - w/2| <= w/4, the same for cy). Intrinsics of another
+ * image size (a depth image downsampled with full-size K) or a typo fail here instead of giving a wrong cloud.
+ * \throws InvalidInput naming \a source, the values and the rule. */
+void
+checkIntrinsicsForImage (const CameraModel& camera, const std::string& source);
+
+/** \brief Check that a colour image of \a color_width x \a color_height can be registered to a depth image of
+ * \a depth_width x \a depth_height: the same size, or another resolution of the same aspect ratio (within a pixel),
+ * which DepthImageToPointCloud registers by scaling pixel coordinates. \throws IOError naming \a color_source. */
+void
+checkColorRegistration (int color_width, int color_height, int depth_width, int depth_height,
+                        const std::string& color_source, const std::string& depth_source);
+
 // ----------------------------------------------------------------------------------------------------------------
 // Buffer-level parsers (used by the loader; fuzzed). \a source names the file in error messages.
 
 /** \brief Parse intrinsics.txt: 9 numbers, K row-major as written. \throws IOError (non-numeric, count != 9,
- * non-finite, fx/fy <= 0). */
+ * non-finite, fx/fy <= 0, a skew K(0,1) != 0: the cameras and the back-projection here have none). */
 Eigen::Matrix3f
 parseSUNRGBDIntrinsics (const std::string& text, const std::string& source = "intrinsics.txt");
 
@@ -77,7 +93,7 @@ parseSUNRGBDExtrinsics (const std::string& text, const std::string& source = "ex
  * objects and objects without a polygon are skipped, and so are "wall", "floor" and "ceiling"; a name "class:detail"
  * keeps the class part. Polygons with more than 4 corners use the first 4.
  * \throws IOError (empty file, malformed JSON, no "objects" array, polygon with fewer than 4 X/Z or without
- * Ymin/Ymax, non-numeric values, degenerate box). */
+ * Ymin/Ymax, non-numeric values, degenerate box, more than 10000 objects). */
 OrientedBox3DVector
 parseSUNRGBDAnnotation (const std::string& json_text, const std::string& source = "index.json");
 

@@ -105,6 +105,14 @@ std::pair<std::size_t, std::size_t>
 updateSplitFiles (const std::string& root, const SyntheticSceneGenerator& generator, std::uint64_t start,
                   std::size_t count, double test_share);
 
+/** \brief Write \a root/train.txt and \a root/test.txt listing every frame folder of \a generator found in \a root
+ * (a folder named generator.frameName (i) holding intrinsics.txt: frame folders are written atomically, so one that
+ * exists is complete), split by SyntheticSceneGenerator::isTestScene (i, test_share), sorted. The index so covers the
+ * whole dataset, also frames of an earlier run that was killed before it wrote its index. Atomic writes.
+ * \return the numbers of train and test frames listed. \throws IOError if \a root cannot be listed or written. */
+std::pair<std::size_t, std::size_t>
+rebuildSplitFiles (const std::string& root, const SyntheticSceneGenerator& generator, double test_share);
+
 /** \brief What dataset.json records: every parameter that changes the frames. */
 struct DatasetDescription
 {
@@ -116,8 +124,10 @@ struct DatasetDescription
 };
 
 /** \brief Refuse to add frames of other parameters to \a root: if \a root/dataset.json exists and describes other
- * parameters than \a description (seed, sensor, scale, effects, split, format), throw InvalidInput naming it; a
- * malformed one is an IOError. Nothing happens if there is none. */
+ * parameters than \a description (seed, sensor, scale, effects, split, format), throw InvalidInput naming it and each
+ * mismatch ("seed: 8 given, 7 in dataset.json"); a malformed one is an IOError. Without dataset.json, \a root must be
+ * empty (hidden entries aside): a folder holding files but no description is refused (InvalidInput), since the
+ * parameters of its frames are unknown. dss_synth writes dataset.json before its first frame. */
 void
 checkDatasetDescription (const std::string& root, const DatasetDescription& description);
 
