@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -155,15 +156,18 @@ writeAtomically (const std::string& path, const std::string& header, const char*
   if (!parent.empty () && !std::filesystem::is_directory (parent, ec))
     throw IOError (path, "cannot open for writing: no folder " + parent.string ());
   atomicWrite (path, [&] (const std::string& tmp) {
+    // the system's reason (errno of the failed call, else what the folder shows) instead of a guess
+    auto why = [&] { return errno != 0 ? std::string (std::strerror (errno)) : writeProblem (path); };
+    errno = 0;
     std::ofstream f (tmp, std::ios::binary | std::ios::trunc);
     if (!f)
-      throw IOError (path, "cannot open for writing");
+      throw IOError (path, "cannot open for writing: " + why ());
     f.write (header.data (), static_cast<std::streamsize> (header.size ()));
     if (bytes)
       f.write (payload, static_cast<std::streamsize> (bytes));
     f.flush ();
     if (!f)
-      throw IOError (path, "write failed (disk full?)");
+      throw IOError (path, "write failed: " + why ());
   });
 }
 

@@ -5,6 +5,7 @@
 #include <pcl/dss/common/atomic_file.h>
 #include <pcl/dss/common/error.h>
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -61,6 +62,10 @@ writeProblem (const std::string& path)
   const fs::space_info sp = fs::space (parent, ec);
   if (!ec && sp.available == 0)
     return std::strerror (ENOSPC);
+  rlimit lim{};
+  if (::getrlimit (RLIMIT_FSIZE, &lim) == 0 && lim.rlim_cur != RLIM_INFINITY)
+    return std::string (std::strerror (EFBIG)) + "? (this process may write files of at most "
+           + std::to_string (static_cast<unsigned long long> (lim.rlim_cur)) + " bytes: ulimit -f)";
   return "";
 }
 

@@ -247,7 +247,9 @@ writePCDImpl (const std::string& path, const pcl::PointCloud<PointT>& cloud)
       res = pcl::io::savePCDFileBinary (tmp, cloud);
     } catch (const std::exception& e) {
       const std::string why = writeProblem (path); // PCL's own text often names another errno
-      throw IOError (path, "cannot write PCD: " + (why.empty () ? detail::oneLine (e.what ()) : why));
+      std::string what = detail::oneLine (e.what ());
+      what.erase (0, what.find_first_not_of (": ")); // PCL's text starts with ": "
+      throw IOError (path, "cannot write PCD: " + (why.empty () ? what : why));
     }
     if (res < 0) {
       const std::string why = errno != 0 ? std::strerror (errno) : writeProblem (path);
@@ -279,7 +281,9 @@ writePLYImpl (const std::string& path, const pcl::PointCloud<PointT>& cloud)
       res = w.write (tmp, finite, true /*binary*/, false /*no camera element*/);
     } catch (const std::exception& e) {
       const std::string why = writeProblem (path); // PCL's own text often names another errno
-      throw IOError (path, "cannot write PLY: " + (why.empty () ? detail::oneLine (e.what ()) : why));
+      std::string what = detail::oneLine (e.what ());
+      what.erase (0, what.find_first_not_of (": ")); // PCL's text starts with ": "
+      throw IOError (path, "cannot write PLY: " + (why.empty () ? what : why));
     }
     if (res < 0) {
       const std::string why = errno != 0 ? std::strerror (errno) : writeProblem (path);
