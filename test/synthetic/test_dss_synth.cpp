@@ -21,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dss_test_utils.h"
+#include "synth_test_helpers.h"
 
 #include <sys/wait.h>
 
@@ -60,16 +61,7 @@ genArgs (const fs::path& out, int count, std::uint64_t seed, int threads)
          + " --instances --quiet";
 }
 
-/** relative path -> content of every file below \a root */
-std::map<std::string, std::string>
-treeOf (const fs::path& root)
-{
-  std::map<std::string, std::string> t;
-  for (const auto& e : fs::recursive_directory_iterator (root))
-    if (e.is_regular_file ())
-      t[fs::relative (e.path (), root).string ()] = readFileToString (e.path ().string ());
-  return t;
-}
+using pcl::dss::test::treeOf;
 
 SyntheticSceneGenerator::Params
 paramsOf (std::uint64_t seed)

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "dss_test_utils.h"
+#include "synth_test_helpers.h"
 
 #include <signal.h>
 #include <spawn.h>
@@ -99,16 +100,7 @@ indexed (const fs::path& root)
   return s;
 }
 
-/** relative path -> content of every visible file below \a root */
-std::map<std::string, std::string>
-treeOf (const fs::path& root)
-{
-  std::map<std::string, std::string> t;
-  for (const auto& e : fs::recursive_directory_iterator (root))
-    if (e.is_regular_file ())
-      t[fs::relative (e.path (), root).string ()] = readFileToString (e.path ().string ());
-  return t;
-}
+using pcl::dss::test::treeOf;
 
 SyntheticSceneGenerator
 generator (std::uint64_t seed)

@@ -20,6 +20,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 using nlohmann::json;
@@ -234,6 +235,28 @@ readDetectionsJSON (const std::string& path)
 // Clouds
 
 namespace {
+/** Run PCL's writer \a write (returns PCL's status) for \a path; a failure is an IOError with the system's reason
+ * where one is known (errno of the failed call, what the folder shows), else PCL's own text or code. */
+void
+writeWithPCL (const std::string& path, const char* kind, const std::function<int ()>& write)
+{
+  int res = -1;
+  try {
+    errno = 0;
+    res = write ();
+  } catch (const std::exception& e) {
+    const std::string why = writeProblem (path); // PCL's own text often names another errno
+    std::string what = detail::oneLine (e.what ());
+    what.erase (0, what.find_first_not_of (": ")); // PCL's text starts with ": "
+    throw IOError (path, std::string ("cannot write ") + kind + ": " + (why.empty () ? what : why));
+  }
+  if (res < 0) {
+    const std::string why = errno != 0 ? std::strerror (errno) : writeProblem (path);
+    throw IOError (path, std::string ("cannot write ") + kind
+                             + (why.empty () ? " (PCL error " + std::to_string (res) + ")" : ": " + why));
+  }
+}
+
 template <typename PointT>
 void
 writePCDImpl (const std::string& path, const pcl::PointCloud<PointT>& cloud)
@@ -241,21 +264,7 @@ writePCDImpl (const std::string& path, const pcl::PointCloud<PointT>& cloud)
   if (cloud.empty ())
     throw InvalidInput ("[pcl::dss::writeCloudPCD] " + path + ": empty cloud (PCL writes no empty PCD)");
   atomicWrite (path, [&] (const std::string& tmp) {
-    int res = -1;
-    try {
-      errno = 0;
-      res = pcl::io::savePCDFileBinary (tmp, cloud);
-    } catch (const std::exception& e) {
-      const std::string why = writeProblem (path); // PCL's own text often names another errno
-      std::string what = detail::oneLine (e.what ());
-      what.erase (0, what.find_first_not_of (": ")); // PCL's text starts with ": "
-      throw IOError (path, "cannot write PCD: " + (why.empty () ? what : why));
-    }
-    if (res < 0) {
-      const std::string why = errno != 0 ? std::strerror (errno) : writeProblem (path);
-      throw IOError (path,
-                     "cannot write PCD" + (why.empty () ? " (PCL error " + std::to_string (res) + ")" : ": " + why));
-    }
+    writeWithPCL (path, "PCD", [&] { return pcl::io::savePCDFileBinary (tmp, cloud); });
   });
 }
 
@@ -275,21 +284,7 @@ writePLYImpl (const std::string& path, const pcl::PointCloud<PointT>& cloud)
   finite.is_dense = true;
   atomicWrite (path, [&] (const std::string& tmp) {
     pcl::PLYWriter w;
-    int res = -1;
-    try {
-      errno = 0;
-      res = w.write (tmp, finite, true /*binary*/, false /*no camera element*/);
-    } catch (const std::exception& e) {
-      const std::string why = writeProblem (path); // PCL's own text often names another errno
-      std::string what = detail::oneLine (e.what ());
-      what.erase (0, what.find_first_not_of (": ")); // PCL's text starts with ": "
-      throw IOError (path, "cannot write PLY: " + (why.empty () ? what : why));
-    }
-    if (res < 0) {
-      const std::string why = errno != 0 ? std::strerror (errno) : writeProblem (path);
-      throw IOError (path,
-                     "cannot write PLY" + (why.empty () ? " (PCL error " + std::to_string (res) + ")" : ": " + why));
-    }
+    writeWithPCL (path, "PLY", [&] { return w.write (tmp, finite, true /*binary*/, false /*no camera element*/); });
   });
 }
 } // namespace

@@ -223,6 +223,24 @@ readSplitFile (const std::string& path)
   return out;
 }
 
+namespace {
+
+/** root/train.txt and root/test.txt, one name a line (sorted: a set), atomically; the two counts. */
+std::pair<std::size_t, std::size_t>
+writeSplitFiles (const std::string& root, const std::set<std::string>& train, const std::set<std::string>& test)
+{
+  std::string tr, te;
+  for (const auto& s : train)
+    tr += s + "\n";
+  for (const auto& s : test)
+    te += s + "\n";
+  atomicWriteString ((fs::path (root) / "train.txt").string (), tr);
+  atomicWriteString ((fs::path (root) / "test.txt").string (), te);
+  return {train.size (), test.size ()};
+}
+
+} // namespace
+
 std::pair<std::size_t, std::size_t>
 rebuildSplitFiles (const std::string& root, const SyntheticSceneGenerator& generator, double test_share)
 {
@@ -247,14 +265,7 @@ rebuildSplitFiles (const std::string& root, const SyntheticSceneGenerator& gener
   }
   if (ec)
     throw IOError (root, "cannot list the dataset folder: " + ec.message ());
-  std::string tr, te;
-  for (const auto& s : train)
-    tr += s + "\n";
-  for (const auto& s : test)
-    te += s + "\n";
-  atomicWriteString ((fs::path (root) / "train.txt").string (), tr);
-  atomicWriteString ((fs::path (root) / "test.txt").string (), te);
-  return {train.size (), test.size ()};
+  return writeSplitFiles (root, train, test);
 }
 
 std::pair<std::size_t, std::size_t>
@@ -270,14 +281,7 @@ updateSplitFiles (const std::string& root, const SyntheticSceneGenerator& genera
     const std::uint64_t index = start + static_cast<std::uint64_t> (k);
     (generator.isTestScene (index, test_share) ? test : train).insert (generator.frameName (index));
   }
-  std::string tr, te;
-  for (const auto& s : train)
-    tr += s + "\n";
-  for (const auto& s : test)
-    te += s + "\n";
-  atomicWriteString ((fs::path (root) / "train.txt").string (), tr);
-  atomicWriteString ((fs::path (root) / "test.txt").string (), te);
-  return {train.size (), test.size ()};
+  return writeSplitFiles (root, train, test);
 }
 
 namespace {
