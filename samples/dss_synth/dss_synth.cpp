@@ -344,7 +344,7 @@ main (int argc, char** argv)
       const float max_depth = 6.f;
       Progress bar (count, "scenes");
       const double t0 = now ();
-      tools::parallelFor (static_cast<std::size_t> (count), nthreads, [&] (std::size_t job) {
+      auto generateAll = [&] (std::size_t job) {
         if (stop_requested)
           return; // interrupted: no new scene
         const int k = static_cast<int> (job);
@@ -364,7 +364,19 @@ main (int argc, char** argv)
         const int d = ++done;
         std::lock_guard<std::mutex> lock (bar_mutex);
         bar.update (static_cast<std::size_t> (d));
-      });
+      };
+      try {
+        tools::parallelFor (static_cast<std::size_t> (count), nthreads, generateAll);
+      } catch (...) {
+        if (write) { // the frames written so far are complete: index them (best effort) before the error goes on
+          try {
+            const auto listed = rebuildSplitFiles (output, gen, split);
+            writeDatasetDescription (output, desc, listed.first, listed.second);
+          } catch (const std::exception&) {
+          }
+        }
+        throw;
+      }
       bar.update (done, true);
       if (stop_requested) {
         std::size_t listed_train = 0, listed_test = 0;

@@ -283,6 +283,7 @@ TEST (DssSynthFaults, OutputErrorsKeepTheirCause)
   if (fs::exists (d / "ds")) {
     for (const std::string& f : frameFoldersIn (d / "ds"))
       EXPECT_TRUE (fs::is_regular_file (d / "ds" / f / "synth_info.json")) << f;
+    EXPECT_EQ (indexed (d / "ds"), frameFoldersIn (d / "ds")); // the complete frames are indexed despite the error
   }
   // a read-only folder (root may write anyway: then there is nothing to see)
   if (geteuid () != 0) {
