@@ -19,14 +19,14 @@ cmake_policy(VERSION 3.22) # for script mode (include() keeps this inside the fi
 # --- the rules ---------------------------------------------------------------------------------------------------
 # DSS_MAY_LINK_<library>: our libraries and third-party kinds it may link directly or through others. A library may
 # also link whatever the libraries it may link may link (io may link common, so io may link Eigen). Third-party kinds
-# are those dss_link_item_kind() returns: Eigen, JSON, CUDA, cuDNN, oneDNN, OpenMP, Threads, PCL:<component> (or
+# are those dss_link_item_kind() returns: Eigen, JSON, JPEG, CUDA, cuDNN, oneDNN, OpenMP, Threads, PCL:<component> (or
 # PCL: any component), OpenCV (any component). ALL_LIBRARIES: every library that has a rule (for the top layer).
 set(DSS_LINK_ALWAYS_ALLOWED OpenMP Threads) # compiler and system runtime
 # PCL's lower layers that its filters / segmentation / features components are built on
 set(_dss_pcl_base PCL:common PCL:search PCL:kdtree PCL:octree)
 set(DSS_MAY_LINK_common Eigen)
 set(DSS_MAY_LINK_synthetic common Eigen JSON) # JSON: the dataset index (header-only)
-set(DSS_MAY_LINK_io common synthetic Eigen PCL:common PCL:io OpenCV JSON)
+set(DSS_MAY_LINK_io common synthetic Eigen PCL:common PCL:io OpenCV JSON JPEG) # JPEG: corrupt-data check
 set(DSS_MAY_LINK_gpu common CUDA cuDNN)
 set(DSS_MAY_LINK_filters common io Eigen ${_dss_pcl_base} PCL:filters PCL:sample_consensus PCL:segmentation
                          PCL:features)
@@ -57,6 +57,7 @@ set(_dss_kind_of_nlohmann_json JSON)
 set(_dss_kind_of_CUDA CUDA)
 set(_dss_kind_of_CUDNN cuDNN)
 set(_dss_kind_of_DNNL oneDNN)
+set(_dss_kind_of_JPEG JPEG)
 set(_dss_kind_of_OpenMP OpenMP)
 set(_dss_kind_of_Threads Threads)
 set(_dss_kind_of_Boost Boost)

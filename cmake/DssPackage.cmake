@@ -23,6 +23,7 @@ set(_dss_package_of_OpenMP OpenMP)
 set(_dss_package_of_Threads Threads)
 set(_dss_package_of_PCL PCL)
 set(_dss_package_of_OpenCV OpenCV)
+set(_dss_package_of_JPEG JPEG)
 
 # _dss_component_needs(<component>): sets _deps (components) and _pkgs, _pcl, _cv (packages, PCL / OpenCV
 # components) in the caller for the targets of <component>.
