@@ -12,6 +12,7 @@ dir=${1:?build folder}
 rev=${2:-}
 src=$ROOT
 if [ -n "$rev" ]; then # a kept worktree beside the checkout, moved to the revision: later builds are incremental
+  rev=$(git -C "$ROOT" rev-parse --verify "$rev^{commit}") # HEAD and branch names as this checkout sees them
   src=$(dirname "$ROOT")/.$(basename "$ROOT")-prebuilt-src
   [ -e "$src/.git" ] || git -C "$ROOT" worktree add -q --detach "$src" "$rev"
   git -C "$src" checkout -q --detach "$rev"
