@@ -1,10 +1,11 @@
-// fuzz-module: common
+// fuzz-module: nets
 /*
- * pcl_dss: libFuzzer target for ClassSizeStats::fromJson (and pcl_dss_common's JSON reader under it).
+ * pcl_dss: libFuzzer target for classSizeStatsFromJSON (nlohmann::json under it, with its duplicate-member and
+ * nesting checks): whatever it accepts is valid and writes and reads back to the same ranges.
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include <pcl/dss/common/class_size_stats.h>
 #include <pcl/dss/common/error.h>
+#include <pcl/dss/nets/class_size_stats_json.h>
 
 #include <cmath>
 #include <cstdint>
@@ -16,9 +17,10 @@ LLVMFuzzerTestOneInput (const std::uint8_t* data, std::size_t size)
 {
   const std::string text (reinterpret_cast<const char*> (data), size);
   try {
-    const pcl::dss::ClassSizeStats s = pcl::dss::ClassSizeStats::fromJson (text, "sizes.json");
+    const pcl::dss::ClassSizeStats s = pcl::dss::classSizeStatsFromJSON (text, "sizes.json");
     // what was read is valid and writes and reads back to the same ranges
-    const pcl::dss::ClassSizeStats t = pcl::dss::ClassSizeStats::fromJson (s.toJson (), "again.json");
+    const pcl::dss::ClassSizeStats t
+        = pcl::dss::classSizeStatsFromJSON (pcl::dss::classSizeStatsToJSON (s), "again.json");
     if (t.lowPercentile () != s.lowPercentile () || t.highPercentile () != s.highPercentile ())
       std::abort ();
     for (int c = 1; c <= pcl::dss::kNumClasses; ++c) {

@@ -102,79 +102,6 @@ TEST (ClassSizeStats, ContainsByEveryFeature)
   EXPECT_TRUE (ClassSizeStats ().contains (huge, 3)); // no ranges: everything passes
 }
 
-TEST (ClassSizeStats, JsonRoundTripIsExact)
-{
-  std::mt19937 rng (11);
-  OrientedBox3DVector boxes = test::trainingBoxes (rng, 23);
-  boxes.erase (std::remove_if (boxes.begin (), boxes.end (), [] (const OrientedBox3D& b) { return b.label == 4; }),
-               boxes.end ());
-  const ClassSizeStats s = ClassSizeStats::fromBoxes (boxes, 2.5f, 97.5f);
-  const std::string dir = test::tempDir ("class_size_stats").string ();
-  const std::string path = dir + "/sizes.json";
-  s.save (path);
-  const ClassSizeStats t = ClassSizeStats::load (path);
-  EXPECT_EQ (t.lowPercentile (), 2.5f);
-  EXPECT_EQ (t.highPercentile (), 97.5f);
-  for (int c = 1; c <= kNumClasses; ++c) {
-    EXPECT_EQ (t.range (c).count, c == 4 ? 0 : 23);
-    for (int k = 0; k < kNumSizeFeatures; ++k) {
-      EXPECT_EQ (t.range (c).low[k], s.range (c).low[k]);
-      EXPECT_EQ (t.range (c).high[k], s.range (c).high[k]);
-    }
-  }
-  EXPECT_EQ (t.toJson (), s.toJson ());
-}
-
-TEST (ClassSizeStats, MalformedJsonNamesSourceAndField)
-{
-  std::mt19937 rng (5);
-  const std::string good = ClassSizeStats::fromBoxes (test::trainingBoxes (rng, 5)).toJson ();
-  auto expectError = [] (const std::string& text, const std::string& needle) {
-    try {
-      ClassSizeStats::fromJson (text, "model/sizes.json");
-      ADD_FAILURE () << "no error for " << text.substr (0, 80);
-    } catch (const IOError& e) {
-      const std::string m = e.what ();
-      EXPECT_EQ (m.rfind ("model/sizes.json: ", 0), 0u) << m;
-      EXPECT_NE (m.find (needle), std::string::npos) << m;
-    }
-  };
-  auto replaced = [&good] (const std::string& from, const std::string& to) {
-    std::string s = good;
-    const std::size_t at = s.find (from);
-    EXPECT_NE (at, std::string::npos) << from;
-    return s.replace (at, from.size (), to);
-  };
-  expectError ("{\"percentiles\": [1, 99", "not valid JSON: line 1, column 23: expected ']'");
-  expectError ("{\"a\": 1,\n \"a\": 2}", "line 2, column 5: member \"a\" given twice");
-  expectError ("{\"a\": tru}", "unknown literal");
-  expectError ("{\"a\": 01}", "expected '}'");
-  expectError ("{\"a\": \"\\ud800\"}", "surrogate");
-  expectError (std::string (100, '[') + std::string (100, ']'), "nested more than 64 deep");
-  expectError ("{\"a\": 1e999}", "number out of range");
-  expectError (good + "x", "text after the end");
-  expectError ("[1, 2]", "(top level)");
-  expectError (replaced ("\"percentiles\"", "\"pct\""), "'percentiles' missing");
-  expectError (replaced ("\"percentiles\": [1,", "\"percentiles\": [\"1\","), "'percentiles'");
-  expectError (replaced ("\"percentiles\": [1,", "\"percentiles\": [100,"), "'percentiles' must satisfy");
-  expectError (replaced ("\"long_side\"", "\"longest\""), "'features'");
-  expectError (replaced ("\"bathtub\"", "\"spaceship\""), "'classes.spaceship' is not one of the 19");
-  expectError (replaced ("\"count\": 5", "\"count\": 0"), "'classes.bathtub.count'");
-  expectError (replaced ("\"count\": 5", "\"count\": 2.5"), "'classes.bathtub.count'");
-  expectError (replaced ("\"low\": [", "\"low\": [1,"), "'classes.bathtub.low' must be an array of 5 numbers");
-  expectError (replaced ("\"high\": [", "\"high\": [null, "), "'classes.bathtub.high'");
-  expectError (replaced ("\"high\": [", "\"high\": [1e300, "), "classes.bathtub.high");
-  {
-    // low above high in one feature
-    const std::size_t at = good.find ("\"low\": [") + 8;
-    std::string s = good;
-    s.insert (at, "50");
-    s.erase (at + 2, s.find_first_of (",]", at + 2) - (at + 2));
-    expectError (s, "'classes.bathtub' needs low <= high");
-  }
-  EXPECT_THROW (ClassSizeStats::load ("/nonexistent/sizes.json"), IOError);
-}
-
 TEST (ClassSizeStats, BadInput)
 {
   OrientedBox3DVector b (1, OrientedBox3D::fromYaw (Eigen::Vector3f::Zero (), 0.f, Eigen::Vector3f (1, 1, 1), 20));
@@ -199,4 +126,14 @@ TEST (ClassSizeStats, BadInput)
   r.high[1] = 3.f;
   s.setRange (2, r);
   EXPECT_EQ (s.range (2).count, 3);
+  r.count = -1;
+  EXPECT_THROW (s.setRange (2, r), InvalidInput);
+  test::expectThrowContains<InvalidInput> ([&] { s.setPercentiles (60.f, 40.f); }, "0 <= low <= high <= 100");
+  EXPECT_THROW (s.setPercentiles (-1.f, 99.f), InvalidInput);
+  EXPECT_THROW (s.setPercentiles (1.f, 101.f), InvalidInput);
+  EXPECT_THROW (s.setPercentiles (std::numeric_limits<float>::quiet_NaN (), 99.f), InvalidInput);
+  EXPECT_EQ (s.lowPercentile (), 1.f); // a rejected call changes nothing
+  s.setPercentiles (5.f, 95.f);
+  EXPECT_EQ (s.lowPercentile (), 5.f);
+  EXPECT_EQ (s.highPercentile (), 95.f);
 }

@@ -34,7 +34,8 @@ struct ClassSizeRange
 };
 
 /** \brief Per-class ranges of box size and aspect ratios (the paper's size pruning, DESIGN.md): the 1st and 99th
- * percentiles over the ground-truth boxes of the training set, stored with the model as JSON.
+ * percentiles over the ground-truth boxes of the training set. Stored with the model as JSON by pcl_dss_nets
+ * (<pcl/dss/nets/class_size_stats_json.h>), since this library links Eigen only.
  *
  * Percentiles interpolate linearly between the sorted values (position p / 100 * (n - 1), numpy's default). A box
  * passes when every feature lies in [low, high] (bounds included); a class without training boxes passes every box.
@@ -75,24 +76,10 @@ public:
     return high_percentile_;
   }
 
-  /** \brief JSON text: {"percentiles": [low, high], "features": [...], "classes": {name: {"count", "low",
-   * "high"}}}; classes without boxes are left out. */
-  std::string
-  toJson () const;
-
-  /** \brief Parses the text of \ref toJson. \a source names the text in errors. Throws IOError
-   * "source: problem" naming the field for malformed JSON, a missing or mistyped field, an unknown class, wrong
-   * array lengths or bounds that are not finite with low <= high. */
-  static ClassSizeStats
-  fromJson (const std::string& text, const std::string& source = "<json>");
-
-  /** \brief Writes \ref toJson to \a path atomically. */
+  /** \brief Sets the percentiles the ranges were taken at (what a stored model records); throws InvalidInput unless
+   * 0 <= low <= high <= 100. */
   void
-  save (const std::string& path) const;
-
-  /** \brief Reads a file written by \ref save (errors as \ref fromJson, naming \a path). */
-  static ClassSizeStats
-  load (const std::string& path);
+  setPercentiles (float low, float high);
 
 private:
   std::array<ClassSizeRange, kNumClasses + 1> ranges_;
