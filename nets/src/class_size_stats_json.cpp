@@ -38,9 +38,8 @@ floatAsShortestDouble (float v)
   return d;
 }
 
-/** \a d rounded to float (to nearest), or NaN where that is no finite float. The largest float's shortest text
- * (3.4028235e+38) lies above it, so values up to half a step beyond it round down to it, as a text to float parse does.
- */
+/** \a d rounded to the nearest float, or NaN where that is no finite float. The largest float's shortest text
+ * (3.4028235e+38) lies above it: values up to half a step beyond it round down to it, as parsing a float does. */
 float
 toFiniteFloat (double d)
 {
@@ -53,16 +52,16 @@ toFiniteFloat (double d)
   return static_cast<float> (d);
 }
 
-json
+nlohmann::ordered_json
 numberList (const float* v, int n)
 {
-  json a = json::array ();
+  nlohmann::ordered_json a = nlohmann::ordered_json::array ();
   for (int k = 0; k < n; ++k)
     a.push_back (floatAsShortestDouble (v[k]));
   return a;
 }
 
-/** A problem found while parsing, before nlohmann's own errors (it has no position, only the field). */
+/** A problem the parser callback finds (it knows no position, so the message names the member). */
 struct StructureError
 {
   std::string message;
