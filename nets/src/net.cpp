@@ -146,21 +146,34 @@ Net::reshape ()
 void
 Net::reshapeInput (const std::string& input, const Shape& shape)
 {
-  for (auto& n : nodes_)
-    if (n.input && n.tops[0]->name == input) {
-      auto* in = static_cast<layers::InputLayer*> (n.layer.get ());
-      const Shape old = n.tops[0]->data.shape ();
-      in->setShape (shape);
-      try {
-        reshape ();
-      } catch (const Exception&) {
-        in->setShape (old); // leave the net as it was
-        reshape ();
-        throw;
-      }
-      return;
+  reshapeInputs ({{input, shape}});
+}
+
+void
+Net::reshapeInputs (const std::map<std::string, Shape>& shapes)
+{
+  std::vector<std::pair<layers::InputLayer*, Shape>> old;
+  for (const auto& kv : shapes) {
+    layers::InputLayer* in = nullptr;
+    for (auto& n : nodes_)
+      if (n.input && n.tops[0]->name == kv.first)
+        in = static_cast<layers::InputLayer*> (n.layer.get ());
+    if (!in) {
+      for (auto it = old.rbegin (); it != old.rend (); ++it)
+        it->first->setShape (it->second);
+      DSS_THROW (InvalidInput, "pcl::dss::Net::reshapeInput", "net '" + name_ + "' has no input '" + kv.first + "'");
     }
-  DSS_THROW (InvalidInput, "pcl::dss::Net::reshapeInput", "net '" + name_ + "' has no input '" + input + "'");
+    old.emplace_back (in, blob (kv.first).data.shape ());
+    in->setShape (kv.second);
+  }
+  try {
+    reshape ();
+  } catch (const Exception&) {
+    for (auto it = old.rbegin (); it != old.rend (); ++it) // leave the net as it was
+      it->first->setShape (it->second);
+    reshape ();
+    throw;
+  }
 }
 
 void

@@ -2,6 +2,7 @@
  * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include "model_folder.h"
 #include "rpn_volume.h"
 
 #include <pcl/dss/common/anchor_occupancy.h>
@@ -13,7 +14,6 @@
 #include <pcl/dss/nets/weights.h>
 
 #include <chrono>
-#include <sys/stat.h>
 
 namespace pcl {
 namespace dss {
@@ -26,16 +26,7 @@ msSince (std::chrono::steady_clock::time_point t0)
   return std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now () - t0).count ();
 }
 
-nlohmann::json
-readJsonFile (const std::string& path)
-{
-  const std::string text = readFileToString (path);
-  try {
-    return nlohmann::json::parse (text);
-  } catch (const nlohmann::json::exception& e) {
-    throw IOError (path, std::string ("not valid JSON: ") + e.what ());
-  }
-}
+using nets_detail::readJsonFile;
 
 } // namespace
 
@@ -84,11 +75,7 @@ RegionProposalNetwork::checkHeads () const
 RegionProposalNetwork::Ptr
 RegionProposalNetwork::load (const std::string& folder, const RPNRunOptions& options)
 {
-  struct stat st
-  {
-  };
-  if (folder.empty () || ::stat (folder.c_str (), &st) != 0 || !S_ISDIR (st.st_mode))
-    throw IOError (folder, "not a model folder (missing or not a folder)");
+  nets_detail::requireModelFolder (folder);
   const std::string model_path = folder + "/" + kRPNModelFile;
   const RPNModelConfig config = RPNModelConfig::fromJson (readJsonFile (model_path), model_path);
   const std::string spec_path = folder + "/" + kRPNSpecFile;

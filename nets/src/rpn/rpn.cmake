@@ -6,5 +6,7 @@ target_sources(pcl_dss_nets PRIVATE ${_dss_rpn_srcs})
 target_link_libraries(pcl_dss_nets PUBLIC pcl_dss::features_core pcl_dss::synthetic Threads::Threads)
 if(TARGET pcl_dss_features_cuda)
   target_link_libraries(pcl_dss_nets PRIVATE pcl_dss::features_cuda)
-  set_source_files_properties(${CMAKE_CURRENT_LIST_DIR}/rpn_volume.cpp PROPERTIES COMPILE_DEFINITIONS DSS_RPN_WITH_CUDA=1)
+  # the TSDF-to-input builder shared by the RPN and the ORN (nets/src/tsdf_input.cpp)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/tsdf_input.cpp PROPERTIES COMPILE_DEFINITIONS
+                              DSS_NETS_WITH_CUDA_TSDF=1)
 endif()

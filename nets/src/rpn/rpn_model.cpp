@@ -2,6 +2,8 @@
  * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include "model_folder.h"
+
 #include <pcl/dss/common/error.h>
 #include <pcl/dss/nets/rpn/rpn_model.h>
 
@@ -12,42 +14,11 @@
 namespace pcl {
 namespace dss {
 
-namespace {
+using nets_detail::member;
+using nets_detail::parseStorage;
+using nets_detail::readVec3;
 
-DType
-parseStorage (const std::string& s, const std::string& origin)
-{
-  for (DType t : {DType::Float32, DType::Float16, DType::BFloat16})
-    if (s == toString (t))
-      return t;
-  throw IOError (origin, "unknown weights_storage '" + s + "' (float32, float16, bfloat16)");
-}
-
-nlohmann::json
-vec3 (const Eigen::Vector3f& v)
-{
-  return {v.x (), v.y (), v.z ()};
-}
-
-/** The value of \a key of object \a j, or IOError naming the key. */
-const nlohmann::json&
-member (const nlohmann::json& j, const char* key, const std::string& origin)
-{
-  if (!j.is_object () || !j.contains (key))
-    throw IOError (origin, std::string ("model.json: key '") + key + "' missing");
-  return j.at (key);
-}
-
-Eigen::Vector3f
-readVec3 (const nlohmann::json& j, const char* key, const std::string& origin)
-{
-  const nlohmann::json& v = member (j, key, origin);
-  if (!v.is_array () || v.size () != 3 || !v[0].is_number () || !v[1].is_number () || !v[2].is_number ())
-    throw IOError (origin, std::string ("model.json: '") + key + "' must be 3 numbers");
-  return Eigen::Vector3f (v[0].get<float> (), v[1].get<float> (), v[2].get<float> ());
-}
-
-} // namespace
+using nets_detail::vec3Json;
 
 AnchorSet
 RPNModelConfig::anchorSet () const
@@ -99,7 +70,7 @@ RPNModelConfig::toJson () const
 {
   nlohmann::json types = nlohmann::json::array ();
   for (const AnchorType& t : anchor_types)
-    types.push_back ({{"size", vec3 (t.size)}, {"level", t.level}});
+    types.push_back ({{"size", vec3Json (t.size)}, {"level", t.level}});
   const AnchorSet a = anchorSet ();
   return {
       {"format", "pcl_dss_rpn"},
@@ -108,14 +79,14 @@ RPNModelConfig::toJson () const
       {"weights", kRPNWeightsFile},
       {"weights_storage", toString (weights_storage)},
       {"grid",
-       {{"origin", vec3 (grid.origin)},
+       {{"origin", vec3Json (grid.origin)},
         {"voxel_size", grid.voxel_size},
         {"dims", {grid.dims.x (), grid.dims.y (), grid.dims.z ()}},
         {"frame", "room (the upright frame turned by the room yaw about z)"}}},
       {"tsdf", {{"encoding", encodingName (encoding)}, {"truncation", truncation}}},
       {"anchors",
        {{"types", types},
-        {"first_center", vec3 (a.firstCenter ())},
+        {"first_center", vec3Json (a.firstCenter ())},
         {"stride", a.stride ()},
         {"positions", {a.positions ().x (), a.positions ().y (), a.positions ().z ()}}}},
       {"empty_anchors",
@@ -184,29 +155,10 @@ RPNModelConfig::fromJson (const nlohmann::json& j, const std::string& origin)
 nlohmann::json
 rpnSpecWithInput (const nlohmann::json& spec, const Shape& input_shape)
 {
-  static const char* where = "pcl::dss::rpnSpecWithInput";
-  if (!spec.is_object () || !spec.contains ("layers") || !spec["layers"].is_array ())
-    DSS_THROW (InvalidInput, where, "the spec has no \"layers\" array");
-  nlohmann::json s = spec;
-  bool found = false;
-  std::vector<std::string> tops;
-  for (auto& l : s["layers"]) {
-    if (l.value ("type", "") == "Input" && l.contains ("tops") && l["tops"].size () == 1
-        && l["tops"][0] == kRPNInputBlob) {
-      l["params"]["shape"] = input_shape;
-      found = true;
-    }
-    if (l.contains ("tops"))
-      for (const auto& t : l["tops"])
-        tops.push_back (t.get<std::string> ());
-  }
-  if (!found)
-    DSS_THROW (InvalidInput, where, std::string ("the spec has no Input layer with top '") + kRPNInputBlob + "'");
+  std::vector<std::string> heads;
   for (int l = 0; l < 2; ++l)
-    for (const char* b : {kRPNScoreBlob[l], kRPNBBoxBlob[l]})
-      if (std::find (tops.begin (), tops.end (), b) == tops.end ())
-        DSS_THROW (InvalidInput, where, std::string ("the spec has no head blob '") + b + "'");
-  return s;
+    heads.insert (heads.end (), {kRPNScoreBlob[l], kRPNBBoxBlob[l]});
+  return nets_detail::specWithInputs (spec, {{kRPNInputBlob, input_shape}}, heads, "pcl::dss::rpnSpecWithInput");
 }
 
 nlohmann::json
@@ -218,8 +170,8 @@ rpnTrainingSpec (const nlohmann::json& spec, const RPNModelConfig& config, int b
   // several units, a softmax loss of 5 and more, and a slow first few hundred iterations
   for (auto& layer : L)
     for (int l = 0; l < 2; ++l)
-      if ((layer["name"] == kRPNScoreBlob[l] || layer["name"] == kRPNBBoxBlob[l]) &&
-          !layer["params"].contains ("weight_std"))
+      if ((layer["name"] == kRPNScoreBlob[l] || layer["name"] == kRPNBBoxBlob[l])
+          && !layer["params"].contains ("weight_std"))
         layer["params"]["weight_std"] = 0.01;
   const Eigen::Vector3i pos = config.anchorSet ().positions ();
   const std::int64_t P = static_cast<std::int64_t> (pos.prod ());

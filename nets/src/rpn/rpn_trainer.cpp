@@ -162,24 +162,10 @@ sparseSample (const AnchorSet& anchors, const RpnTargets& t, Prepared& out)
   out.negatives = static_cast<int> (t.negatives.size ());
 }
 
-/** Copy a host array into an input blob of the same element count, converted on the host (into \a scratch) when
- * the blob is not float32: one conversion pass and one upload, whatever the blob's type and device. */
 void
 copyToBlob (const std::vector<float>& v, Tensor& t, std::vector<std::uint8_t>& scratch)
 {
-  if (static_cast<std::size_t> (t.numel ()) != v.size ())
-    DSS_THROW (InvalidInput, "pcl::dss::RPNTrainer", "batch array does not match blob " + t.toString ());
-  if (t.device () == Device::CPU) {
-    convertHost (v.data (), DType::Float32, t.raw (), t.dtype (), v.size ());
-    return;
-  }
-  const void* src = v.data ();
-  if (t.dtype () != DType::Float32) {
-    scratch.resize (v.size () * dtypeSize (t.dtype ()));
-    convertHost (v.data (), DType::Float32, scratch.data (), t.dtype (), v.size ());
-    src = scratch.data ();
-  }
-  device::copyToDevice (t.raw (), src, v.size () * dtypeSize (t.dtype ()));
+  nets_detail::copyToBlob (v, t, scratch, "pcl::dss::RPNTrainer");
 }
 
 } // namespace

@@ -4,164 +4,53 @@
  */
 #include "rpn_volume.h"
 
-#include <pcl/dss/common/error.h>
-#include <pcl/dss/nets/device_memory.h>
-#ifdef DSS_RPN_WITH_CUDA
-#include <pcl/dss/features/tsdf_cuda.h>
-#include <pcl/dss/gpu/context.h>
-#include <pcl/dss/gpu/device.h>
-
-#include <cuda_runtime_api.h>
-#endif
-
-#include <cstring>
-#include <vector>
-
 namespace pcl {
 namespace dss {
 namespace rpn_detail {
 
 namespace {
-
-/** Element offset of slot \a image of \a input after checking that \a n values of \a channels x dims fit it. */
-std::size_t
-slotOffset (const Tensor& input, int image, std::size_t n, const char* where)
-{
-  const Shape& s = input.shape ();
-  if (s.size () != 5 || image < 0 || image >= s[0] || static_cast<std::size_t> (s[1] * s[2] * s[3] * s[4]) != n)
-    DSS_THROW (InvalidInput, where,
-               "a volume of " + std::to_string (n) + " values does not fit image " + std::to_string (image)
-                   + " of the input " + shapeToString (s));
-  return static_cast<std::size_t> (image) * n;
-}
-
-} // namespace
-
-#ifdef DSS_RPN_WITH_CUDA
-struct VolumeBuilder::Cuda
-{
-  explicit Cuda (std::shared_ptr<gpu::Context> c) : ctx (std::move (c)) {}
-  TSDFCudaContext ctx;
-};
-#else
-struct VolumeBuilder::Cuda
-{
-};
-#endif
-
-namespace {
-void
-requireCuda ()
-{
-  if (!VolumeBuilder::cudaAvailable ())
-    DSS_THROW (InvalidInput, "pcl::dss::RegionProposalNetwork",
-               "device cuda requested, but this build has no CUDA TSDF or no GPU is usable");
-}
+const char* const kWhere = "pcl::dss::RegionProposalNetwork";
 } // namespace
 
 std::shared_ptr<gpu::Context>
 VolumeBuilder::contextFor (const RPNRunOptions& run)
 {
-  if (run.device != TSDFDevice::CUDA)
-    return nullptr;
-  requireCuda ();
-#ifdef DSS_RPN_WITH_CUDA
-  if (run.context)
-    return run.context;
-  gpu::ContextOptions o;
-  o.device = run.device_index;
-  return gpu::Context::create (o);
-#else
-  return nullptr;
-#endif
+  return nets_detail::TSDFInputBuilder::contextFor (run.device, run.device_index, run.context, kWhere);
 }
 
 VolumeBuilder::VolumeBuilder (const RPNModelConfig& config, TSDFDevice device, int threads,
                               std::shared_ptr<gpu::Context> context)
-    : config_ (config), device_ (device), threads_ (threads)
-{
-  if (device_ == TSDFDevice::CUDA) {
-    requireCuda ();
-    if (!context)
-      DSS_THROW (InvalidInput, "pcl::dss::RegionProposalNetwork", "a CUDA volume builder needs the net's GPU context");
-#ifdef DSS_RPN_WITH_CUDA
-    cuda_ = std::make_unique<Cuda> (std::move (context));
-#endif
-  }
-}
+    : config_ (config), builder_ (device, threads, std::move (context), kWhere)
+{}
 
 VolumeBuilder::~VolumeBuilder () = default;
 
 bool
 VolumeBuilder::cudaAvailable ()
 {
-#ifdef DSS_RPN_WITH_CUDA
-  return TSDFCudaContext::deviceAvailable () && device::available ();
-#else
-  return false;
-#endif
+  return nets_detail::TSDFInputBuilder::cudaAvailable ();
 }
 
 void
 VolumeBuilder::buildHost (const float* upright_xyz, const CameraModel& camera, float room_yaw, TSDFVolume& out)
 {
-  computeTSDF (tsdfFrameFromUpright (upright_xyz, camera), rpnSceneGrids (config_, room_yaw), config_.grid.dims,
-               rpnTSDFOptions (config_, threads_, false), out, workspace_);
+  builder_.computeHost (tsdfFrameFromUpright (upright_xyz, camera), rpnSceneGrids (config_, room_yaw),
+                        config_.grid.dims, rpnTSDFOptions (config_, 0, false), out);
 }
 
 void
 VolumeBuilder::buildInto (const float* upright_xyz, const CameraModel& camera, float room_yaw, Tensor& input, int image)
 {
-  if (device_ == TSDFDevice::CPU || input.device () == Device::CPU) {
-    buildHost (upright_xyz, camera, room_yaw, host_);
-    copyInto (host_, input, image);
-    return;
-  }
-#ifdef DSS_RPN_WITH_CUDA
-  static const char* where = "pcl::dss::RegionProposalNetwork::compute";
-  const bool half = input.dtype () == DType::Float16;
-  const std::size_t n = static_cast<std::size_t> (numChannels (config_.encoding)) * config_.grid.numVoxels ();
-  const std::size_t offset = slotOffset (input, image, n, where);
-  cuda_->ctx.upload (tsdfFrameFromUpright (upright_xyz, camera));
-  cuda_->ctx.run (rpnSceneGrids (config_, room_yaw), config_.grid.dims, rpnTSDFOptions (config_, threads_, half));
-  // the TSDF, this copy and the net all run on the one stream of the shared context: no host wait in between
-  const void* src = cuda_->ctx.deviceResultAsync ();
-  char* dst = static_cast<char*> (input.raw ()) + offset * dtypeSize (input.dtype ());
-  if (half || input.dtype () == DType::Float32) {
-    gpu::checkCuda (cudaMemcpyAsync (dst, src, n * dtypeSize (input.dtype ()), cudaMemcpyDeviceToDevice,
-                                     cuda_->ctx.context ()->stream ()),
-                    where, "TSDF to the net's input");
-  } else { // bf16 storage: Tensor's conversion runs on the legacy stream, which waits for the context's stream
-    device::convert (src, DType::Float32, dst, input.dtype (), n);
-  }
-#else
-  DSS_THROW (InvalidInput, "pcl::dss::RegionProposalNetwork::compute", "built without the CUDA TSDF");
-#endif
+  const bool on_host = input.device () == Device::CPU;
+  builder_.compute (tsdfFrameFromUpright (upright_xyz, camera), rpnSceneGrids (config_, room_yaw), config_.grid.dims,
+                    rpnTSDFOptions (config_, 0, false), input.dtype () == DType::Float16, on_host);
+  builder_.copyInto (0, 1, input, image);
 }
 
 void
 VolumeBuilder::copyInto (const TSDFVolume& volume, Tensor& input, int image)
 {
-  static const char* where = "pcl::dss::RegionProposalNetwork::compute";
-  if (volume.numGrids () < 1)
-    DSS_THROW (InvalidInput, where, "the TSDF volume holds no grid");
-  const std::size_t n = static_cast<std::size_t> (volume.channels) * volume.voxelsPerGrid ();
-  const std::size_t offset = slotOffset (input, image, n, where);
-  const DType src_type = volume.half ? DType::Float16 : DType::Float32;
-  const void* src = volume.half ? static_cast<const void*> (volume.half_data.data ())
-                                : static_cast<const void*> (volume.data.data ());
-  char* dst = static_cast<char*> (input.raw ()) + offset * dtypeSize (input.dtype ());
-  if (input.device () == Device::CPU) {
-    convertHost (src, src_type, dst, input.dtype (), n);
-    return;
-  }
-  if (src_type == input.dtype ()) {
-    device::copyToDevice (dst, src, n * dtypeSize (src_type));
-    return;
-  }
-  std::vector<std::uint8_t> tmp (n * dtypeSize (input.dtype ()));
-  convertHost (src, src_type, tmp.data (), input.dtype (), n);
-  device::copyToDevice (dst, tmp.data (), tmp.size ());
+  nets_detail::TSDFInputBuilder::copyHostInto (volume, 0, 1, input, image, "pcl::dss::RegionProposalNetwork::compute");
 }
 
 } // namespace rpn_detail

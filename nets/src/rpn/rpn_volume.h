@@ -7,6 +7,8 @@
 // Private to pcl_dss_nets' RPN: the scene TSDF written straight into a net's input blob, shared by the
 // RegionProposalNetwork core and RPNTrainer.
 
+#include "tsdf_input.h"
+
 #include <pcl/dss/features/tsdf_core.h>
 #include <pcl/dss/features/tsdf_volume.h>
 #include <pcl/dss/nets/rpn/region_proposal_network.h>
@@ -19,9 +21,9 @@ namespace pcl {
 namespace dss {
 namespace rpn_detail {
 
-/** Builds room-aligned scene TSDFs on the CPU (a kept TSDFWorkspace) or on CUDA (a kept TSDFCudaContext) and puts
- * them into image slot b of an input blob [B, C, X, Y, Z]. On CUDA the result goes device to device into the blob
- * (converted to its dtype on the device when the TSDF's float / half does not match); nothing returns to the host. */
+/** Builds room-aligned scene TSDFs on the CPU or on CUDA and puts them into image slot b of an input blob
+ * [B, C, X, Y, Z] (nets_detail::TSDFInputBuilder with the grid of the model: on CUDA the result goes device to
+ * device into the blob; nothing returns to the host). */
 class VolumeBuilder
 {
 public:
@@ -53,12 +55,7 @@ public:
 
 private:
   RPNModelConfig config_;
-  TSDFDevice device_;
-  int threads_;
-  TSDFWorkspace workspace_;
-  TSDFVolume host_;
-  struct Cuda;
-  std::unique_ptr<Cuda> cuda_;
+  nets_detail::TSDFInputBuilder builder_;
 };
 
 } // namespace rpn_detail

@@ -103,6 +103,10 @@ public:
   /** \brief Resize an input blob (an Input layer's top) and re-infer every shape. */
   void
   reshapeInput (const std::string& input, const Shape& shape);
+  /** \brief Resize several input blobs at once (inputs whose batch sizes must agree) and re-infer every shape; on
+   *  an error the net is left as it was. */
+  void
+  reshapeInputs (const std::map<std::string, Shape>& shapes);
   /** \brief Re-infer every shape from the current input shapes and re-plan memory. */
   void
   reshape ();
