@@ -2,8 +2,9 @@
  * pcl_dss: Deep Sliding Shapes as PCL-style pipeline stages.
  * SPDX-License-Identifier: BSD-3-Clause
  */
-#include "rpn_data_queue.h"
 #include "rpn_volume.h"
+#include "training_checkpoint.h"
+#include "work_queue.h"
 
 #include <pcl/dss/common/anchor_occupancy.h>
 #include <pcl/dss/common/atomic_file.h>
@@ -34,86 +35,9 @@ secondsSince (Clock::time_point t0)
   return std::chrono::duration<double> (Clock::now () - t0).count ();
 }
 
-/** splitmix64 of a ^ mixed b: the per-image seeds and per-epoch permutations. */
-std::uint64_t
-hashSeed (std::uint64_t a, std::uint64_t b)
-{
-  std::uint64_t z = a ^ (b * 0xd6e8feb86659fd93ull + 0x632be59bd9b4e019ull);
-  z += 0x9e3779b97f4a7c15ull;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  return z ^ (z >> 31);
-}
+using nets_detail::hashSeed;
 
-/** FNV-1a 64 of \a bytes as 16 hex digits: the checkpoint's checksum. */
-std::string
-checksum (const std::vector<std::uint8_t>& bytes)
-{
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (std::uint8_t b : bytes)
-    h = (h ^ b) * 0x100000001b3ull;
-  char s[17];
-  std::snprintf (s, sizeof (s), "%016llx", static_cast<unsigned long long> (h));
-  return s;
-}
-
-/** The checksum of \a f without its "checksum" and "parts" entries. */
-std::string
-checkpointChecksum (WeightFile f)
-{
-  f.metadata.erase ("checksum");
-  f.metadata.erase ("parts");
-  return checksum (serializeSafetensors (f));
-}
-
-std::string
-partPath (const std::string& path, std::size_t i)
-{
-  return path + ".part" + std::to_string (i);
-}
-
-/** Write \a f as <path> (every metadata entry, "parts" = N, the first tensors) and <path>.part1 .. N-1 (the
- * following tensors, in order), each at most \a limit bytes of tensor data; the parts first, the main file last. */
-void
-writeCheckpointParts (const std::string& path, const WeightFile& f, std::size_t limit)
-{
-  std::vector<WeightFile> parts (1);
-  std::size_t bytes = 0;
-  for (const WeightRecord& r : f.tensors) {
-    if (limit > 0 && bytes > 0 && bytes + r.bytes.size () > limit) {
-      parts.emplace_back ();
-      bytes = 0;
-    }
-    parts.back ().tensors.push_back (r);
-    bytes += r.bytes.size ();
-  }
-  for (std::size_t i = 1; i < parts.size (); ++i) {
-    parts[i].metadata["part_of"] = path.substr (path.find_last_of ('/') + 1);
-    parts[i].metadata["part"] = std::to_string (i);
-    writeSafetensors (partPath (path, i), parts[i]);
-  }
-  parts[0].metadata = f.metadata;
-  parts[0].metadata["parts"] = std::to_string (parts.size ());
-  writeSafetensors (path, parts[0]);
-}
-
-/** The checkpoint of writeCheckpointParts, its parts joined again (checksum not checked here). */
-WeightFile
-readCheckpointParts (const std::string& path)
-{
-  WeightFile f = readSafetensors (path);
-  const auto it = f.metadata.find ("parts");
-  const std::size_t n = it == f.metadata.end () ? 1 : std::strtoul (it->second.c_str (), nullptr, 10);
-  if (n < 1 || n > 10000)
-    throw IOError (path, "bad \"parts\" metadata '" + it->second + "'");
-  for (std::size_t i = 1; i < n; ++i) {
-    const std::string pp = partPath (path, i);
-    WeightFile p = readSafetensors (pp); // IOError naming the missing or damaged part
-    for (WeightRecord& r : p.tensors)
-      f.tensors.push_back (std::move (r));
-  }
-  return f;
-}
+const nets_detail::CheckpointKind kCheckpointKind{"rpn_trainer", "RPN"};
 
 /** One sampled anchor of an image: where it goes in the batch arrays of its level and what it holds. */
 struct SampledAnchor
@@ -247,15 +171,7 @@ struct RPNTrainer::Impl
   std::size_t
   sceneOf (std::int64_t k, std::uint64_t seed) const
   {
-    const std::size_t n = source->size ();
-    const std::uint64_t epoch = static_cast<std::uint64_t> (k) / n;
-    std::vector<std::size_t> perm (n);
-    for (std::size_t i = 0; i < n; ++i)
-      perm[i] = i;
-    std::mt19937_64 rng (hashSeed (seed, epoch));
-    for (std::size_t j = n; j > 1; --j)
-      std::swap (perm[j - 1], perm[rng () % j]);
-    return perm[static_cast<std::uint64_t> (k) % n];
+    return nets_detail::epochOrder (k, source->size (), seed);
   }
 
   nlohmann::json
@@ -360,8 +276,8 @@ RPNTrainer::train (std::int64_t until, const std::function<void (const RPNIterat
     }
     return p;
   };
-  rpn_detail::OrderedWorkQueue<Prepared> queue (make, options_.data_threads, options_.queue_capacity,
-                                                I.solver->iteration () * B);
+  nets_detail::OrderedWorkQueue<Prepared> queue (make, options_.data_threads, options_.queue_capacity,
+                                                 I.solver->iteration () * B);
   std::ofstream log;
   if (!options_.log_path.empty ()) {
     log.open (options_.log_path, std::ios::app);
@@ -453,84 +369,17 @@ RPNTrainer::requestStop ()
 void
 RPNTrainer::saveCheckpoint (const std::string& path, const nlohmann::json& extra) const
 {
-  const std::string tmp = temporaryPathFor (path);
-  WeightFile f;
-  try {
-    impl_->solver->saveCheckpoint (tmp);
-    f = readSafetensors (tmp);
-  } catch (...) {
-    std::remove (tmp.c_str ());
-    throw;
-  }
-  std::remove (tmp.c_str ());
-  f.metadata["rpn_trainer"] = impl_->trainerMeta (options_).dump ();
-  f.metadata["rpn_trainer_extra"] = extra.dump ();
-  f.metadata["checksum"] = checkpointChecksum (f);
-  writeCheckpointParts (path, f, options_.checkpoint_part_bytes);
+  nets_detail::saveTrainingCheckpoint (*impl_->solver, path, kCheckpointKind, impl_->trainerMeta (options_), extra,
+                                       options_.checkpoint_part_bytes);
 }
 
 nlohmann::json
 RPNTrainer::loadCheckpoint (const std::string& path)
 {
-  const WeightFile f = readCheckpointParts (path);
-  const auto sum = f.metadata.find ("checksum");
-  if (sum == f.metadata.end ())
-    throw IOError (path, "not an RPN training checkpoint (no checksum)");
-  if (sum->second != checkpointChecksum (f))
-    throw IOError (path, "checksum mismatch: the checkpoint is damaged");
-  const auto meta = f.metadata.find ("rpn_trainer");
-  if (meta == f.metadata.end ())
-    throw IOError (path, "not an RPN training checkpoint (no rpn_trainer metadata)");
-  nlohmann::json theirs;
-  try {
-    theirs = nlohmann::json::parse (meta->second);
-  } catch (const nlohmann::json::exception& e) {
-    throw IOError (path, std::string ("bad rpn_trainer metadata: ") + e.what ());
-  }
-  const nlohmann::json ours = impl_->trainerMeta (options_);
-  for (auto it = ours.begin (); it != ours.end (); ++it)
-    if (!theirs.contains (it.key ()) || theirs[it.key ()] != it.value ())
-      throw IOError (path, "the checkpoint was made with another " + it.key () + " ("
-                               + (theirs.contains (it.key ()) ? theirs[it.key ()].dump () : std::string ("none"))
-                               + ", this run: " + it.value ().dump () + "): resuming would not continue that run");
-  nlohmann::json extra = nlohmann::json::object ();
-  const auto ex = f.metadata.find ("rpn_trainer_extra");
-  if (ex != f.metadata.end ())
-    extra = nlohmann::json::parse (ex->second, nullptr, false);
-  if (extra.is_discarded ())
-    throw IOError (path, "bad rpn_trainer_extra metadata (not JSON)");
-  if (f.metadata.count ("parts") && f.metadata.at ("parts") != "1") {
-    // SGDSolver reads one file: the joined checkpoint goes through a temporary file next to the parts
-    const std::string tmp = temporaryPathFor (path);
-    try {
-      WeightFile joined = f;
-      joined.metadata.erase ("parts");
-      writeSafetensors (tmp, joined);
-      impl_->solver->loadCheckpoint (tmp);
-    } catch (...) {
-      std::remove (tmp.c_str ());
-      throw;
-    }
-    std::remove (tmp.c_str ());
-  } else
-    impl_->solver->loadCheckpoint (path);
-  if (options_.log_path.empty ())
-    return extra;
-  std::ifstream in (options_.log_path);
-  if (!in)
-    return extra;
-  std::string line, kept;
-  while (std::getline (in, line)) {
-    try {
-      if (nlohmann::json::parse (line).at ("iteration").get<std::int64_t> () > iteration ())
-        continue;
-    } catch (const nlohmann::json::exception&) {
-      continue; // a line cut off by an interrupted run
-    }
-    kept += line + "\n";
-  }
-  in.close ();
-  atomicWriteString (options_.log_path, kept);
+  const nlohmann::json extra
+      = nets_detail::loadTrainingCheckpoint (*impl_->solver, path, kCheckpointKind, impl_->trainerMeta (options_));
+  if (!options_.log_path.empty ())
+    nets_detail::truncateTrainingLog (options_.log_path, iteration ());
   return extra;
 }
 

@@ -4,8 +4,8 @@
  */
 #pragma once
 
-// Private to pcl_dss_nets' RPN trainer: items k = first, first + 1, ... made on worker threads at most `capacity`
-// ahead of the consumer, handed out in order.
+// Private to pcl_dss_nets (the RPN and ORN trainers): items k = first, first + 1, ... made on worker threads at most
+// `capacity` ahead of the consumer, handed out in order.
 
 #include <condition_variable>
 #include <cstdint>
@@ -18,7 +18,7 @@
 
 namespace pcl {
 namespace dss {
-namespace rpn_detail {
+namespace nets_detail {
 
 template <typename T> class OrderedWorkQueue
 {
@@ -97,6 +97,6 @@ private:
   std::vector<std::thread> workers_;
 };
 
-} // namespace rpn_detail
+} // namespace nets_detail
 } // namespace dss
 } // namespace pcl
