@@ -1,5 +1,5 @@
 /*
- * pcl_dss: GPU tests of the ORN (nets/orn/*): ObjectRecognitionNetwork on CUDA (all proposals' grids in one TSDF
+ * pcl_dss: GPU tests of the ORN (nets/orn): ObjectRecognitionNetwork on CUDA (all proposals' grids in one TSDF
  * call on the device, fed to the net device to device in batches) against the CPU on the same weights. Skip
  * without a GPU.
  * SPDX-License-Identifier: BSD-3-Clause
