@@ -7,6 +7,8 @@
  * SPDX-License-Identifier: BSD-3-Clause
  */
 #include "eval_rpn.h"
+#include "train_orn.h"
+#include "training_run.h"
 
 #include <tool_support.h>
 
@@ -24,11 +26,9 @@
 #endif
 
 #include <algorithm>
-#include <atomic>
-#include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
+#include <functional>
 #include <iostream>
 #include <string>
 #include <thread>
@@ -36,15 +36,6 @@
 namespace {
 
 using namespace pcl::dss;
-
-std::atomic<RPNTrainer*> g_trainer{nullptr};
-
-extern "C" void
-onSignal (int)
-{
-  if (RPNTrainer* t = g_trainer.load ())
-    t->requestStop ();
-}
 
 struct RpnArgs
 {
@@ -58,16 +49,6 @@ struct RpnArgs
   double min_density = 5000.0, max_minutes = 0, progress_seconds = 10;
   bool quiet = false, keep_empty = false;
 };
-
-std::string
-formatDuration (double s)
-{
-  char b[32];
-  const long t = static_cast<long> (std::max (0.0, s));
-  std::snprintf (b, sizeof (b), t >= 3600 ? "%ldh%02ldm%02lds" : "%ldm%02lds", t >= 3600 ? t / 3600 : t / 60,
-                 t >= 3600 ? (t / 60) % 60 : t % 60, t % 60);
-  return b;
-}
 
 std::string
 commandLine (int argc, char** argv)
@@ -117,6 +98,15 @@ plotAvailable ()
 #endif
 }
 
+/** writePlot where pcl_dss_io is built, else none. */
+std::function<void (const std::string&, const std::string&)>
+plotWriter ()
+{
+  if (!plotAvailable ())
+    return {};
+  return [] (const std::string& log, const std::string& png) { writePlot (log, png); };
+}
+
 int
 runRpn (const RpnArgs& a, const std::string& command)
 {
@@ -152,77 +142,36 @@ runRpn (const RpnArgs& a, const std::string& command)
   gp.image_scale = a.image_scale;
   auto source = std::make_shared<SyntheticRPNSource> (gp, a.synthetic);
   RPNTrainer trainer (spec, source, o);
-  nlohmann::json history = nlohmann::json::array ();
-  if (!a.resume.empty ()) {
-    const nlohmann::json extra = trainer.loadCheckpoint (a.resume);
-    if (extra.contains ("commands") && extra["commands"].is_array ())
-      history = extra["commands"];
-  }
-  history.push_back ({{"command", command}, {"from_iteration", trainer.iteration ()}});
-  const std::int64_t start_it = trainer.iteration ();
-  if (!a.quiet)
-    std::cerr << "dss_train rpn: " << spec.value ("name", a.spec) << " on " << trainer.net ().backend ().name () << ", "
-              << source->describe () << ", batch " << a.batch << ", " << o.data_threads << " data threads; iterations "
-              << start_it << " -> " << a.iterations << "\n";
-
-  g_trainer = &trainer;
-  std::signal (SIGINT, onSignal);
-  std::signal (SIGTERM, onSignal);
-  const auto t0 = std::chrono::steady_clock::now ();
-  double last_print = -1e9;
-  bool timed_out = false;
-  auto extra = [&] (std::int64_t it) {
-    nlohmann::json h = history;
-    h.back ()["to_iteration"] = it;
-    return nlohmann::json{{"commands", h}};
-  };
-  trainer.train (a.iterations, [&] (const RPNIterationStats& s) {
-    const double el = std::chrono::duration<double> (std::chrono::steady_clock::now () - t0).count ();
-    const bool last = s.iteration >= a.iterations;
-    if (a.checkpoint_every > 0 && s.iteration % a.checkpoint_every == 0 && !last)
-      trainer.saveCheckpoint (checkpoint, extra (s.iteration));
-    if (a.max_minutes > 0 && el > 60.0 * a.max_minutes && !last) {
-      timed_out = true;
-      trainer.requestStop ();
-    }
-    if (!a.quiet && (el - last_print >= a.progress_seconds || last || s.iteration == start_it + 1)) {
-      last_print = el;
-      const double rate = static_cast<double> (s.iteration - start_it) / std::max (el, 1e-9);
-      const double busy = s.time_s > 0 ? 100.0 * (1.0 - s.total_wait_s / s.time_s) : 100.0;
-      char line[320];
-      std::snprintf (line, sizeof (line),
-                     "iter %lld/%lld  loss %.4f (l1 %.3f+%.3f, l2 %.3f+%.3f)  lr %.1e  pos %d  %.2f it/s  ETA %s  "
-                     "%s busy %.0f%%  empty %.1f%%",
-                     static_cast<long long> (s.iteration), static_cast<long long> (a.iterations), s.loss, s.cls_loss[0],
-                     s.reg_loss[0], s.cls_loss[1], s.reg_loss[1], s.lr, s.positives, rate,
-                     formatDuration (static_cast<double> (a.iterations - s.iteration) / std::max (rate, 1e-9)).c_str (),
-                     a.device == "cuda" ? "GPU" : "net", busy, 100.0 * s.removed_share);
-      std::cerr << line << "\n";
-    }
-  });
-  g_trainer = nullptr;
-  std::signal (SIGINT, SIG_DFL);
-  std::signal (SIGTERM, SIG_DFL);
-  const std::int64_t it = trainer.iteration ();
-  trainer.saveCheckpoint (checkpoint, extra (it));
-
-  nlohmann::json training = {{"commands", extra (it)["commands"]},
-                             {"log", "train_log.jsonl"},
-                             {"checkpoint", checkpoint.substr (checkpoint.find_last_of ('/') + 1)},
-                             {"iterations_target", a.iterations},
-                             {"complete", it >= a.iterations}};
-  trainer.saveModel (a.model_out, training);
-  atomicWriteString (a.model_out + "/train_log.jsonl", readFileToString (o.log_path));
-  if (plotAvailable ())
-    writePlot (o.log_path, a.model_out + "/loss.png");
-  if (!a.quiet) {
-    std::cerr << "dss_train rpn: " << it << " iterations; model " << a.model_out << ", checkpoint " << checkpoint
-              << ", log " << o.log_path << "\n";
-    if (it < a.iterations)
-      std::cerr << "dss_train rpn: stopped early (" << (timed_out ? "--max-minutes" : "signal")
-                << "); continue with the same arguments and --resume " << checkpoint << "\n";
-  }
-  return 0;
+  dss_train::ChunkSettings cs;
+  cs.tool = "dss_train rpn";
+  cs.model_out = a.model_out;
+  cs.checkpoint = checkpoint;
+  cs.resume = a.resume;
+  cs.log = o.log_path;
+  cs.command = command;
+  cs.iterations = a.iterations;
+  cs.checkpoint_every = a.checkpoint_every;
+  cs.max_minutes = a.max_minutes;
+  cs.progress_seconds = a.progress_seconds;
+  cs.quiet = a.quiet;
+  const std::string banner = spec.value ("name", a.spec) + " on " + trainer.net ().backend ().name () + ", "
+                             + source->describe () + ", batch " + std::to_string (a.batch) + ", "
+                             + std::to_string (o.data_threads) + " data threads";
+  const bool cuda = a.device == "cuda";
+  return dss_train::runTrainingChunk<RPNTrainer, RPNIterationStats> (
+      trainer, cs, banner,
+      [&] (const RPNIterationStats& s, double rate, const std::string& eta) {
+        const double busy = s.time_s > 0 ? 100.0 * (1.0 - s.total_wait_s / s.time_s) : 100.0;
+        char line[320];
+        std::snprintf (line, sizeof (line),
+                       "iter %lld/%lld  loss %.4f (l1 %.3f+%.3f, l2 %.3f+%.3f)  lr %.1e  pos %d  %.2f it/s  ETA %s  "
+                       "%s busy %.0f%%  empty %.1f%%",
+                       static_cast<long long> (s.iteration), static_cast<long long> (a.iterations), s.loss,
+                       s.cls_loss[0], s.reg_loss[0], s.cls_loss[1], s.reg_loss[1], s.lr, s.positives, rate,
+                       eta.c_str (), cuda ? "GPU" : "net", busy, 100.0 * s.removed_share);
+        return std::string (line);
+      },
+      plotWriter ());
 }
 
 } // namespace
@@ -230,8 +179,8 @@ runRpn (const RpnArgs& a, const std::string& command)
 int
 main (int argc, char** argv)
 {
-  CLI::App app{"dss_train: train the Deep Sliding Shapes networks (rpn: the 3D Region Proposal Network) and evaluate "
-               "them on held-out synthetic scenes (eval-rpn)"};
+  CLI::App app{"dss_train: train the Deep Sliding Shapes networks (rpn: the 3D Region Proposal Network, orn: the "
+               "Object Recognition Network) and evaluate them on held-out synthetic scenes (eval-rpn)"};
   app.require_subcommand (1);
   RpnArgs a;
   CLI::App* rpn = app.add_subcommand ("rpn", "train the RPN on synthetic scenes made in memory");
@@ -289,6 +238,9 @@ main (int argc, char** argv)
       ->check (CLI::NonNegativeNumber);
   rpn->add_flag ("-q,--quiet", a.quiet, "no progress lines");
 
+  dss_train::OrnArgs oa;
+  CLI::App* orn = dss_train::addOrnCommand (app, oa);
+
   std::string plot_log, plot_out;
   CLI::App* plot = app.add_subcommand ("plot", "draw a training log's loss curve as a PNG (needs pcl_dss_io)");
   plot->add_option ("--log", plot_log, "JSON-lines training log")->required ()->check (CLI::ExistingFile);
@@ -331,6 +283,11 @@ main (int argc, char** argv)
       if (ev.device == "cuda" && !cudaBackendBuilt ())
         throw InvalidInput ("[dss_train eval-rpn] --device cuda: this build has no CUDA backend");
       return dss_train::runEvalRpn (ev);
+    }
+    if (*orn) {
+      if (oa.device == "cuda" && !cudaBackendBuilt ())
+        throw InvalidInput ("[dss_train orn] --device cuda: this build has no CUDA backend");
+      return dss_train::runOrn (oa, commandLine (argc, argv), plotWriter ());
     }
     if (*rpn) {
       if (a.device == "cuda" && !cudaBackendBuilt ())

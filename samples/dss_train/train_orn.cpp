@@ -1,0 +1,197 @@
+/*
+ * pcl_dss: dss_train orn -- the Object Recognition Network trained on synthetic scenes made in memory (PCL- and
+ * OpenCV-free: it runs on the GPU machine), on a trained RPN's proposals (--rpn) or, without one, on jittered
+ * ground truth and random boxes; resumable chunks as `dss_train rpn` (training_run.h). docs/orn.md.
+ * SPDX-License-Identifier: BSD-3-Clause
+ */
+#include "train_orn.h"
+#include "training_run.h"
+
+#include <pcl/dss/common/atomic_file.h>
+#include <pcl/dss/common/error.h>
+#include <pcl/dss/nets/orn/orn_trainer.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <thread>
+
+namespace dss_train {
+
+using namespace pcl::dss;
+
+namespace {
+
+DType
+storageOf (const std::string& s)
+{
+  return s == "float32" ? DType::Float32 : s == "bfloat16" ? DType::BFloat16 : DType::Float16;
+}
+
+/** The grid dims of the spec's input "data" [1, C, X, Y, Z] and the image size of its 2D branch (Input "image"
+ * [1, 3, H, W]; 0 x 0 without one). */
+void
+shapesOf (const nlohmann::json& spec, const std::string& path, ORNModelConfig& c)
+{
+  if (!spec.contains ("layers") || !spec["layers"].is_array ())
+    throw IOError (path, "the spec has no \"layers\" array");
+  for (const auto& l : spec["layers"])
+    if (l.value ("type", "") == "Input" && l.contains ("tops") && l["tops"].size () == 1
+        && l["tops"][0] == kORNInputBlob) {
+      const auto shape = l.at ("params").at ("shape").get<std::vector<std::int64_t>> ();
+      if (shape.size () != 5 || shape[1] != numChannels (c.encoding))
+        throw IOError (path, "input 'data' must be [1, " + std::to_string (numChannels (c.encoding))
+                                 + ", X, Y, Z] for the encoding " + encodingName (c.encoding));
+      c.dims = Eigen::Vector3i (static_cast<int> (shape[2]), static_cast<int> (shape[3]), static_cast<int> (shape[4]));
+    }
+  for (const auto& l : spec["layers"])
+    if (l.value ("type", "") == "Input" && l.contains ("tops") && l["tops"].size () == 1
+        && l["tops"][0] == kORNImageBlob) {
+      const auto shape = l.at ("params").at ("shape").get<std::vector<std::int64_t>> ();
+      if (shape.size () != 4 || shape[1] != 3)
+        throw IOError (path, "input 'image' must be [1, 3, H, W]");
+      c.image_height = static_cast<int> (shape[2]);
+      c.image_width = static_cast<int> (shape[3]);
+    }
+}
+
+} // namespace
+
+CLI::App*
+addOrnCommand (CLI::App& app, OrnArgs& a)
+{
+  CLI::App* c = app.add_subcommand ("orn", "train the ORN on synthetic scenes made in memory, on an RPN's proposals");
+  c->add_option ("--synthetic", a.synthetic, "number of synthetic training scenes (scenes 0 .. N-1 of --seed)")
+      ->required ()
+      ->check (CLI::PositiveNumber);
+  c->add_option ("--seed", a.seed, "seed of the scenes, the weights, the image order and the sampling");
+  c->add_option ("--rpn", a.rpn,
+                 "trained RPN model folder whose proposals train the ORN (run on --device); without it: jittered "
+                 "ground truth and random boxes (the fallback, docs/orn.md)")
+      ->check (CLI::ExistingDirectory);
+  c->add_option ("--model-out", a.model_out, "model folder to write (model.json, spec.json, weights, log)")
+      ->required ();
+  c->add_option ("--spec", a.spec, "net spec (models/orn_compact.json, models/orn_compact_rgbd.json)")
+      ->check (CLI::ExistingFile)
+      ->capture_default_str ();
+  c->add_option ("--iterations", a.iterations, "iterations to reach (counting those of --resume)")
+      ->check (CLI::PositiveNumber)
+      ->capture_default_str ();
+  c->add_option ("--resume", a.resume, "checkpoint to continue from")->check (CLI::ExistingFile);
+  c->add_option ("--checkpoint", a.checkpoint, "checkpoint file to write (default <model-out>.checkpoint.safetensors)");
+  c->add_option ("--log", a.log, "JSON-lines log (default <model-out>.log.jsonl)");
+  c->add_option ("--checkpoint-every", a.checkpoint_every, "iterations between checkpoints (0: only at the end)")
+      ->check (CLI::NonNegativeNumber)
+      ->capture_default_str ();
+  c->add_option ("--max-minutes", a.max_minutes, "stop (and checkpoint) after this many minutes (0: no limit)")
+      ->check (CLI::NonNegativeNumber);
+  c->add_option ("--device", a.device, "where the nets and the TSDF run")
+      ->check (CLI::IsMember ({"cpu", "cuda"}))
+      ->capture_default_str ();
+  c->add_option ("--storage", a.storage, "activation storage on CUDA")
+      ->check (CLI::IsMember ({"float32", "float16", "bfloat16"}))
+      ->capture_default_str ();
+  c->add_option ("--threads", a.threads, "CPU threads preparing images (default: cores - 1)")
+      ->check (CLI::NonNegativeNumber);
+  c->add_option ("--net-threads", a.net_threads, "threads of the CPU backend (default: all cores)")
+      ->check (CLI::NonNegativeNumber);
+  c->add_option ("--queue", a.queue, "images prepared ahead (default 2 x threads + 2 x batch)")
+      ->check (CLI::NonNegativeNumber);
+  c->add_option ("--batch", a.batch, "images a batch")->check (CLI::PositiveNumber)->capture_default_str ();
+  c->add_option ("--proposals", a.proposals, "proposals a batch (1 : 3 positives : negatives)")
+      ->check (CLI::PositiveNumber)
+      ->capture_default_str ();
+  c->add_option ("--lr", a.lr, "base learning rate")->check (CLI::PositiveNumber)->capture_default_str ();
+  c->add_option ("--lr-step", a.lr_step, "iterations between x0.1 steps (default: 2/3 of --iterations)")
+      ->check (CLI::NonNegativeNumber);
+  c->add_option ("--encoding", a.encoding, "TSDF encoding of the proposals' grids")
+      ->check (CLI::IsMember ({"directional", "projective", "single", "directional_rgb"}))
+      ->capture_default_str ();
+  c->add_option ("--stats-images", a.stats_images,
+                 "training images whose targets and boxes give the normalisation and the size statistics")
+      ->check (CLI::PositiveNumber)
+      ->capture_default_str ();
+  c->add_option ("--image-scale", a.image_scale, "image scale of the synthetic scenes (1 = sensor size)")
+      ->check (CLI::Range (0.1f, 2.f))
+      ->capture_default_str ();
+  c->add_option ("--progress-seconds", a.progress_seconds, "seconds between progress lines")
+      ->check (CLI::NonNegativeNumber);
+  c->add_flag ("-q,--quiet", a.quiet, "no progress lines");
+  return c;
+}
+
+int
+runOrn (const OrnArgs& a, const std::string& command,
+        const std::function<void (const std::string&, const std::string&)>& write_plot)
+{
+  nlohmann::json spec = nlohmann::json::parse (readFileToString (a.spec), nullptr, false);
+  if (spec.is_discarded ())
+    throw IOError (a.spec, "not valid JSON");
+
+  ORNTrainerOptions o;
+  o.model.encoding = parseEncoding (a.encoding);
+  shapesOf (spec, a.spec, o.model);
+  o.seed = a.seed;
+  o.images_per_batch = a.batch;
+  o.proposals_per_batch = a.proposals;
+  o.stats_images = a.stats_images;
+  o.solver.base_lr = a.lr;
+  o.solver.step_size = a.lr_step > 0 ? a.lr_step : std::max<std::int64_t> (1, a.iterations * 2 / 3);
+  o.run.device = a.device == "cuda" ? TSDFDevice::CUDA : TSDFDevice::CPU;
+  o.run.storage = storageOf (a.storage);
+  o.run.threads = a.net_threads;
+  const int hw = static_cast<int> (std::max (1u, std::thread::hardware_concurrency ()));
+  o.data_threads = a.threads > 0 ? a.threads : std::max (1, hw - 1);
+  o.queue_capacity = a.queue > 0 ? a.queue : 2 * o.data_threads + 2 * a.batch;
+  const std::string checkpoint = a.checkpoint.empty () ? a.model_out + ".checkpoint.safetensors" : a.checkpoint;
+  o.log_path = a.log.empty () ? a.model_out + ".log.jsonl" : a.log;
+  if (a.resume.empty ())
+    atomicWriteString (o.log_path, ""); // a fresh run starts a fresh log
+
+  RegionProposalNetwork::Ptr rpn;
+  if (!a.rpn.empty ()) {
+    RPNRunOptions ro;
+    ro.device = o.run.device;
+    ro.storage = o.run.storage;
+    ro.threads = a.net_threads;
+    rpn = RegionProposalNetwork::load (a.rpn, ro);
+  }
+  SyntheticSceneGenerator::Params gp;
+  gp.seed = a.seed;
+  gp.image_scale = a.image_scale;
+  auto source = std::make_shared<SyntheticORNSource> (gp, a.synthetic);
+  ORNTrainer trainer (spec, source, o, rpn);
+
+  ChunkSettings cs;
+  cs.tool = "dss_train orn";
+  cs.model_out = a.model_out;
+  cs.checkpoint = checkpoint;
+  cs.resume = a.resume;
+  cs.log = o.log_path;
+  cs.command = command;
+  cs.iterations = a.iterations;
+  cs.checkpoint_every = a.checkpoint_every;
+  cs.max_minutes = a.max_minutes;
+  cs.progress_seconds = a.progress_seconds;
+  cs.quiet = a.quiet;
+  const std::string banner = spec.value ("name", a.spec) + " on " + trainer.net ().backend ().name () + ", "
+                             + source->describe () + ", proposals " + (rpn ? "of the RPN " + a.rpn : "jittered")
+                             + ", batch " + std::to_string (a.batch) + " x " + std::to_string (a.proposals / a.batch)
+                             + ", " + std::to_string (o.data_threads) + " data threads";
+  return runTrainingChunk<ORNTrainer, ORNIterationStats> (
+      trainer, cs, banner,
+      [&] (const ORNIterationStats& s, double rate, const std::string& eta) {
+        const double busy = s.time_s > 0 ? 100.0 * (1.0 - s.total_wait_s / s.time_s) : 100.0;
+        char line[320];
+        std::snprintf (line, sizeof (line),
+                       "iter %lld/%lld  loss %.4f (cls %.3f, reg %.3f)  acc %.2f  lr %.1e  pos %d  %.2f it/s  ETA %s  "
+                       "busy %.0f%%",
+                       static_cast<long long> (s.iteration), static_cast<long long> (a.iterations), s.loss, s.cls_loss,
+                       s.reg_loss, s.accuracy, s.lr, s.positives, rate, eta.c_str (), busy);
+        return std::string (line);
+      },
+      write_plot);
+}
+
+} // namespace dss_train
