@@ -1,8 +1,8 @@
-# dss_train: training of the DSS networks (rpn, orn) and their held-out evaluation (eval-rpn). Needs only pcl_dss_nets
-# and the tools' support library (PCL-free: it builds on the GPU machine); with pcl_dss_io it also writes the
-# loss-curve PNG (dss_train plot).
+# dss_train: training of the DSS networks (rpn, orn) and their held-out evaluation (eval-rpn, eval-orn). Needs only
+# pcl_dss_nets and the tools' support library (PCL-free: it builds on the GPU machine); with pcl_dss_io it also
+# writes the loss-curve PNG (dss_train plot).
 if(TARGET pcl_dss_nets)
-  set(_srcs dss_train.cpp eval_rpn.cpp train_orn.cpp)
+  set(_srcs dss_train.cpp eval_rpn.cpp train_orn.cpp eval_orn.cpp)
   if(TARGET pcl_dss_io)
     list(APPEND _srcs loss_plot.cpp)
   endif()

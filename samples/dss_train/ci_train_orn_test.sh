@@ -3,7 +3,7 @@
 # configuration (models/orn_tiny_rgbd.json: 8^3 grids, the 32 x 24 image branch; quarter-size synthetic scenes; the
 # fallback proposals) trained 8 iterations straight and 4 + resume + 4: the loss falls, both runs end with
 # byte-identical weights, the model folder is complete; then the same with an RPN's proposals (a 2-iteration
-# rpn_tiny model) for 2 iterations.
+# rpn_tiny model) for 2 iterations, and eval-orn on 2 held-out scenes (with and without the ablations).
 # usage: ci_train_orn_test.sh <dss_train> <source dir> <work dir>
 set -e
 tool=$1
@@ -34,4 +34,12 @@ $tool rpn --synthetic 2 --seed 3 --image-scale 0.25 --voxel-size 0.2 --min-densi
 $tool orn $common --iterations 2 --rpn "$work/rpn" --model-out "$work/on_rpn"
 test -s "$work/on_rpn/weights.safetensors" || { echo "no model trained on the RPN's proposals"; exit 1; }
 grep -q '"proposals": "rpn"' "$work/on_rpn/model.json" || { echo "model.json does not name the RPN's proposals"; exit 1; }
+# the held-out evaluation (another seed's test split), and its ablation switches
+$tool eval-orn --model "$work/on_rpn" --rpn "$work/rpn" --output "$work/eval.json" --synthetic 2 --seed 1000 \
+  --image-scale 0.25 --threads 1 --quiet >/dev/null
+grep -q '"sunrgbd19"' "$work/eval.json" && grep -q '"votenet10"' "$work/eval.json" && grep -q '"iou": 0.5' "$work/eval.json" ||
+  { echo "eval-orn wrote no report"; exit 1; }
+$tool eval-orn --model "$work/on_rpn" --rpn "$work/rpn" --output "$work/eval_ablation.json" --synthetic 2 --seed 1000 \
+  --image-scale 0.25 --threads 1 --no-box-regression --no-size-pruning --quiet >/dev/null
+grep -q '"box_regression": false' "$work/eval_ablation.json" || { echo "eval-orn ignored --no-box-regression"; exit 1; }
 echo "ci_train_orn_test: ok"

@@ -6,6 +6,7 @@
  * pcl_dss_io is built). docs/rpn.md describes the commands and the files.
  * SPDX-License-Identifier: BSD-3-Clause
  */
+#include "eval_orn.h"
 #include "eval_rpn.h"
 #include "train_orn.h"
 #include "training_run.h"
@@ -180,7 +181,7 @@ int
 main (int argc, char** argv)
 {
   CLI::App app{"dss_train: train the Deep Sliding Shapes networks (rpn: the 3D Region Proposal Network, orn: the "
-               "Object Recognition Network) and evaluate them on held-out synthetic scenes (eval-rpn)"};
+               "Object Recognition Network) and evaluate them on held-out synthetic scenes (eval-rpn, eval-orn)"};
   app.require_subcommand (1);
   RpnArgs a;
   CLI::App* rpn = app.add_subcommand ("rpn", "train the RPN on synthetic scenes made in memory");
@@ -275,6 +276,9 @@ main (int argc, char** argv)
   eval->add_flag ("--keep-empty", ev.keep_empty, "decode every anchor (the empty-anchor removal ablation)");
   eval->add_flag ("--quiet", ev.quiet, "no progress lines");
 
+  dss_train::EvalOrnArgs eo;
+  CLI::App* eval_orn = dss_train::addEvalOrnCommand (app, eo);
+
   CLI11_PARSE (app, argc, argv);
   try {
     if (*eval) {
@@ -283,6 +287,13 @@ main (int argc, char** argv)
       if (ev.device == "cuda" && !cudaBackendBuilt ())
         throw InvalidInput ("[dss_train eval-rpn] --device cuda: this build has no CUDA backend");
       return dss_train::runEvalRpn (ev);
+    }
+    if (*eval_orn) {
+      pcl::dss::tools::setToolName ("dss_train eval-orn");
+      pcl::dss::tools::setQuiet (eo.quiet);
+      if (eo.device == "cuda" && !cudaBackendBuilt ())
+        throw InvalidInput ("[dss_train eval-orn] --device cuda: this build has no CUDA backend");
+      return dss_train::runEvalOrn (eo);
     }
     if (*orn) {
       if (oa.device == "cuda" && !cudaBackendBuilt ())
