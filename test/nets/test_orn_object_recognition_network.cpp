@@ -7,6 +7,7 @@
 #include "test_orn_utils.h"
 
 #include <pcl/dss/common/atomic_file.h>
+#include <pcl/dss/nets/class_size_stats_json.h>
 #include <pcl/dss/nets/device_memory.h>
 #include <pcl/dss/nets/orn/object_recognition_network.h>
 
@@ -153,7 +154,7 @@ TEST (ORNModelConfig, JsonRoundTrip)
   EXPECT_EQ (d.dims, c.dims);
   EXPECT_EQ (d.image_width, 32);
   EXPECT_EQ (d.normalization.stddev, c.normalization.stddev);
-  EXPECT_EQ (d.sizes.toJson (), c.sizes.toJson ());
+  EXPECT_EQ (classSizeStatsToJSON (d.sizes), classSizeStatsToJSON (c.sizes));
 }
 
 /** Write \a j to \a path. */

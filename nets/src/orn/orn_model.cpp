@@ -5,6 +5,7 @@
 #include "model_folder.h"
 
 #include <pcl/dss/common/error.h>
+#include <pcl/dss/nets/class_size_stats_json.h>
 #include <pcl/dss/nets/orn/orn_model.h>
 
 #include <algorithm>
@@ -64,7 +65,7 @@ ORNModelConfig::toJson () const
             {"dims", {dims.x (), dims.y (), dims.z ()}}}},
           {"image", {{"width", image_width}, {"height", image_height}}},
           {"box_regression", {{"mean", normalization.mean}, {"stddev", normalization.stddev}}},
-          {"class_sizes", nlohmann::json::parse (sizes.toJson ())},
+          {"class_sizes", nlohmann::json::parse (classSizeStatsToJSON (sizes))},
           {"training", training}};
 }
 
@@ -96,7 +97,7 @@ ORNModelConfig::fromJson (const nlohmann::json& j, const std::string& origin)
     const nlohmann::json& r = member (j, "box_regression", origin);
     c.normalization.mean = member (r, "mean", origin).get<std::vector<float>> ();
     c.normalization.stddev = member (r, "stddev", origin).get<std::vector<float>> ();
-    c.sizes = ClassSizeStats::fromJson (member (j, "class_sizes", origin).dump (), origin + " (class_sizes)");
+    c.sizes = classSizeStatsFromJSON (member (j, "class_sizes", origin).dump (), origin + " (class_sizes)");
     if (j.contains ("training"))
       c.training = j.at ("training");
     c.validate (origin);
