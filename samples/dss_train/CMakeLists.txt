@@ -2,7 +2,7 @@
 # pcl_dss_nets and the tools' support library (PCL-free: it builds on the GPU machine); with pcl_dss_io it also
 # writes the loss-curve PNG (dss_train plot).
 if(TARGET pcl_dss_nets)
-  set(_srcs dss_train.cpp eval_rpn.cpp train_orn.cpp eval_orn.cpp)
+  set(_srcs dss_train.cpp training_run.cpp eval_rpn.cpp train_orn.cpp eval_orn.cpp)
   if(TARGET pcl_dss_io)
     list(APPEND _srcs loss_plot.cpp)
   endif()

@@ -32,23 +32,18 @@
 #include <functional>
 #include <iostream>
 #include <string>
-#include <thread>
 
 namespace {
 
 using namespace pcl::dss;
 
-struct RpnArgs
+/** `dss_train rpn`: the shared options and the RPN's own. */
+struct RpnArgs : dss_train::TrainArgs
 {
-  std::size_t synthetic = 0;
-  std::uint64_t seed = 1;
-  std::string model_out, spec = "models/rpn_compact.json", resume, checkpoint, log;
-  std::int64_t iterations = 1000, checkpoint_every = 500, lr_step = 0;
-  std::string device = "cpu", storage = "float16", encoding = "directional";
-  int threads = 0, net_threads = 0, batch = 2, queue = 0;
-  float lr = 1e-3f, image_scale = 1.f, voxel_size = 0.025f;
-  double min_density = 5000.0, max_minutes = 0, progress_seconds = 10;
-  bool quiet = false, keep_empty = false;
+  float voxel_size = 0.025f;
+  double min_density = 5000.0;
+  bool keep_empty = false;
+  RpnArgs () { spec = "models/rpn_compact.json"; }
 };
 
 std::string
@@ -126,35 +121,20 @@ runRpn (const RpnArgs& a, const std::string& command)
   o.seed = a.seed;
   o.images_per_batch = a.batch;
   o.solver.base_lr = a.lr;
-  o.solver.step_size = a.lr_step > 0 ? a.lr_step : std::max<std::int64_t> (1, a.iterations * 2 / 3);
+  o.solver.step_size = a.lrStep ();
   o.run.device = a.device == "cuda" ? TSDFDevice::CUDA : TSDFDevice::CPU;
-  o.run.storage = a.storage == "float32" ? DType::Float32 : a.storage == "bfloat16" ? DType::BFloat16 : DType::Float16;
+  o.run.storage = a.storageType ();
   o.run.threads = a.net_threads;
-  const int hw = static_cast<int> (std::max (1u, std::thread::hardware_concurrency ()));
-  o.data_threads = a.threads > 0 ? a.threads : std::max (1, hw - 1);
-  o.queue_capacity = a.queue > 0 ? a.queue : 2 * o.data_threads + 2 * a.batch;
-  const std::string checkpoint = a.checkpoint.empty () ? a.model_out + ".checkpoint.safetensors" : a.checkpoint;
-  o.log_path = a.log.empty () ? a.model_out + ".log.jsonl" : a.log;
-  if (a.resume.empty ())
-    atomicWriteString (o.log_path, ""); // a fresh run starts a fresh log
+  o.data_threads = a.dataThreads ();
+  o.queue_capacity = a.queueCapacity ();
+  o.log_path = a.logPath ();
+  const dss_train::ChunkSettings cs = dss_train::chunkSettings (a, "dss_train rpn", command);
 
   SyntheticSceneGenerator::Params gp;
   gp.seed = a.seed;
   gp.image_scale = a.image_scale;
   auto source = std::make_shared<SyntheticRPNSource> (gp, a.synthetic);
   RPNTrainer trainer (spec, source, o);
-  dss_train::ChunkSettings cs;
-  cs.tool = "dss_train rpn";
-  cs.model_out = a.model_out;
-  cs.checkpoint = checkpoint;
-  cs.resume = a.resume;
-  cs.log = o.log_path;
-  cs.command = command;
-  cs.iterations = a.iterations;
-  cs.checkpoint_every = a.checkpoint_every;
-  cs.max_minutes = a.max_minutes;
-  cs.progress_seconds = a.progress_seconds;
-  cs.quiet = a.quiet;
   const std::string banner = spec.value ("name", a.spec) + " on " + trainer.net ().backend ().name () + ", "
                              + source->describe () + ", batch " + std::to_string (a.batch) + ", "
                              + std::to_string (o.data_threads) + " data threads";
@@ -185,59 +165,15 @@ main (int argc, char** argv)
   app.require_subcommand (1);
   RpnArgs a;
   CLI::App* rpn = app.add_subcommand ("rpn", "train the RPN on synthetic scenes made in memory");
-  rpn->add_option ("--synthetic", a.synthetic, "number of synthetic training scenes (scenes 0 .. N-1 of --seed)")
-      ->required ()
-      ->check (CLI::PositiveNumber);
-  rpn->add_option ("--seed", a.seed, "seed of the scenes, the weights, the image order and the anchor sampling");
-  rpn->add_option ("--model-out", a.model_out, "model folder to write (model.json, spec.json, weights, log)")
-      ->required ();
-  rpn->add_option ("--spec", a.spec, "net spec (models/rpn_compact.json, models/rpn_paper.json)")
-      ->check (CLI::ExistingFile)
-      ->capture_default_str ();
-  rpn->add_option ("--iterations", a.iterations, "iterations to reach (counting those of --resume)")
-      ->check (CLI::PositiveNumber)
-      ->capture_default_str ();
-  rpn->add_option ("--resume", a.resume, "checkpoint to continue from")->check (CLI::ExistingFile);
-  rpn->add_option ("--checkpoint", a.checkpoint,
-                   "checkpoint file to write (default <model-out>.checkpoint.safetensors)");
-  rpn->add_option ("--log", a.log, "JSON-lines log (default <model-out>.log.jsonl)");
-  rpn->add_option ("--checkpoint-every", a.checkpoint_every, "iterations between checkpoints (0: only at the end)")
-      ->check (CLI::NonNegativeNumber)
-      ->capture_default_str ();
-  rpn->add_option ("--max-minutes", a.max_minutes, "stop (and checkpoint) after this many minutes (0: no limit)")
-      ->check (CLI::NonNegativeNumber);
-  rpn->add_option ("--device", a.device, "where the net and the TSDF run")
-      ->check (CLI::IsMember ({"cpu", "cuda"}))
-      ->capture_default_str ();
-  rpn->add_option ("--storage", a.storage, "activation storage on CUDA")
-      ->check (CLI::IsMember ({"float32", "float16", "bfloat16"}))
-      ->capture_default_str ();
-  rpn->add_option ("--threads", a.threads, "CPU threads preparing images (default: cores - 1)")
-      ->check (CLI::NonNegativeNumber);
-  rpn->add_option ("--net-threads", a.net_threads, "threads of the CPU backend (default: all cores)")
-      ->check (CLI::NonNegativeNumber);
-  rpn->add_option ("--queue", a.queue, "images prepared ahead (default 2 x threads + 2 x batch)")
-      ->check (CLI::NonNegativeNumber);
-  rpn->add_option ("--batch", a.batch, "images a batch")->check (CLI::PositiveNumber)->capture_default_str ();
-  rpn->add_option ("--lr", a.lr, "base learning rate")->check (CLI::PositiveNumber)->capture_default_str ();
-  rpn->add_option ("--lr-step", a.lr_step, "iterations between x0.1 steps (default: 2/3 of --iterations)")
-      ->check (CLI::NonNegativeNumber);
-  rpn->add_option ("--encoding", a.encoding, "TSDF encoding")
-      ->check (CLI::IsMember ({"directional", "projective", "single"}))
-      ->capture_default_str ();
+  dss_train::addTrainOptions (rpn, a, "models/rpn_compact.json, models/rpn_paper.json",
+                              {"directional", "projective", "single"});
   rpn->add_option ("--voxel-size", a.voxel_size, "scene voxel size in m (0.025: the paper's 208 x 208 x 100)")
       ->check (CLI::Range (0.01f, 1.f))
-      ->capture_default_str ();
-  rpn->add_option ("--image-scale", a.image_scale, "image scale of the synthetic scenes (1 = sensor size)")
-      ->check (CLI::Range (0.1f, 2.f))
       ->capture_default_str ();
   rpn->add_option ("--min-density", a.min_density, "empty anchors: points per m^3 of the counted region")
       ->check (CLI::NonNegativeNumber)
       ->capture_default_str ();
   rpn->add_flag ("--keep-empty", a.keep_empty, "no empty-anchor removal (the ablation)");
-  rpn->add_option ("--progress-seconds", a.progress_seconds, "seconds between progress lines")
-      ->check (CLI::NonNegativeNumber);
-  rpn->add_flag ("-q,--quiet", a.quiet, "no progress lines");
 
   dss_train::OrnArgs oa;
   CLI::App* orn = dss_train::addOrnCommand (app, oa);

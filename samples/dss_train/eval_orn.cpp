@@ -8,6 +8,8 @@
  */
 #include "eval_orn.h"
 
+#include "held_out.h"
+
 #include <tool_support.h>
 
 #include <pcl/dss/common/atomic_file.h>
@@ -32,15 +34,6 @@ using namespace pcl::dss;
 namespace tools = pcl::dss::tools;
 
 namespace {
-
-double
-median (std::vector<double> v)
-{
-  if (v.empty ())
-    return 0.0;
-  std::sort (v.begin (), v.end ());
-  return v.size () % 2 ? v[v.size () / 2] : 0.5 * (v[v.size () / 2 - 1] + v[v.size () / 2]);
-}
 
 /** JSON number or null (NaN: a class without ground truth). */
 nlohmann::json
@@ -113,16 +106,9 @@ runEvalOrn (const EvalOrnArgs& a)
   post.size_pruning = !a.no_size_pruning;
   orn->setPostprocessOptions (post);
 
-  SyntheticSceneGenerator::Params gp;
-  gp.seed = a.seed;
-  gp.image_scale = a.image_scale;
-  gp.class_mix = a.class_mix == "natural" ? SyntheticSceneGenerator::ClassMix::NATURAL
-                                          : SyntheticSceneGenerator::ClassMix::BALANCED;
-  const SyntheticSceneGenerator gen (gp);
-  std::vector<std::uint64_t> scenes;
-  for (std::uint64_t k = 0; scenes.size () < a.synthetic; ++k)
-    if (gen.isTestScene (k))
-      scenes.push_back (k);
+  const HeldOutScenes held_out (a.seed, a.image_scale, a.class_mix, a.synthetic);
+  const SyntheticSceneGenerator& gen = held_out.generator;
+  const std::vector<std::uint64_t>& scenes = held_out.scenes;
 
   const int threads = tools::resolveThreads (a.threads);
   const std::size_t chunk = static_cast<std::size_t> (std::max (1, threads));

@@ -7,6 +7,8 @@
  */
 #include "eval_rpn.h"
 
+#include "held_out.h"
+
 #include <tool_support.h>
 
 #include <pcl/dss/common/atomic_file.h>
@@ -32,15 +34,6 @@ using namespace pcl::dss;
 namespace tools = pcl::dss::tools;
 
 namespace {
-
-double
-median (std::vector<double> v)
-{
-  if (v.empty ())
-    return 0.0;
-  std::sort (v.begin (), v.end ());
-  return v.size () % 2 ? v[v.size () / 2] : 0.5 * (v[v.size () / 2 - 1] + v[v.size () / 2]);
-}
 
 /** The first \a k boxes of every image. */
 BoxesPerImage
@@ -102,16 +95,9 @@ runEvalRpn (const EvalRpnArgs& a)
   if (a.keep_empty)
     rpn->setEmptyAnchorRemoval (false);
 
-  SyntheticSceneGenerator::Params gp;
-  gp.seed = a.seed;
-  gp.image_scale = a.image_scale;
-  gp.class_mix = a.class_mix == "natural" ? SyntheticSceneGenerator::ClassMix::NATURAL
-                                          : SyntheticSceneGenerator::ClassMix::BALANCED;
-  const SyntheticSceneGenerator gen (gp);
-  std::vector<std::uint64_t> scenes;
-  for (std::uint64_t k = 0; scenes.size () < a.synthetic; ++k)
-    if (gen.isTestScene (k))
-      scenes.push_back (k);
+  const HeldOutScenes held_out (a.seed, a.image_scale, a.class_mix, a.synthetic);
+  const SyntheticSceneGenerator& gen = held_out.generator;
+  const std::vector<std::uint64_t>& scenes = held_out.scenes;
 
   // scenes are made on CPU threads a chunk ahead; the net runs on this thread
   const int threads = tools::resolveThreads (a.threads);

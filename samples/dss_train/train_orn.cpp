@@ -15,19 +15,12 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <thread>
 
 namespace dss_train {
 
 using namespace pcl::dss;
 
 namespace {
-
-DType
-storageOf (const std::string& s)
-{
-  return s == "float32" ? DType::Float32 : s == "bfloat16" ? DType::BFloat16 : DType::Float16;
-}
 
 /** The grid dims of the spec's input "data" [1, C, X, Y, Z] and the image size of its 2D branch (Input "image"
  * [1, 3, H, W]; 0 x 0 without one). */
@@ -62,62 +55,19 @@ CLI::App*
 addOrnCommand (CLI::App& app, OrnArgs& a)
 {
   CLI::App* c = app.add_subcommand ("orn", "train the ORN on synthetic scenes made in memory, on an RPN's proposals");
-  c->add_option ("--synthetic", a.synthetic, "number of synthetic training scenes (scenes 0 .. N-1 of --seed)")
-      ->required ()
-      ->check (CLI::PositiveNumber);
-  c->add_option ("--seed", a.seed, "seed of the scenes, the weights, the image order and the sampling");
+  addTrainOptions (c, a, "models/orn_compact.json, models/orn_compact_rgbd.json",
+                   {"directional", "projective", "single", "directional_rgb"});
   c->add_option ("--rpn", a.rpn,
                  "trained RPN model folder whose proposals train the ORN (run on --device); without it: jittered "
                  "ground truth and random boxes (the fallback, docs/orn.md)")
       ->check (CLI::ExistingDirectory);
-  c->add_option ("--model-out", a.model_out, "model folder to write (model.json, spec.json, weights, log)")
-      ->required ();
-  c->add_option ("--spec", a.spec, "net spec (models/orn_compact.json, models/orn_compact_rgbd.json)")
-      ->check (CLI::ExistingFile)
-      ->capture_default_str ();
-  c->add_option ("--iterations", a.iterations, "iterations to reach (counting those of --resume)")
-      ->check (CLI::PositiveNumber)
-      ->capture_default_str ();
-  c->add_option ("--resume", a.resume, "checkpoint to continue from")->check (CLI::ExistingFile);
-  c->add_option ("--checkpoint", a.checkpoint, "checkpoint file to write (default <model-out>.checkpoint.safetensors)");
-  c->add_option ("--log", a.log, "JSON-lines log (default <model-out>.log.jsonl)");
-  c->add_option ("--checkpoint-every", a.checkpoint_every, "iterations between checkpoints (0: only at the end)")
-      ->check (CLI::NonNegativeNumber)
-      ->capture_default_str ();
-  c->add_option ("--max-minutes", a.max_minutes, "stop (and checkpoint) after this many minutes (0: no limit)")
-      ->check (CLI::NonNegativeNumber);
-  c->add_option ("--device", a.device, "where the nets and the TSDF run")
-      ->check (CLI::IsMember ({"cpu", "cuda"}))
-      ->capture_default_str ();
-  c->add_option ("--storage", a.storage, "activation storage on CUDA")
-      ->check (CLI::IsMember ({"float32", "float16", "bfloat16"}))
-      ->capture_default_str ();
-  c->add_option ("--threads", a.threads, "CPU threads preparing images (default: cores - 1)")
-      ->check (CLI::NonNegativeNumber);
-  c->add_option ("--net-threads", a.net_threads, "threads of the CPU backend (default: all cores)")
-      ->check (CLI::NonNegativeNumber);
-  c->add_option ("--queue", a.queue, "images prepared ahead (default 2 x threads + 2 x batch)")
-      ->check (CLI::NonNegativeNumber);
-  c->add_option ("--batch", a.batch, "images a batch")->check (CLI::PositiveNumber)->capture_default_str ();
   c->add_option ("--proposals", a.proposals, "proposals a batch (1 : 3 positives : negatives)")
       ->check (CLI::PositiveNumber)
-      ->capture_default_str ();
-  c->add_option ("--lr", a.lr, "base learning rate")->check (CLI::PositiveNumber)->capture_default_str ();
-  c->add_option ("--lr-step", a.lr_step, "iterations between x0.1 steps (default: 2/3 of --iterations)")
-      ->check (CLI::NonNegativeNumber);
-  c->add_option ("--encoding", a.encoding, "TSDF encoding of the proposals' grids")
-      ->check (CLI::IsMember ({"directional", "projective", "single", "directional_rgb"}))
       ->capture_default_str ();
   c->add_option ("--stats-images", a.stats_images,
                  "training images whose targets and boxes give the normalisation and the size statistics")
       ->check (CLI::PositiveNumber)
       ->capture_default_str ();
-  c->add_option ("--image-scale", a.image_scale, "image scale of the synthetic scenes (1 = sensor size)")
-      ->check (CLI::Range (0.1f, 2.f))
-      ->capture_default_str ();
-  c->add_option ("--progress-seconds", a.progress_seconds, "seconds between progress lines")
-      ->check (CLI::NonNegativeNumber);
-  c->add_flag ("-q,--quiet", a.quiet, "no progress lines");
   return c;
 }
 
@@ -137,17 +87,14 @@ runOrn (const OrnArgs& a, const std::string& command,
   o.proposals_per_batch = a.proposals;
   o.stats_images = a.stats_images;
   o.solver.base_lr = a.lr;
-  o.solver.step_size = a.lr_step > 0 ? a.lr_step : std::max<std::int64_t> (1, a.iterations * 2 / 3);
+  o.solver.step_size = a.lrStep ();
   o.run.device = a.device == "cuda" ? TSDFDevice::CUDA : TSDFDevice::CPU;
-  o.run.storage = storageOf (a.storage);
+  o.run.storage = a.storageType ();
   o.run.threads = a.net_threads;
-  const int hw = static_cast<int> (std::max (1u, std::thread::hardware_concurrency ()));
-  o.data_threads = a.threads > 0 ? a.threads : std::max (1, hw - 1);
-  o.queue_capacity = a.queue > 0 ? a.queue : 2 * o.data_threads + 2 * a.batch;
-  const std::string checkpoint = a.checkpoint.empty () ? a.model_out + ".checkpoint.safetensors" : a.checkpoint;
-  o.log_path = a.log.empty () ? a.model_out + ".log.jsonl" : a.log;
-  if (a.resume.empty ())
-    atomicWriteString (o.log_path, ""); // a fresh run starts a fresh log
+  o.data_threads = a.dataThreads ();
+  o.queue_capacity = a.queueCapacity ();
+  o.log_path = a.logPath ();
+  const ChunkSettings cs = chunkSettings (a, "dss_train orn", command);
 
   RegionProposalNetwork::Ptr rpn;
   if (!a.rpn.empty ()) {
@@ -163,18 +110,6 @@ runOrn (const OrnArgs& a, const std::string& command,
   auto source = std::make_shared<SyntheticORNSource> (gp, a.synthetic);
   ORNTrainer trainer (spec, source, o, rpn);
 
-  ChunkSettings cs;
-  cs.tool = "dss_train orn";
-  cs.model_out = a.model_out;
-  cs.checkpoint = checkpoint;
-  cs.resume = a.resume;
-  cs.log = o.log_path;
-  cs.command = command;
-  cs.iterations = a.iterations;
-  cs.checkpoint_every = a.checkpoint_every;
-  cs.max_minutes = a.max_minutes;
-  cs.progress_seconds = a.progress_seconds;
-  cs.quiet = a.quiet;
   const std::string banner = spec.value ("name", a.spec) + " on " + trainer.net ().backend ().name () + ", "
                              + source->describe () + ", proposals " + (rpn ? "of the RPN " + a.rpn : "jittered")
                              + ", batch " + std::to_string (a.batch) + " x " + std::to_string (a.proposals / a.batch)

@@ -4,6 +4,8 @@
  */
 #pragma once
 
+#include "training_run.h"
+
 #include <CLI/CLI.hpp>
 
 #include <cstdint>
@@ -12,18 +14,16 @@
 
 namespace dss_train {
 
-/** \brief Arguments of `dss_train orn`. */
-struct OrnArgs
+/** \brief Arguments of `dss_train orn`: the shared options and the ORN's own. */
+struct OrnArgs : TrainArgs
 {
-  std::size_t synthetic = 0;
-  std::uint64_t seed = 1;
-  std::string model_out, spec = "models/orn_compact.json", rpn, resume, checkpoint, log;
-  std::int64_t iterations = 1000, checkpoint_every = 500, lr_step = 0;
-  std::string device = "cpu", storage = "float16", encoding = "directional";
-  int threads = 0, net_threads = 0, batch = 2, proposals = 384, queue = 0, stats_images = 100;
-  float lr = 0.01f, image_scale = 1.f;
-  double max_minutes = 0, progress_seconds = 10;
-  bool quiet = false;
+  std::string rpn;
+  int proposals = 384, stats_images = 100;
+  OrnArgs ()
+  {
+    spec = "models/orn_compact.json";
+    lr = 0.01f;
+  }
 };
 
 /** \brief Register the `orn` subcommand and its options on \a app. */

@@ -7,7 +7,9 @@
 #pragma once
 
 #include <pcl/dss/common/atomic_file.h>
+#include <pcl/dss/nets/tensor.h>
 
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -19,6 +21,7 @@
 #include <functional>
 #include <iostream>
 #include <string>
+#include <vector>
 
 namespace dss_train {
 
@@ -46,6 +49,43 @@ formatDuration (double s)
   return b;
 }
 
+/** The options `dss_train rpn` and `dss_train orn` share (addTrainOptions registers them). */
+struct TrainArgs
+{
+  std::size_t synthetic = 0;
+  std::uint64_t seed = 1;
+  std::string model_out, spec, resume, checkpoint, log;
+  std::int64_t iterations = 1000, checkpoint_every = 500, lr_step = 0;
+  std::string device = "cpu", storage = "float16", encoding = "directional";
+  int threads = 0, net_threads = 0, batch = 2, queue = 0;
+  float lr = 1e-3f, image_scale = 1.f;
+  double max_minutes = 0, progress_seconds = 10;
+  bool quiet = false;
+
+  /** --checkpoint, default <model-out>.checkpoint.safetensors. */
+  std::string
+  checkpointPath () const;
+  /** --log, default <model-out>.log.jsonl. */
+  std::string
+  logPath () const;
+  /** --threads, default cores - 1 (at least 1). */
+  int
+  dataThreads () const;
+  /** --queue, default 2 x data threads + 2 x batch. */
+  int
+  queueCapacity () const;
+  /** --lr-step, default 2/3 of --iterations (at least 1). */
+  std::int64_t
+  lrStep () const;
+  /** --storage as a DType. */
+  pcl::dss::DType
+  storageType () const;
+};
+
+/** Register the shared options on \a c (\a spec_help names the specs, \a encodings the TSDF encodings allowed). */
+void
+addTrainOptions (CLI::App* c, TrainArgs& a, const std::string& spec_help, const std::vector<std::string>& encodings);
+
 /** What a chunk does besides the trainer's own settings. */
 struct ChunkSettings
 {
@@ -59,6 +99,11 @@ struct ChunkSettings
   double max_minutes = 0, progress_seconds = 10;
   bool quiet = false;
 };
+
+/** The chunk settings of \a a for the tool \a tool and its command line \a command; a fresh run (no --resume)
+ * empties the log first. */
+ChunkSettings
+chunkSettings (const TrainArgs& a, const std::string& tool, const std::string& command);
 
 /** Run one chunk of \a trainer (RPNTrainer or ORNTrainer) to s.iterations. \a progress makes a progress line from
  * an iteration's stats, its rate (it/s) and the ETA; \a write_plot (log, png) draws the loss curve (null: none).
