@@ -67,6 +67,20 @@ parseStorage (const std::string& s, const std::string& origin)
   throw IOError (origin, "unknown weights_storage '" + s + "' (float32, float16, bfloat16)");
 }
 
+DType
+checkModelHeader (const nlohmann::json& j, const char* format, int version, const std::string& origin)
+{
+  if (!j.is_object ())
+    throw IOError (origin, "model.json is not a JSON object");
+  if (member (j, "format", origin) != format)
+    throw IOError (origin, std::string ("model.json: format is not '") + format + "'");
+  const nlohmann::json& v = member (j, "format_version", origin);
+  if (!v.is_number_integer () || v.get<int> () != version)
+    throw IOError (origin, "model.json: format_version " + v.dump () + " is not supported (this library reads "
+                               + std::to_string (version) + ")");
+  return parseStorage (member (j, "weights_storage", origin).get<std::string> (), origin);
+}
+
 nlohmann::json
 specWithInputs (const nlohmann::json& spec, const std::map<std::string, Shape>& inputs,
                 const std::vector<std::string>& required_tops, const char* where)

@@ -44,6 +44,11 @@ vec3Json (const Eigen::Vector3f& v);
 DType
 parseStorage (const std::string& s, const std::string& origin);
 
+/** Checks that model.json \a j is an object of "format" \a format and "format_version" \a version (IOError naming
+ * \a origin otherwise) and returns its "weights_storage". */
+DType
+checkModelHeader (const nlohmann::json& j, const char* format, int version, const std::string& origin);
+
 /** A copy of \a spec whose Input layers named in \a inputs get those shapes; throws InvalidInput naming \a where
  * when the spec has no "layers" array, lacks one of the inputs, or no layer makes one of \a required_tops. */
 nlohmann::json

@@ -74,15 +74,7 @@ ORNModelConfig::fromJson (const nlohmann::json& j, const std::string& origin)
 {
   ORNModelConfig c;
   try {
-    if (!j.is_object ())
-      throw IOError (origin, "model.json is not a JSON object");
-    if (member (j, "format", origin) != "pcl_dss_orn")
-      throw IOError (origin, "model.json: format is not 'pcl_dss_orn'");
-    const nlohmann::json& v = member (j, "format_version", origin);
-    if (!v.is_number_integer () || v.get<int> () != kORNModelFormatVersion)
-      throw IOError (origin, "model.json: format_version " + v.dump () + " is not supported (this library reads "
-                                 + std::to_string (kORNModelFormatVersion) + ")");
-    c.weights_storage = nets_detail::parseStorage (member (j, "weights_storage", origin).get<std::string> (), origin);
+    c.weights_storage = nets_detail::checkModelHeader (j, "pcl_dss_orn", kORNModelFormatVersion, origin);
     const nlohmann::json& t = member (j, "tsdf", origin);
     c.encoding = parseEncoding (member (t, "encoding", origin).get<std::string> ());
     c.truncation = member (t, "truncation", origin).get<float> ();

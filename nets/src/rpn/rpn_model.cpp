@@ -15,7 +15,6 @@ namespace pcl {
 namespace dss {
 
 using nets_detail::member;
-using nets_detail::parseStorage;
 using nets_detail::readVec3;
 
 using nets_detail::vec3Json;
@@ -104,15 +103,7 @@ RPNModelConfig::fromJson (const nlohmann::json& j, const std::string& origin)
 {
   RPNModelConfig c;
   try {
-    if (!j.is_object ())
-      throw IOError (origin, "model.json is not a JSON object");
-    if (member (j, "format", origin) != "pcl_dss_rpn")
-      throw IOError (origin, "model.json: format is not 'pcl_dss_rpn'");
-    const nlohmann::json& v = member (j, "format_version", origin);
-    if (!v.is_number_integer () || v.get<int> () != kRPNModelFormatVersion)
-      throw IOError (origin, "model.json: format_version " + v.dump () + " is not supported (this library reads "
-                                 + std::to_string (kRPNModelFormatVersion) + ")");
-    c.weights_storage = parseStorage (member (j, "weights_storage", origin).get<std::string> (), origin);
+    c.weights_storage = nets_detail::checkModelHeader (j, "pcl_dss_rpn", kRPNModelFormatVersion, origin);
     const nlohmann::json& g = member (j, "grid", origin);
     c.grid.origin = readVec3 (g, "origin", origin);
     c.grid.voxel_size = member (g, "voxel_size", origin).get<float> ();
