@@ -39,7 +39,7 @@ set(DSS_MAY_LINK_nets common synthetic features_core features_cuda gpu Eigen JSO
 set(DSS_MAY_LINK_nets_cuda nets gpu CUDA)
 # the recognition library above pcl_dss_nets (RegionProposalNetwork, ObjectRecognitionNetwork, Detector)
 set(DSS_MAY_LINK_recognition ALL_LIBRARIES)
-set(DSS_PLANNED_LIBRARIES recognition) # drawn dashed in docs/architecture.md until it exists
+set(DSS_PLANNED_LIBRARIES) # libraries drawn dashed in docs/architecture.md until they exist
 # the folder of each library, for the picture
 set(DSS_FOLDERS pcl_dss filters features segmentation nets)
 set(DSS_FOLDER_pcl_dss common synthetic io gpu)
