@@ -5,7 +5,7 @@
  * SPDX-License-Identifier: BSD-3-Clause
  *
  * dss_detect --input <frame | folder of frames | dataset> --model <folder with rpn/ and orn/ [orn_depth/]>
- *            --output <folder> [--device cpu|cuda] [--dataset-rtilt] [--min-score S] [--no-color]
+ *            --output <folder> [--device cpu|cuda] [--top N] [--dataset-rtilt] [--min-score S] [--no-color]
  * Writes per frame <name>.json (detections schema), <name>_boxes.png (the boxes with labels and scores on the
  * colour image), <name>_bev.png (bird's-eye view), <name>_cloud.ply (the upright cloud) and <name>_boxes.ply (the
  * boxes as wireframes), and summary.json (per frame: boxes, stage times; skipped frames with the reason). A folder
@@ -38,6 +38,7 @@ struct Args
   FrameSourceOptions source;
   std::string storage = "float16";
   float min_score = 0.f;
+  int top = 0;
   bool dataset_rtilt = false, no_color = false;
 };
 
@@ -78,6 +79,7 @@ run (const Args& a)
   o.device = a.flags.device == "cuda" ? TSDFDevice::CUDA : TSDFDevice::CPU;
   o.storage = a.storage == "float32" ? DType::Float32 : DType::Float16;
   o.threads = tools::resolveThreads (a.flags.threads);
+  o.top = a.top;
   auto det = Detector<pcl::PointXYZRGB>::load (a.flags.model, o);
   det->preprocessing ().setNumberOfThreads (o.threads);
   FrameSource src (a.flags.input, a.source);
@@ -131,6 +133,9 @@ run (const Args& a)
                                     {"preprocess_ms", r.preprocess_ms},
                                     {"rpn_ms", r.rpn_ms},
                                     {"orn_ms", r.orn_ms},
+                                    {"orn_tsdf_ms", r.orn_tsdf_ms},
+                                    {"orn_net_ms", r.orn_net_ms},
+                                    {"orn_post_ms", r.orn_post_ms},
                                     {"seconds", seconds}});
       const double fps = static_cast<double> (summary["frames"].size ()) / std::max (1e-9, tools::now () - t_all);
       tools::say ("[" + std::to_string (i + 1) + "/" + std::to_string (src.size ()) + "] " + name + ": "
@@ -173,6 +178,8 @@ main (int argc, char** argv)
   app.add_option ("--color", a.source.color_file, "depth PNG: its colour image (PNG or JPEG)");
   app.add_option ("--storage", a.storage, "activation storage on CUDA")->check (CLI::IsMember ({"float16", "float32"}));
   app.add_option ("--min-score", a.min_score, "boxes drawn in the pictures score at least this");
+  app.add_option ("--top", a.top, "RPN proposals handed to the ORN (default: the RPN model's, 2000)")
+      ->check (CLI::NonNegativeNumber);
   app.add_flag ("--dataset-rtilt", a.dataset_rtilt,
                 "use a SUN RGB-D frame's own Rtilt (to score against its ground truth) instead of estimating it");
   app.add_flag ("--no-color", a.no_color, "ignore colour: the depth-only ORN (orn_depth/)");

@@ -27,6 +27,7 @@ struct DetectorOptions
   int device_index = 0;                ///< CUDA device
   int threads = 0;                     ///< CPU threads (0: all cores)
   int max_batch = 500;                 ///< ORN proposals a forward pass
+  int top = 0;                         ///< RPN proposals handed to the ORN (0: the RPN model's, 2000)
 };
 
 /** \brief What a Detector's last compute () did. */
@@ -37,6 +38,7 @@ struct DetectorResult
   std::size_t num_proposals = 0; ///< RPN proposals handed to the ORN
   bool used_color = false;       ///< the ORN's 2D branch saw the colour image
   double preprocess_ms = 0, rpn_ms = 0, orn_ms = 0, total_ms = 0;
+  double orn_tsdf_ms = 0, orn_net_ms = 0, orn_post_ms = 0; ///< orn_ms split by stage
 
   EIGEN_MAKE_ALIGNED_OPERATOR_NEW
 };

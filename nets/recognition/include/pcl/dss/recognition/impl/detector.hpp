@@ -63,6 +63,11 @@ Detector<PointT>::load (const std::string& folder, const DetectorOptions& option
   oo.threads = options.threads;
   oo.max_batch = options.max_batch;
   auto rpn = RegionProposalNetwork::load (folder + "/rpn", ro);
+  if (options.top > 0) {
+    RpnProposalOptions po = rpn->config ().proposals;
+    po.top_total = options.top;
+    rpn->setProposalOptions (po);
+  }
   auto orn = ObjectRecognitionNetwork::load (folder + "/orn", oo);
   ObjectRecognitionNetwork::Ptr depth;
   if (detector_detail::isFolder (folder + "/orn_depth"))
@@ -130,6 +135,9 @@ Detector<PointT>::compute (OrientedBox3DVector& boxes)
   result_.used_color = has_color_ && orn.config ().hasImage ();
   const ORNResult r = orn.compute (frame, proposals.boxes);
   result_.orn_ms = detector_detail::msSince (t1);
+  result_.orn_tsdf_ms = r.tsdf_ms;
+  result_.orn_net_ms = r.net_ms;
+  result_.orn_post_ms = r.post_ms;
   boxes = r.detections.boxes;
   result_.boxes = boxes;
   result_.total_ms = detector_detail::msSince (t0);
