@@ -9,11 +9,13 @@
 
 #include <pcl/dss/nets/device_memory.h>
 #include <pcl/dss/nets/orn/object_recognition_network.h>
+#include <pcl/dss/nets/orn/orn_trainer.h>
 #include <pcl/dss/nets/weights.h>
 
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <iostream>
 
 namespace {
@@ -85,6 +87,38 @@ TEST (CudaObjectRecognitionNetwork, HalfStorageIsClose)
   const ORNResult a = f32.compute (scene.frame (), scene.proposals);
   const ORNResult b = f16.compute (scene.frame (), scene.proposals);
   EXPECT_LT (relError (b.scores, a.scores), 2e-2);
+}
+
+/** ORNTrainer on CUDA (each image's grids computed on the device and copied into the net's input): the loss falls,
+ * depth-only and RGB-D, as on the CPU (test_orn_trainer.cpp). */
+TEST (CudaORNTrainer, LossFallsOnAFewScenes)
+{
+  SKIP_WITHOUT_GPU ();
+  for (bool rgbd : {false, true}) {
+    ORNTrainerOptions o;
+    o.model = tinyORNConfig (rgbd);
+    o.model.normalization = BoxRegressionNormalization::identity ();
+    o.seed = 5;
+    o.run = options (TSDFDevice::CUDA, 500);
+    o.data_threads = 2;
+    o.proposals_per_batch = 48;
+    o.jitter.per_box = 6;
+    o.jitter.random_boxes = 40;
+    o.stats_images = 3;
+    ORNTrainer t (rpnModelSpec (rgbd ? "orn_tiny_rgbd.json" : "orn_tiny.json"),
+                  std::make_shared<SyntheticORNSource> (pcl::dss::test::smallScenes (), 2), o);
+    std::vector<float> loss;
+    t.train (24, [&] (const ORNIterationStats& s) { loss.push_back (s.loss); });
+    ASSERT_EQ (loss.size (), 24u);
+    float first = 0, last = 0;
+    for (int i = 0; i < 4; ++i) {
+      first += loss[static_cast<std::size_t> (i)];
+      last += loss[loss.size () - 1 - static_cast<std::size_t> (i)];
+    }
+    for (float l : loss)
+      EXPECT_TRUE (std::isfinite (l));
+    EXPECT_LT (last, 0.8f * first) << (rgbd ? "rgbd" : "depth") << ": first 4 " << first / 4 << ", last 4 " << last / 4;
+  }
 }
 
 /** The compact specs on 2000 proposals of a full-size frame: timings of the stages (printed, not asserted). */
