@@ -8,7 +8,7 @@ if(TARGET pcl_dss_nets)
   endif()
   dss_add_sample(dss_train SOURCES ${_srcs} DEPS pcl_dss::nets dss_tool_support nlohmann_json::nlohmann_json Threads::Threads)
   if(TARGET pcl_dss_io)
-    target_link_libraries(dss_train PRIVATE pcl_dss::io)
+    target_link_libraries(dss_train PRIVATE pcl_dss::io opencv_imgproc) # the loss plot draws with OpenCV
     target_include_directories(dss_train SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
     target_compile_definitions(dss_train PRIVATE DSS_TRAIN_WITH_IO=1)
   endif()

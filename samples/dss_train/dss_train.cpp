@@ -95,9 +95,9 @@ writePlot (const std::string& log, const std::string& png)
 {
 #ifdef DSS_TRAIN_WITH_IO
   ColorImage img;
-  img.width = 800;
-  img.height = 500;
-  img.rgb = dss_train::drawLossCurves (dss_train::readLossCurves (log), img.width, img.height);
+  img.width = 1200;
+  img.height = 720;
+  img.rgb = dss_train::drawLossCurves (dss_train::readLossLog (log), img.width, img.height);
   saveColorImage (img, png);
 #else
   (void)log;

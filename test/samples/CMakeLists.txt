@@ -19,6 +19,13 @@ endif()
 if(TARGET dss_tool_support)
   dss_add_gtest(test_tool_support SOURCES test_tool_support.cpp DEPS dss_tool_support)
 endif()
+# dss_train's loss plot (samples/dss_train/loss_plot.cpp, compiled into dss_train where pcl_dss_io is built)
+if(TARGET dss_train AND TARGET pcl_dss_io)
+  dss_add_gtest(test_loss_plot SOURCES test_loss_plot.cpp ${PROJECT_SOURCE_DIR}/samples/dss_train/loss_plot.cpp
+                DEPS pcl_dss_io pcl_dss_common opencv_imgproc nlohmann_json::nlohmann_json)
+  target_include_directories(test_loss_plot PRIVATE ${PROJECT_SOURCE_DIR}/samples/dss_train)
+  target_include_directories(test_loss_plot SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
+endif()
 # The tools read --input through FrameSource: its kinds and errors reach the user as one line, before any output.
 if(DEFINED ENV{DSS_TEST_DATA_DIR})
   set(_data $ENV{DSS_TEST_DATA_DIR})
