@@ -22,6 +22,14 @@ dataDir ()
   return std::filesystem::path (DSS_SOURCE_DIR) / ".." / "shared" / "data";
 }
 
+/** \brief Skips the calling test (GTEST_SKIP) when the real-data path \a p does not exist, like every data test: a
+ * checkout without ../shared/data runs the rest of the suite. */
+#define DSS_SKIP_WITHOUT_DATA(p)                                                                                     \
+  do {                                                                                                               \
+    if (!std::filesystem::exists (p))                                                                                \
+      GTEST_SKIP () << "no test data at " << (p);                                                                   \
+  } while (0)
+
 /** \brief The source tree (for models/ and fuzz corpora). */
 inline std::filesystem::path
 sourceDir ()

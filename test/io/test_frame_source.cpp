@@ -92,6 +92,7 @@ writeMillimetrePNG (const RGBDFrame& f, const fs::path& p)
 TEST (FrameSource, RealSUNRGBDFrameFolder)
 {
   const fs::path p = test::dataDir () / "sunrgbd" / "b3do_img_0063";
+  DSS_SKIP_WITHOUT_DATA (p);
   FrameSource src (p.string ());
   EXPECT_EQ (src.getKind (), InputKind::SUNRGBD_FRAME);
   ASSERT_EQ (src.size (), 1u);
@@ -181,6 +182,7 @@ TEST (FrameSource, DepthPNGWithIntrinsicsNumbersAndColour)
 
 TEST (FrameSource, DepthPNGWithIntrinsicsFileAndRealTUMPair)
 {
+  DSS_SKIP_WITHOUT_DATA (test::dataDir () / "rgbd_pairs" / "TUM_depth.png");
   const fs::path dir = test::tempDir ("fs_tum");
   atomicWriteString ((dir / "K.txt").string (), "525 0 319.5\n0 525 239.5\n0 0 1\n");
   FrameSourceOptions o;
@@ -237,6 +239,7 @@ TEST (FrameSource, OrganisedAndUnorganisedPCD)
 
 TEST (FrameSource, RealPCD)
 {
+  DSS_SKIP_WITHOUT_DATA (test::dataDir () / "pcd" / "table_scene_mug_stereo_textured.pcd");
   const InputFrame in = loadInputFrame ((test::dataDir () / "pcd" / "table_scene_mug_stereo_textured.pcd").string ());
   EXPECT_EQ (in.cloud->width, 640u);
   EXPECT_EQ (in.cloud->height, 480u);

@@ -89,6 +89,7 @@ expectSameRoom (const RoomLayout& a, const RoomLayout& b)
 
 TEST (Preprocessing, EstimatedTiltEqualsTheTwoStagesByHand)
 {
+  DSS_SKIP_WITHOUT_DATA (test::dataDir () / "sunrgbd");
   for (const char* name : {"b3do_img_0063", "kv2_0000144"}) {
     SCOPED_TRACE (name);
     const InputFrame in = realFrame (name);
@@ -114,6 +115,7 @@ TEST (Preprocessing, EstimatedTiltEqualsTheTwoStagesByHand)
 
 TEST (Preprocessing, GivenRtiltEqualsTheTwoStagesByHand)
 {
+  DSS_SKIP_WITHOUT_DATA (test::dataDir () / "sunrgbd");
   const InputFrame in = realFrame ("b3do_img_0063");
   ASSERT_TRUE (in.has_rtilt);
   const ByHand h = byHand (in.cloud, &in.frame.camera.Rtilt, 2);
@@ -149,6 +151,7 @@ TEST (Preprocessing, GivenRtiltEqualsTheTwoStagesByHand)
 
 TEST (Preprocessing, IndicesGoToTheGravityStage)
 {
+  DSS_SKIP_WITHOUT_DATA (test::dataDir () / "sunrgbd");
   const InputFrame in = realFrame ("kv2_0000144");
   auto indices = pcl::make_shared<pcl::Indices> ();
   for (std::size_t i = 0; i < in.cloud->size (); i += 2)
