@@ -204,6 +204,25 @@ truncateTrainingLog (const std::string& log_path, std::int64_t iteration)
   atomicWriteString (log_path, kept);
 }
 
+std::unique_ptr<SGDSolver>
+makeTrainingSolver (const std::shared_ptr<Net>& net, SolverParams params, std::uint64_t seed)
+{
+  params.seed = seed;
+  return std::make_unique<SGDSolver> (net, params);
+}
+
+std::ofstream
+openTrainingLog (const std::string& log_path)
+{
+  std::ofstream log;
+  if (!log_path.empty ()) {
+    log.open (log_path, std::ios::app);
+    if (!log)
+      throw IOError (log_path, "cannot open the training log for appending");
+  }
+  return log;
+}
+
 } // namespace nets_detail
 } // namespace dss
 } // namespace pcl

@@ -12,8 +12,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <fstream>
+#include <functional>
+#include <memory>
 #include <string>
 
 namespace pcl {
@@ -52,6 +56,47 @@ loadTrainingCheckpoint (SGDSolver& solver, const std::string& path, const Checkp
  * nothing when the log does not exist. */
 void
 truncateTrainingLog (const std::string& log_path, std::int64_t iteration);
+
+/** The trainers' clock. */
+using TrainingClock = std::chrono::steady_clock;
+
+/** Seconds from \a t0 to now. */
+inline double
+secondsSince (TrainingClock::time_point t0)
+{
+  return std::chrono::duration<double> (TrainingClock::now () - t0).count ();
+}
+
+/** The SGD solver of a training net: \a params with the trainer's \a seed. */
+std::unique_ptr<SGDSolver>
+makeTrainingSolver (const std::shared_ptr<Net>& net, SolverParams params, std::uint64_t seed);
+
+/** The JSON-lines training log \a log_path opened for appending; not open when the path is empty. Throws IOError
+ * naming the file when it cannot be opened. */
+std::ofstream
+openTrainingLog (const std::string& log_path);
+
+/** The end of one training iteration: stamp \a st (iteration, step and total times, the data wait so far, summed in
+ * \a total_wait), append it to \a log when open, then hand it to \a on_iteration when set. \a Stats is one of the
+ * trainers' iteration statistics (data_wait_s, iteration, step_s, time_s, total_wait_s, toJson). */
+template <typename Stats>
+void
+finishTrainingIteration (Stats& st, const SGDSolver& solver, TrainingClock::time_point t0,
+                         TrainingClock::time_point start, double& total_wait, std::ofstream& log,
+                         const std::function<void (const Stats&)>& on_iteration)
+{
+  total_wait += st.data_wait_s;
+  st.iteration = solver.iteration ();
+  st.step_s = secondsSince (t0);
+  st.time_s = secondsSince (start);
+  st.total_wait_s = total_wait;
+  if (log.is_open ()) {
+    log << st.toJson ().dump () << "\n";
+    log.flush ();
+  }
+  if (on_iteration)
+    on_iteration (st);
+}
 
 } // namespace nets_detail
 } // namespace dss

@@ -29,16 +29,11 @@ namespace dss {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using Clock = nets_detail::TrainingClock;
 using nets_detail::hashSeed;
+using nets_detail::secondsSince;
 const char* const kWhere = "pcl::dss::ORNTrainer";
 const nets_detail::CheckpointKind kCheckpointKind{"orn_trainer", "ORN"};
-
-double
-secondsSince (Clock::time_point t0)
-{
-  return std::chrono::duration<double> (Clock::now () - t0).count ();
-}
 
 /** One prepared image: its sampled proposals with labels, normalised targets, regions and (CPU) their TSDF. */
 struct Prepared
@@ -295,9 +290,7 @@ ORNTrainer::ORNTrainer (const nlohmann::json& spec, ORNTrainingSource::Ptr sourc
   impl_->net = std::make_shared<Net> (
       ornTrainingSpec (spec, options_.model, options_.proposals_per_batch, options_.images_per_batch), backend,
       Phase::Train, options_.seed);
-  SolverParams sp = options_.solver;
-  sp.seed = options_.seed;
-  impl_->solver = std::make_unique<SGDSolver> (impl_->net, sp);
+  impl_->solver = nets_detail::makeTrainingSolver (impl_->net, options_.solver, options_.seed);
 }
 
 ORNTrainer::~ORNTrainer () = default;
@@ -432,12 +425,7 @@ ORNTrainer::train (std::int64_t until, const std::function<void (const ORNIterat
   };
   nets_detail::OrderedWorkQueue<Prepared> queue (make, options_.data_threads, options_.queue_capacity,
                                                  I.solver->iteration () * images);
-  std::ofstream log;
-  if (!options_.log_path.empty ()) {
-    log.open (options_.log_path, std::ios::app);
-    if (!log)
-      throw IOError (options_.log_path, "cannot open the training log for appending");
-  }
+  std::ofstream log = nets_detail::openTrainingLog (options_.log_path);
   Net& net = *I.net;
   const std::size_t B = static_cast<std::size_t> (options_.proposals_per_batch);
   std::vector<float> label (B), target (B * 6 * kNumOrnClasses), weight (B * 6 * kNumOrnClasses), rois, image;
@@ -495,17 +483,7 @@ ORNTrainer::train (std::int64_t until, const std::function<void (const ORNIterat
       correct += static_cast<int> (std::max_element (s, s + kNumOrnClasses) - s) == static_cast<int> (label[i]);
     }
     st.accuracy = static_cast<float> (correct) / static_cast<float> (B);
-    total_wait += st.data_wait_s;
-    st.iteration = I.solver->iteration ();
-    st.step_s = secondsSince (t0);
-    st.time_s = secondsSince (start);
-    st.total_wait_s = total_wait;
-    if (log.is_open ()) {
-      log << st.toJson ().dump () << "\n";
-      log.flush ();
-    }
-    if (on_iteration)
-      on_iteration (st);
+    nets_detail::finishTrainingIteration (st, *I.solver, t0, start, total_wait, log, on_iteration);
   }
 }
 

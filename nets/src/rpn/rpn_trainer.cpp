@@ -27,13 +27,8 @@ namespace dss {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double
-secondsSince (Clock::time_point t0)
-{
-  return std::chrono::duration<double> (Clock::now () - t0).count ();
-}
+using Clock = nets_detail::TrainingClock;
+using nets_detail::secondsSince;
 
 using nets_detail::hashSeed;
 
@@ -211,9 +206,7 @@ RPNTrainer::RPNTrainer (const nlohmann::json& spec, RPNTrainingSource::Ptr sourc
       = run.device == TSDFDevice::CUDA ? makeCUDABackend (run.storage, context) : makeCPUBackend (run.threads);
   impl_->net = std::make_shared<Net> (rpnTrainingSpec (spec, options_.model, options_.images_per_batch), backend,
                                       Phase::Train, options_.seed);
-  SolverParams sp = options_.solver;
-  sp.seed = options_.seed;
-  impl_->solver = std::make_unique<SGDSolver> (impl_->net, sp);
+  impl_->solver = nets_detail::makeTrainingSolver (impl_->net, options_.solver, options_.seed);
 }
 
 RPNTrainer::~RPNTrainer () = default;
@@ -278,12 +271,7 @@ RPNTrainer::train (std::int64_t until, const std::function<void (const RPNIterat
   };
   nets_detail::OrderedWorkQueue<Prepared> queue (make, options_.data_threads, options_.queue_capacity,
                                                  I.solver->iteration () * B);
-  std::ofstream log;
-  if (!options_.log_path.empty ()) {
-    log.open (options_.log_path, std::ios::app);
-    if (!log)
-      throw IOError (options_.log_path, "cannot open the training log for appending");
-  }
+  std::ofstream log = nets_detail::openTrainingLog (options_.log_path);
   Net& net = *I.net;
   const std::size_t P = static_cast<std::size_t> (I.anchors.positions ().prod ());
   std::size_t per_image[2];
@@ -346,17 +334,7 @@ RPNTrainer::train (std::int64_t until, const std::function<void (const RPNIterat
       st.cls_loss[l] = net.blob ("cls_loss" + s).data.toVector ()[0];
       st.reg_loss[l] = net.blob ("reg_loss" + s).data.toVector ()[0];
     }
-    total_wait += st.data_wait_s;
-    st.iteration = I.solver->iteration ();
-    st.step_s = secondsSince (t0);
-    st.time_s = secondsSince (start);
-    st.total_wait_s = total_wait;
-    if (log.is_open ()) {
-      log << st.toJson ().dump () << "\n";
-      log.flush ();
-    }
-    if (on_iteration)
-      on_iteration (st);
+    nets_detail::finishTrainingIteration (st, *I.solver, t0, start, total_wait, log, on_iteration);
   }
 }
 
