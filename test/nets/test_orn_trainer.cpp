@@ -17,7 +17,9 @@
 namespace {
 
 using namespace pcl::dss;
+using pcl::dss::test::firstAndLastFourLosses;
 using pcl::dss::test::freshFolder;
+using pcl::dss::test::logIterations;
 using pcl::dss::test::rpnModelSpec;
 using pcl::dss::test::smallScenes;
 using pcl::dss::test::tinyORNConfig;
@@ -120,11 +122,7 @@ TEST (ORNTrainer, LossFallsOnAFewScenes)
     std::vector<ORNIterationStats> st;
     t->train (24, [&] (const ORNIterationStats& s) { st.push_back (s); });
     ASSERT_EQ (st.size (), 24u);
-    double first = 0, last = 0;
-    for (int i = 0; i < 4; ++i) {
-      first += st[static_cast<std::size_t> (i)].loss;
-      last += st[st.size () - 1 - static_cast<std::size_t> (i)].loss;
-    }
+    const auto [first, last] = firstAndLastFourLosses (st);
     EXPECT_LT (last, 0.8 * first) << (rgbd ? "rgbd" : "depth") << ": first 4 " << first / 4 << ", last 4 " << last / 4;
     for (const auto& s : st) {
       EXPECT_EQ (s.positives + s.negatives, 48);
@@ -167,12 +165,7 @@ TEST (ORNTrainer, ResumeIsBitIdentical)
   ASSERT_EQ (a.tensors.size (), b.tensors.size ());
   for (std::size_t i = 0; i < a.tensors.size (); ++i)
     EXPECT_TRUE (a.tensors[i].bytes == b.tensors[i].bytes) << a.tensors[i].name << " differs";
-  std::ifstream log (oa.log_path);
-  std::string line;
-  std::vector<std::int64_t> its;
-  while (std::getline (log, line))
-    its.push_back (nlohmann::json::parse (line).at ("iteration").get<std::int64_t> ());
-  EXPECT_EQ (its, (std::vector<std::int64_t>{1, 2, 3, 4, 5, 6}));
+  EXPECT_EQ (logIterations (oa.log_path), (std::vector<std::int64_t>{1, 2, 3, 4, 5, 6}));
 }
 
 TEST (ORNTrainer, RefusesForeignCheckpoints)

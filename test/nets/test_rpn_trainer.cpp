@@ -18,7 +18,9 @@
 namespace {
 
 using namespace pcl::dss;
+using pcl::dss::test::firstAndLastFourLosses;
 using pcl::dss::test::freshFolder;
+using pcl::dss::test::logIterations;
 using pcl::dss::test::rpnModelSpec;
 using pcl::dss::test::smallScenes;
 using pcl::dss::test::tinyRPNConfig;
@@ -56,11 +58,7 @@ TEST (RPNTrainer, LossFallsOnAFewScenes)
   t.train (16, [&] (const RPNIterationStats& s) { st.push_back (s); });
   ASSERT_EQ (st.size (), 16u);
   EXPECT_EQ (t.iteration (), 16);
-  double first = 0, last = 0;
-  for (int i = 0; i < 4; ++i) {
-    first += st[static_cast<std::size_t> (i)].loss;
-    last += st[st.size () - 1 - static_cast<std::size_t> (i)].loss;
-  }
+  const auto [first, last] = firstAndLastFourLosses (st);
   EXPECT_LT (last, 0.8 * first) << "first 4: " << first / 4 << ", last 4: " << last / 4;
   for (const auto& s : st) {
     EXPECT_GT (s.positives, 0);
@@ -105,12 +103,7 @@ TEST (RPNTrainer, ResumeIsBitIdentical)
                  == resumed.solver ().velocity (kv.first).toVector ())
         << "momentum of " << kv.first;
 
-  std::ifstream log (oa.log_path);
-  std::string line;
-  std::vector<std::int64_t> its;
-  while (std::getline (log, line))
-    its.push_back (nlohmann::json::parse (line).at ("iteration").get<std::int64_t> ());
-  EXPECT_EQ (its, (std::vector<std::int64_t>{1, 2, 3, 4, 5, 6}));
+  EXPECT_EQ (logIterations (oa.log_path), (std::vector<std::int64_t>{1, 2, 3, 4, 5, 6}));
 }
 
 TEST (RPNTrainer, RefusesDamagedAndForeignCheckpoints)

@@ -15,6 +15,8 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace pcl {
 namespace dss {
@@ -72,6 +74,31 @@ freshFolder (const std::string& name)
   std::filesystem::remove_all (p);
   std::filesystem::create_directories (p);
   return p.string ();
+}
+
+/** The "iteration" of each line of the JSON-lines training log \a path, in order. */
+inline std::vector<std::int64_t>
+logIterations (const std::string& path)
+{
+  std::ifstream log (path);
+  std::string line;
+  std::vector<std::int64_t> its;
+  while (std::getline (log, line))
+    its.push_back (nlohmann::json::parse (line).at ("iteration").get<std::int64_t> ());
+  return its;
+}
+
+/** The summed loss of the first and of the last four iterations of \a st (a trainer's iteration statistics). */
+template <typename Stats>
+std::pair<double, double>
+firstAndLastFourLosses (const std::vector<Stats>& st)
+{
+  double first = 0, last = 0;
+  for (int i = 0; i < 4; ++i) {
+    first += st[static_cast<std::size_t> (i)].loss;
+    last += st[st.size () - 1 - static_cast<std::size_t> (i)].loss;
+  }
+  return {first, last};
 }
 
 } // namespace test
