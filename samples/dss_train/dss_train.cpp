@@ -118,16 +118,7 @@ runRpn (const RpnArgs& a, const std::string& command)
     throw InvalidInput ("[dss_train rpn] --encoding directional_rgb is not supported by the trainer yet");
   o.model.empty.min_density = a.min_density;
   o.model.remove_empty = !a.keep_empty;
-  o.seed = a.seed;
-  o.images_per_batch = a.batch;
-  o.solver.base_lr = a.lr;
-  o.solver.step_size = a.lrStep ();
-  o.run.device = a.device == "cuda" ? TSDFDevice::CUDA : TSDFDevice::CPU;
-  o.run.storage = a.storageType ();
-  o.run.threads = a.net_threads;
-  o.data_threads = a.dataThreads ();
-  o.queue_capacity = a.queueCapacity ();
-  o.log_path = a.logPath ();
+  dss_train::applyTrainArgs (a, o);
   const dss_train::ChunkSettings cs = dss_train::chunkSettings (a, "dss_train rpn", command);
 
   SyntheticSceneGenerator::Params gp;

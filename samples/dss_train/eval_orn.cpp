@@ -9,6 +9,7 @@
 #include "eval_orn.h"
 
 #include "held_out.h"
+#include "training_run.h"
 
 #include <tool_support.h>
 
@@ -91,8 +92,8 @@ int
 runEvalOrn (const EvalOrnArgs& a)
 {
   RPNRunOptions ro;
-  ro.device = a.device == "cuda" ? TSDFDevice::CUDA : TSDFDevice::CPU;
-  ro.storage = a.storage == "float32" ? DType::Float32 : a.storage == "bfloat16" ? DType::BFloat16 : DType::Float16;
+  ro.device = deviceTypeOf (a.device);
+  ro.storage = storageTypeOf (a.storage);
   auto rpn = RegionProposalNetwork::load (a.rpn, ro);
   RpnProposalOptions po = rpn->config ().proposals;
   po.top_total = a.top;
@@ -169,12 +170,7 @@ runEvalOrn (const EvalOrnArgs& a)
                                  {"rpn", a.rpn},
                                  {"device", a.device},
                                  {"storage", a.storage},
-                                 {"scenes",
-                                  {{"seed", a.seed},
-                                   {"split", "test"},
-                                   {"count", scenes.size ()},
-                                   {"class_mix", a.class_mix},
-                                   {"image_scale", a.image_scale}}},
+                                 {"scenes", held_out.describe ()},
                                  {"proposals_per_frame", {{"top", a.top}, {"median", median (num_proposals)}}},
                                  {"box_regression", !a.no_box_regression},
                                  {"size_pruning", !a.no_size_pruning},

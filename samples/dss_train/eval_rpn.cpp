@@ -8,6 +8,7 @@
 #include "eval_rpn.h"
 
 #include "held_out.h"
+#include "training_run.h"
 
 #include <tool_support.h>
 
@@ -86,8 +87,8 @@ runEvalRpn (const EvalRpnArgs& a)
   const int decoded = *std::max_element (a.tops.begin (), a.tops.end ());
 
   RPNRunOptions ro;
-  ro.device = a.device == "cuda" ? TSDFDevice::CUDA : TSDFDevice::CPU;
-  ro.storage = a.storage == "float32" ? DType::Float32 : a.storage == "bfloat16" ? DType::BFloat16 : DType::Float16;
+  ro.device = deviceTypeOf (a.device);
+  ro.storage = storageTypeOf (a.storage);
   auto rpn = RegionProposalNetwork::load (a.model, ro);
   RpnProposalOptions po = rpn->config ().proposals;
   po.top_total = decoded;
@@ -137,12 +138,7 @@ runEvalRpn (const EvalRpnArgs& a)
       = {{"model", a.model},
          {"device", a.device},
          {"storage", a.storage},
-         {"scenes",
-          {{"seed", a.seed},
-           {"split", "test"},
-           {"count", scenes.size ()},
-           {"class_mix", a.class_mix},
-           {"image_scale", a.image_scale}}},
+         {"scenes", held_out.describe ()},
          {"empty_anchor_removal", !a.keep_empty},
          {"empty_anchor_share_mean", removed_mean},
          {"median_ms", {{"tsdf", median (tsdf_ms)}, {"net", median (net_ms)}, {"decode", median (decode_ms)}}},

@@ -1,11 +1,13 @@
 /*
  * pcl_dss: what dss_train's evaluations (eval-rpn, eval-orn) share: the held-out synthetic scenes (the test split
- * of a seed) and the median of the stage times.
+ * of a seed, and how a report names them) and the median of the stage times.
  * SPDX-License-Identifier: BSD-3-Clause
  */
 #pragma once
 
 #include <pcl/dss/synthetic/scene_generator.h>
+
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cstdint>
@@ -32,14 +34,30 @@ struct HeldOutScenes
   std::vector<std::uint64_t> scenes;
 
   HeldOutScenes (std::uint64_t seed, float image_scale, const std::string& class_mix, std::size_t count)
-      : generator (params (seed, image_scale, class_mix))
+      : generator (params (seed, image_scale, class_mix)), seed_ (seed), image_scale_ (image_scale),
+        class_mix_ (class_mix)
   {
     for (std::uint64_t k = 0; scenes.size () < count; ++k)
       if (generator.isTestScene (k))
         scenes.push_back (k);
   }
 
+  /** The reports' "scenes": {seed, split "test", count, class_mix, image_scale}. */
+  nlohmann::json
+  describe () const
+  {
+    return {{"seed", seed_},
+            {"split", "test"},
+            {"count", scenes.size ()},
+            {"class_mix", class_mix_},
+            {"image_scale", image_scale_}};
+  }
+
 private:
+  std::uint64_t seed_;
+  float image_scale_;
+  std::string class_mix_;
+
   static pcl::dss::SyntheticSceneGenerator::Params
   params (std::uint64_t seed, float image_scale, const std::string& class_mix)
   {

@@ -82,18 +82,9 @@ runOrn (const OrnArgs& a, const std::string& command,
   ORNTrainerOptions o;
   o.model.encoding = parseEncoding (a.encoding);
   shapesOf (spec, a.spec, o.model);
-  o.seed = a.seed;
-  o.images_per_batch = a.batch;
+  applyTrainArgs (a, o);
   o.proposals_per_batch = a.proposals;
   o.stats_images = a.stats_images;
-  o.solver.base_lr = a.lr;
-  o.solver.step_size = a.lrStep ();
-  o.run.device = a.device == "cuda" ? TSDFDevice::CUDA : TSDFDevice::CPU;
-  o.run.storage = a.storageType ();
-  o.run.threads = a.net_threads;
-  o.data_threads = a.dataThreads ();
-  o.queue_capacity = a.queueCapacity ();
-  o.log_path = a.logPath ();
   const ChunkSettings cs = chunkSettings (a, "dss_train orn", command);
 
   RegionProposalNetwork::Ptr rpn;

@@ -42,8 +42,26 @@ TrainArgs::lrStep () const
 pcl::dss::DType
 TrainArgs::storageType () const
 {
+  return storageTypeOf (storage);
+}
+
+pcl::dss::TSDFDevice
+TrainArgs::deviceType () const
+{
+  return deviceTypeOf (device);
+}
+
+pcl::dss::DType
+storageTypeOf (const std::string& storage)
+{
   using pcl::dss::DType;
   return storage == "float32" ? DType::Float32 : storage == "bfloat16" ? DType::BFloat16 : DType::Float16;
+}
+
+pcl::dss::TSDFDevice
+deviceTypeOf (const std::string& device)
+{
+  return device == "cuda" ? pcl::dss::TSDFDevice::CUDA : pcl::dss::TSDFDevice::CPU;
 }
 
 void

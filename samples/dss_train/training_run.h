@@ -7,6 +7,7 @@
 #pragma once
 
 #include <pcl/dss/common/atomic_file.h>
+#include <pcl/dss/features/tsdf_volume.h>
 #include <pcl/dss/nets/tensor.h>
 
 #include <CLI/CLI.hpp>
@@ -80,7 +81,36 @@ struct TrainArgs
   /** --storage as a DType. */
   pcl::dss::DType
   storageType () const;
+  /** --device as a TSDFDevice. */
+  pcl::dss::TSDFDevice
+  deviceType () const;
 };
+
+/** --storage's value \a storage ("float32", "bfloat16", else float16) as a DType. */
+pcl::dss::DType
+storageTypeOf (const std::string& storage);
+
+/** --device's value \a device ("cuda", else the CPU) as a TSDFDevice. */
+pcl::dss::TSDFDevice
+deviceTypeOf (const std::string& device);
+
+/** Set what the RPN and ORN trainer options (\a Options: RPNTrainerOptions, ORNTrainerOptions) take from the shared
+ * options: seed, batch, learning rate and its step, device, storage, net threads, data threads, queue, log. */
+template <typename Options>
+void
+applyTrainArgs (const TrainArgs& a, Options& o)
+{
+  o.seed = a.seed;
+  o.images_per_batch = a.batch;
+  o.solver.base_lr = a.lr;
+  o.solver.step_size = a.lrStep ();
+  o.run.device = a.deviceType ();
+  o.run.storage = a.storageType ();
+  o.run.threads = a.net_threads;
+  o.data_threads = a.dataThreads ();
+  o.queue_capacity = a.queueCapacity ();
+  o.log_path = a.logPath ();
+}
 
 /** Register the shared options on \a c (\a spec_help names the specs, \a encodings the TSDF encodings allowed). */
 void
