@@ -4,21 +4,23 @@
  *
  * BM_NetsCudaRpnForward/<dtype>: the paper's RPN (models/rpn_paper.json) on a 3 x 208 x 208 x 100 volume,
  * test phase. BM_NetsCudaRpnTrainStep/<dtype>: the same net with the two-level softmax + smooth-L1 losses,
- * one forward + backward. BM_NetsCudaConv3d/<layer>/<dtype>/<pad>: the RPN's convolutions alone, for the
- * per-layer breakdown. Each benchmark runs on a gpu::Context of its own made with ContextOptions::fromEnvironment,
- * so $DSS_CUDA_CONV_LAYOUT, $DSS_CUDNN_AUTOTUNE, $DSS_CUDA_CONV_FOLD and $DSS_CUDA_CONV_PAD (pcl/dss/gpu/options.h)
- * select the convolution path; labels name layout and autotuning. models/ is read from $DSS_SOURCE_DIR, else from the
- * source folder the benchmark was configured in. Times come from CUDA events around each pass (after two warm-up
- * passes); the counters report the median over the iterations ("ms_median"), the achieved TFLOP/s at the median, and
- * GPU memory: pcl_dss_gpu's allocator high-water mark ("alloc_peak_GiB") and the device's used memory from
- * cudaMemGetInfo ("dev_used_GiB", everything the process holds, cuDNN / cuBLAS included). Without a GPU every
- * benchmark skips with a message. SPDX-License-Identifier: BSD-3-Clause
+ * one forward + backward (the trainer's net, rpnTrainingSpec of the default RPNModelConfig).
+ * BM_NetsCudaConv3d/<layer>/<dtype>/<pad>: the RPN's convolutions alone, for the per-layer breakdown. Each benchmark
+ * runs on a gpu::Context of its own made with ContextOptions::fromEnvironment, so $DSS_CUDA_CONV_LAYOUT,
+ * $DSS_CUDNN_AUTOTUNE, $DSS_CUDA_CONV_FOLD and $DSS_CUDA_CONV_PAD (pcl/dss/gpu/options.h) select the convolution path;
+ * labels name layout and autotuning. models/ is read from $DSS_SOURCE_DIR, else from the source folder the benchmark
+ * was configured in. Times come from CUDA events around each pass (after two warm-up passes); the counters report the
+ * median over the iterations ("ms_median"), the achieved TFLOP/s at the median, and GPU memory: pcl_dss_gpu's allocator
+ * high-water mark ("alloc_peak_GiB") and the device's used memory from cudaMemGetInfo ("dev_used_GiB", everything the
+ * process holds, cuDNN / cuBLAS included). Without a GPU every benchmark skips with a message. SPDX-License-Identifier:
+ * BSD-3-Clause
  */
 #include <pcl/dss/common/error.h>
 #include <pcl/dss/gpu/context.h>
 #include <pcl/dss/gpu/memory.h>
 #include <pcl/dss/nets/cuda_backend.h>
 #include <pcl/dss/nets/net.h>
+#include <pcl/dss/nets/rpn/rpn_model.h>
 
 #include <benchmark/benchmark.h>
 #include <cuda_runtime_api.h>
@@ -56,47 +58,6 @@ loadSpec (const std::string& name)
   if (!in)
     throw IOError (path, "cannot open the net spec");
   return nlohmann::json::parse (in);
-}
-
-/** The paper RPN plus its training losses: per level a softmax over 2 classes (score channel = class * A +
- * anchor, reshaped to [N, 2, A * S]) and a weighted smooth L1 over the 6 * A offsets. Labels sample 256
- * anchors per level (128 positive) like the paper; the rest are ignored (-1). */
-nlohmann::json
-rpnTrainSpec (std::int64_t d = 208, std::int64_t h = 208, std::int64_t w = 100)
-{
-  nlohmann::json s = loadSpec ("rpn_paper.json");
-  auto& L = s["layers"];
-  L[0]["params"]["shape"] = {1, 3, d, h, w};
-  // both heads' grid: the 1/4 grid plus one (kernel 2 pad 1, resp. pool 2 stride 1 pad 1): 53 x 53 x 26
-  const std::int64_t gd = d / 4 + 1, gh = h / 4 + 1, gw = w / 4 + 1;
-  const std::int64_t S = gd * gh * gw;
-  for (int lvl = 1; lvl <= 2; ++lvl) {
-    const std::int64_t A = lvl == 1 ? 4 : 15;
-    const std::string l = "_l" + std::to_string (lvl);
-    L.push_back (
-        {{"name", "label" + l}, {"type", "Input"}, {"tops", {"label" + l}}, {"params", {{"shape", {1, A * S}}}}});
-    L.push_back ({{"name", "target" + l},
-                  {"type", "Input"},
-                  {"tops", {"target" + l}},
-                  {"params", {{"shape", {1, 6 * A, gd, gh, gw}}}}});
-    L.push_back (
-        {{"name", "bw" + l}, {"type", "Input"}, {"tops", {"bw" + l}}, {"params", {{"shape", {1, 6 * A, gd, gh, gw}}}}});
-    L.push_back ({{"name", "score_flat" + l},
-                  {"type", "Reshape"},
-                  {"bottoms", {"score" + l}},
-                  {"tops", {"score_flat" + l}},
-                  {"params", {{"shape", {0, 2, -1}}}}});
-    L.push_back ({{"name", "cls_loss" + l},
-                  {"type", "SoftmaxWithLoss"},
-                  {"bottoms", {"score_flat" + l, "label" + l}},
-                  {"tops", {"cls_loss" + l}}});
-    L.push_back ({{"name", "reg_loss" + l},
-                  {"type", "SmoothL1Loss"},
-                  {"bottoms", {"bbox" + l, "target" + l, "bw" + l}},
-                  {"tops", {"reg_loss" + l}},
-                  {"params", {{"normalization", "weights"}}}});
-  }
-  return s;
 }
 
 double
@@ -240,7 +201,8 @@ BM_NetsCudaRpnTrainStep (benchmark::State& state)
     auto ctx = freshContext (opt);
     std::size_t free_before = 0, total = 0;
     cudaMemGetInfo (&free_before, &total);
-    Net net (rpnTrainSpec (), makeCUDABackend (st, ctx), Phase::Train, 1);
+    Net net (rpnTrainingSpec (loadSpec ("rpn_paper.json"), RPNModelConfig (), 1), makeCUDABackend (st, ctx),
+             Phase::Train, 1);
     fillRandom (net, "data", 11, -1.f, 1.f);
     for (int lvl = 1; lvl <= 2; ++lvl) {
       const std::string l = "_l" + std::to_string (lvl);

@@ -24,13 +24,6 @@ kFill (T* d, std::int64_t n, float v)
   DSS_GRID_LOOP (i, n) st (d, i, v);
 }
 
-template <typename S, typename D>
-__global__ void
-kCast (const S* s, D* d, std::int64_t n)
-{
-  DSS_GRID_LOOP (i, n) st (d, i, ld (s, i));
-}
-
 template <typename T>
 __global__ void
 kAxpby (std::int64_t n, float a, const T* x, float b, T* y)
@@ -157,20 +150,33 @@ fill (cudaStream_t stream, ElemType t, void* dst, std::int64_t n, float value)
   gpu::checkLaunch ("pcl::dss::cuda::fill");
 }
 
+namespace {
+
+/** dst = cast(src) + beta * dst over n elements of any two element types (beta 0: dst is not read), the errors
+ * naming \a where: cast and castAccumulate. */
 void
-cast (cudaStream_t stream, ElemType src_t, const void* src, ElemType dst_t, void* dst, std::int64_t n)
+castInto (cudaStream_t stream, ElemType src_t, const void* src, ElemType dst_t, void* dst, std::int64_t n, float beta,
+          const char* where)
 {
-  checkCount (n, "pcl::dss::cuda::cast");
+  checkCount (n, where);
   if (n == 0)
     return;
   dispatch (src_t, [&] (auto* stag) {
     using S = std::remove_pointer_t<decltype (stag)>;
     dispatch (dst_t, [&] (auto* dtag) {
       using D = std::remove_pointer_t<decltype (dtag)>;
-      kCast<<<gridFor (n), kThreads, 0, stream>>> (static_cast<const S*> (src), static_cast<D*> (dst), n);
+      kCastAcc<<<gridFor (n), kThreads, 0, stream>>> (static_cast<const S*> (src), static_cast<D*> (dst), n, beta);
     });
   });
-  gpu::checkLaunch ("pcl::dss::cuda::cast");
+  gpu::checkLaunch (where);
+}
+
+} // namespace
+
+void
+cast (cudaStream_t stream, ElemType src_t, const void* src, ElemType dst_t, void* dst, std::int64_t n)
+{
+  castInto (stream, src_t, src, dst_t, dst, n, 0.f, "pcl::dss::cuda::cast");
 }
 
 void
@@ -190,17 +196,7 @@ void
 castAccumulate (cudaStream_t stream, ElemType src_t, const void* src, ElemType dst_t, void* dst, std::int64_t n,
                 float beta)
 {
-  checkCount (n, "pcl::dss::cuda::castAccumulate");
-  if (n == 0)
-    return;
-  dispatch (src_t, [&] (auto* stag) {
-    using S = std::remove_pointer_t<decltype (stag)>;
-    dispatch (dst_t, [&] (auto* dtag) {
-      using D = std::remove_pointer_t<decltype (dtag)>;
-      kCastAcc<<<gridFor (n), kThreads, 0, stream>>> (static_cast<const S*> (src), static_cast<D*> (dst), n, beta);
-    });
-  });
-  gpu::checkLaunch ("pcl::dss::cuda::castAccumulate");
+  castInto (stream, src_t, src, dst_t, dst, n, beta, "pcl::dss::cuda::castAccumulate");
 }
 
 void
