@@ -52,6 +52,15 @@ readVec3 (const nlohmann::json& j, const char* key, const std::string& origin)
   return Eigen::Vector3f (v[0].get<float> (), v[1].get<float> (), v[2].get<float> ());
 }
 
+Eigen::Vector3i
+readDims (const nlohmann::json& j, const char* what, const std::string& origin)
+{
+  const nlohmann::json& d = member (j, "dims", origin);
+  if (!d.is_array () || d.size () != 3)
+    throw IOError (origin, std::string ("model.json: ") + what + " dims must be 3 integers");
+  return Eigen::Vector3i (d[0].get<int> (), d[1].get<int> (), d[2].get<int> ());
+}
+
 nlohmann::json
 vec3Json (const Eigen::Vector3f& v)
 {

@@ -7,6 +7,7 @@
 // Private to pcl_dss_nets: the pieces of a model folder (model.json, spec.json, weights.safetensors) that the RPN
 // and the ORN read and write alike.
 
+#include <pcl/dss/common/error.h>
 #include <pcl/dss/nets/tensor.h>
 
 #include <Eigen/Core>
@@ -35,6 +36,26 @@ member (const nlohmann::json& j, const char* key, const std::string& origin);
 /** Three numbers under \a key of \a j (IOError naming the key otherwise). */
 Eigen::Vector3f
 readVec3 (const nlohmann::json& j, const char* key, const std::string& origin);
+
+/** The "dims" of \a j (model.json's object \a what: "grid", "tsdf") as 3 integers; IOError "model.json: <what> dims
+ * must be 3 integers" naming \a origin when it is not an array of 3. */
+Eigen::Vector3i
+readDims (const nlohmann::json& j, const char* what, const std::string& origin);
+
+/** Runs \a parse, the reading of model.json of \a origin, turning a JSON error into IOError "model.json: <what>" and
+ * an InvalidInput (a validate () of the result) into IOError, both naming \a origin. */
+template <typename Parse>
+void
+parseModelJson (const std::string& origin, Parse&& parse)
+{
+  try {
+    parse ();
+  } catch (const nlohmann::json::exception& e) {
+    throw IOError (origin, std::string ("model.json: ") + e.what ());
+  } catch (const InvalidInput& e) {
+    throw IOError (origin, e.what ());
+  }
+}
 
 /** [x, y, z] as JSON. */
 nlohmann::json

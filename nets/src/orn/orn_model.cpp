@@ -73,16 +73,13 @@ ORNModelConfig
 ORNModelConfig::fromJson (const nlohmann::json& j, const std::string& origin)
 {
   ORNModelConfig c;
-  try {
+  nets_detail::parseModelJson (origin, [&] {
     c.weights_storage = nets_detail::checkModelHeader (j, "pcl_dss_orn", kORNModelFormatVersion, origin);
     const nlohmann::json& t = member (j, "tsdf", origin);
     c.encoding = parseEncoding (member (t, "encoding", origin).get<std::string> ());
     c.truncation = member (t, "truncation", origin).get<float> ();
     c.padding = member (t, "padding", origin).get<float> ();
-    const nlohmann::json& d = member (t, "dims", origin);
-    if (!d.is_array () || d.size () != 3)
-      throw IOError (origin, "model.json: tsdf dims must be 3 integers");
-    c.dims = Eigen::Vector3i (d[0].get<int> (), d[1].get<int> (), d[2].get<int> ());
+    c.dims = nets_detail::readDims (t, "tsdf", origin);
     const nlohmann::json& im = member (j, "image", origin);
     c.image_width = member (im, "width", origin).get<int> ();
     c.image_height = member (im, "height", origin).get<int> ();
@@ -93,11 +90,7 @@ ORNModelConfig::fromJson (const nlohmann::json& j, const std::string& origin)
     if (j.contains ("training"))
       c.training = j.at ("training");
     c.validate (origin);
-  } catch (const nlohmann::json::exception& e) {
-    throw IOError (origin, std::string ("model.json: ") + e.what ());
-  } catch (const InvalidInput& e) {
-    throw IOError (origin, e.what ());
-  }
+  });
   return c;
 }
 

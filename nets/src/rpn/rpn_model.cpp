@@ -102,15 +102,12 @@ RPNModelConfig
 RPNModelConfig::fromJson (const nlohmann::json& j, const std::string& origin)
 {
   RPNModelConfig c;
-  try {
+  nets_detail::parseModelJson (origin, [&] {
     c.weights_storage = nets_detail::checkModelHeader (j, "pcl_dss_rpn", kRPNModelFormatVersion, origin);
     const nlohmann::json& g = member (j, "grid", origin);
     c.grid.origin = readVec3 (g, "origin", origin);
     c.grid.voxel_size = member (g, "voxel_size", origin).get<float> ();
-    const nlohmann::json& d = member (g, "dims", origin);
-    if (!d.is_array () || d.size () != 3)
-      throw IOError (origin, "model.json: grid dims must be 3 integers");
-    c.grid.dims = Eigen::Vector3i (d[0].get<int> (), d[1].get<int> (), d[2].get<int> ());
+    c.grid.dims = nets_detail::readDims (g, "grid", origin);
     const nlohmann::json& t = member (j, "tsdf", origin);
     c.encoding = parseEncoding (member (t, "encoding", origin).get<std::string> ());
     c.truncation = member (t, "truncation", origin).get<float> ();
@@ -135,11 +132,7 @@ RPNModelConfig::fromJson (const nlohmann::json& j, const std::string& origin)
     if ((readVec3 (a, "first_center", origin) - s.firstCenter ()).cwiseAbs ().maxCoeff () > 1e-5f
         || std::abs (member (a, "stride", origin).get<float> () - s.stride ()) > 1e-6f)
       throw IOError (origin, "model.json: the anchor grid does not follow from the scene grid");
-  } catch (const nlohmann::json::exception& e) {
-    throw IOError (origin, std::string ("model.json: ") + e.what ());
-  } catch (const InvalidInput& e) {
-    throw IOError (origin, e.what ());
-  }
+  });
   return c;
 }
 
