@@ -3,6 +3,7 @@
  * SPDX-License-Identifier: BSD-3-Clause
  */
 #include "layers/conv/conv.h"
+#include "layers/window_geometry.h"
 #include "param_utils.h"
 #include <algorithm>
 #include <string>
@@ -14,10 +15,7 @@ namespace layers {
 ConvBase::ConvBase (LayerSpec spec) : ParamLayerBase (std::move (spec))
 {
   const auto& p = spec_.params;
-  int rank = 3;
-  if (p.contains ("kernel") && p.at ("kernel").is_array ())
-    rank = static_cast<int> (p.at ("kernel").size ());
-  win_ = WindowParams::parse (p, rank, false, where ("Conv::Conv"));
+  win_ = WindowParams::parse (p, windowRank (p), false, where ("Conv::Conv"));
   spatial_ = static_cast<int> (win_.kernel.size ());
 }
 
@@ -27,23 +25,15 @@ ConvBase::reshape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& t
   const std::string w = where ("Conv::reshape");
   param::checkCounts (bottom, top, 1, 1, 1, w);
   const Shape& s = bottom[0]->data.shape ();
-  if (static_cast<int> (s.size ()) != spatial_ + 2)
-    throw InvalidInput (w + "input " + shapeToString (s) + " does not fit a " + std::to_string (spatial_)
-                        + "D kernel (need rank " + std::to_string (spatial_ + 2) + ")");
+  checkWindowRank (s, spatial_, "kernel", w);
   n_ = s[0];
   c_ = s[1];
   const int off = 3 - spatial_;
   Shape out{n_, num_output_};
   Shape wshape{num_output_, c_};
-  for (int i = 0; i < 3; ++i) {
-    in_[i] = 1, k_[i] = 1, s_[i] = 1, p_[i] = 0;
-  }
+  windowAxes (win_, s, in_, k_, s_, p_);
   for (int i = 0; i < spatial_; ++i) {
     const auto ui = static_cast<std::size_t> (i);
-    in_[off + i] = s[2 + ui];
-    k_[off + i] = win_.kernel[ui];
-    s_[off + i] = win_.stride[ui];
-    p_[off + i] = win_.pad[ui];
     const std::int64_t o = win_.outSize (ui, s[2 + ui]);
     if (s[2 + ui] + 2 * win_.pad[ui] < win_.kernel[ui] || o < 1)
       throw InvalidInput (w + "input " + shapeToString (s) + " is smaller than the kernel");

@@ -3,6 +3,7 @@
  * SPDX-License-Identifier: BSD-3-Clause
  */
 #include "layers/pool/pool.h"
+#include "layers/window_geometry.h"
 #include "param_utils.h"
 #include <algorithm>
 #include <string>
@@ -18,10 +19,7 @@ PoolBase::PoolBase (LayerSpec spec) : Layer (std::move (spec))
   const std::string method = param::getString (p, "method", "max", w);
   if (method != "max")
     throw InvalidInput (w + "only \"max\" pooling is implemented, not \"" + method + "\"");
-  int rank = 3;
-  if (p.contains ("kernel") && p.at ("kernel").is_array ())
-    rank = static_cast<int> (p.at ("kernel").size ());
-  win_ = WindowParams::parse (p, rank, true, w);
+  win_ = WindowParams::parse (p, windowRank (p), true, w);
   spatial_ = static_cast<int> (win_.kernel.size ());
   for (std::size_t i = 0; i < win_.kernel.size (); ++i)
     if (win_.pad[i] >= win_.kernel[i])
@@ -34,24 +32,16 @@ PoolBase::reshape (const std::vector<Blob*>& bottom, const std::vector<Blob*>& t
   const std::string w = where ("Pool::reshape");
   param::checkCounts (bottom, top, 1, 1, 1, w);
   const Shape& s = bottom[0]->data.shape ();
-  if (static_cast<int> (s.size ()) != spatial_ + 2)
-    throw InvalidInput (w + "input " + shapeToString (s) + " does not fit a " + std::to_string (spatial_)
-                        + "D window (need rank " + std::to_string (spatial_ + 2) + ")");
+  checkWindowRank (s, spatial_, "window", w);
   n_ = s[0];
   c_ = s[1];
   if (n_ < 1 || c_ < 1)
     throw InvalidInput (w + "empty input " + shapeToString (s));
   const int off = 3 - spatial_;
   Shape out{n_, c_};
-  for (int i = 0; i < 3; ++i) {
-    in_[i] = 1, k_[i] = 1, s_[i] = 1, p_[i] = 0;
-  }
+  windowAxes (win_, s, in_, k_, s_, p_);
   for (int i = 0; i < spatial_; ++i) {
     const auto ui = static_cast<std::size_t> (i);
-    in_[off + i] = s[2 + ui];
-    k_[off + i] = win_.kernel[ui];
-    s_[off + i] = win_.stride[ui];
-    p_[off + i] = win_.pad[ui];
     if (s[2 + ui] + 2 * win_.pad[ui] < win_.kernel[ui])
       throw InvalidInput (w + "input " + shapeToString (s) + " is smaller than the window");
     out_[off + i] = win_.outSize (ui, s[2 + ui]);
