@@ -17,9 +17,7 @@
 namespace {
 
 using namespace pcl::dss;
-using pcl::dss::test::firstAndLastFourLosses;
 using pcl::dss::test::freshFolder;
-using pcl::dss::test::logIterations;
 using pcl::dss::test::rpnModelSpec;
 using pcl::dss::test::smallScenes;
 using pcl::dss::test::tinyORNConfig;
@@ -122,7 +120,7 @@ TEST (ORNTrainer, LossFallsOnAFewScenes)
     std::vector<ORNIterationStats> st;
     t->train (24, [&] (const ORNIterationStats& s) { st.push_back (s); });
     ASSERT_EQ (st.size (), 24u);
-    const auto [first, last] = firstAndLastFourLosses (st);
+    const auto [first, last] = test::firstAndLastFourLosses (st);
     EXPECT_LT (last, 0.8 * first) << (rgbd ? "rgbd" : "depth") << ": first 4 " << first / 4 << ", last 4 " << last / 4;
     for (const auto& s : st) {
       EXPECT_EQ (s.positives + s.negatives, 48);
@@ -165,7 +163,7 @@ TEST (ORNTrainer, ResumeIsBitIdentical)
   ASSERT_EQ (a.tensors.size (), b.tensors.size ());
   for (std::size_t i = 0; i < a.tensors.size (); ++i)
     EXPECT_TRUE (a.tensors[i].bytes == b.tensors[i].bytes) << a.tensors[i].name << " differs";
-  EXPECT_EQ (logIterations (oa.log_path), (std::vector<std::int64_t>{1, 2, 3, 4, 5, 6}));
+  EXPECT_EQ (test::logIterations (oa.log_path), (std::vector<std::int64_t>{1, 2, 3, 4, 5, 6}));
 }
 
 TEST (ORNTrainer, RefusesForeignCheckpoints)

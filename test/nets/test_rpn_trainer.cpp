@@ -18,9 +18,7 @@
 namespace {
 
 using namespace pcl::dss;
-using pcl::dss::test::firstAndLastFourLosses;
 using pcl::dss::test::freshFolder;
-using pcl::dss::test::logIterations;
 using pcl::dss::test::rpnModelSpec;
 using pcl::dss::test::smallScenes;
 using pcl::dss::test::tinyRPNConfig;
@@ -58,7 +56,7 @@ TEST (RPNTrainer, LossFallsOnAFewScenes)
   t.train (16, [&] (const RPNIterationStats& s) { st.push_back (s); });
   ASSERT_EQ (st.size (), 16u);
   EXPECT_EQ (t.iteration (), 16);
-  const auto [first, last] = firstAndLastFourLosses (st);
+  const auto [first, last] = test::firstAndLastFourLosses (st);
   EXPECT_LT (last, 0.8 * first) << "first 4: " << first / 4 << ", last 4: " << last / 4;
   for (const auto& s : st) {
     EXPECT_GT (s.positives, 0);
@@ -103,7 +101,7 @@ TEST (RPNTrainer, ResumeIsBitIdentical)
                  == resumed.solver ().velocity (kv.first).toVector ())
         << "momentum of " << kv.first;
 
-  EXPECT_EQ (logIterations (oa.log_path), (std::vector<std::int64_t>{1, 2, 3, 4, 5, 6}));
+  EXPECT_EQ (test::logIterations (oa.log_path), (std::vector<std::int64_t>{1, 2, 3, 4, 5, 6}));
 }
 
 TEST (RPNTrainer, RefusesDamagedAndForeignCheckpoints)
